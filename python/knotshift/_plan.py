@@ -1,0 +1,155 @@
+"""The planners' Python entry points."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._inputs import as_bound, as_count, as_norm, as_points, as_real
+from ._trajectory import PlanStats, Trajectory
+
+
+def plan(
+    points: Any,
+    vmax: Any,
+    amax: Any,
+    *,
+    eta: float = 0.005,
+    eps: float = 1e-6,
+    remove_knots: bool = True,
+    tolerance: float | None = None,
+    norm: str = "axis",
+    max_sweeps: int = 1000,
+) -> Trajectory:
+    r"""Plan a rest-to-rest C2 motion through the programmed points (Hoffmann & Sauer 2006).
+
+    The motion is the clamped cubic B-spline :math:`x(t) = \sum_j x_j N^3_j(t \mid T)` whose
+    control points are the programmed points, the first and last tripled so that it starts and
+    ends at rest. Its knots start uniform, stretched by the smallest factor that makes the
+    bounds hold, and are then shifted by sweeps of one-sided bisection: each interval
+    :math:`h_{j-1} = t_j - t_{j-1}` shrinks (and every later knot with it) until a constraint it
+    touches is within ``eps`` of its bound or it reaches ``eta``. The constraints are those of
+    problem (8),
+
+    .. math::
+
+        3 |x^{(1)}_k| \le V, \qquad 6 |x^{(2)}_k| \le A,
+
+    with the derivative control points of (5) and (6); the acceleration bound is exact (7), the
+    velocity bound conservative (convex hull). Where an interval reaches ``eta``, the knot and
+    its control point are removed if every bound still holds (and the curve stays within
+    ``tolerance`` of the programmed polyline, when given).
+
+    Parameters
+    ----------
+    points : array_like, shape (M, d)
+        Programmed path points, ``M >= 2``. Exactly repeated consecutive rows are merged
+        (reported in ``Trajectory.merged_points``).
+    vmax, amax : float or array_like, shape (d,)
+        Velocity and acceleration bounds: per axis with ``norm="axis"`` (joint limits, a scalar
+        applies to every axis), a scalar with ``norm="euclidean"`` (a Cartesian limit).
+    eta : float, default 0.005
+        Floor on every knot interval in seconds (the controller's reaction time).
+    eps : float, default 1e-6
+        Relative tolerance of a binding constraint: bisection stops at value/bound in
+        ``[1 - eps, 1]``.
+    remove_knots : bool, default True
+        Try knot removal where an interval reaches ``eta``.
+    tolerance : float, optional
+        Largest distance, in the units of ``points``, a knot removal may put the curve from the
+        polyline through ``points`` (measured on 16 samples per changed curve piece).
+    norm : {"axis", "euclidean"}, default "axis"
+        How the bounds measure a vector.
+    max_sweeps : int, default 1000
+        Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
+
+    Returns
+    -------
+    Trajectory
+        Within the bounds everywhere, at rest at both ends, no longer than the uniform start.
+
+    Raises
+    ------
+    ShapeError, NonFiniteError, BoundError, ParameterError
+        All subclasses of :class:`KnotshiftError` (a ``ValueError``), naming the argument,
+        index and rule.
+
+    Examples
+    --------
+    >>> import numpy as np, knotshift
+    >>> s = np.linspace(0, 2 * np.pi, 40)
+    >>> traj = knotshift.plan(np.c_[np.cos(s), np.sin(s)], vmax=1.0, amax=2.0)
+    >>> bool(traj.duration < traj.stats.initial_duration)
+    True
+    """
+    pts = as_points(points)
+    norm = as_norm(norm)
+    v = as_bound(vmax, "vmax")
+    a = as_bound(amax, "amax")
+    eta_f = as_real(eta, "eta")
+    eps_f = as_real(eps, "eps")
+    tol = None if tolerance is None else as_real(tolerance, "tolerance")
+    sweeps = as_count(max_sweeps, "max_sweeps", 1)
+    inner, stats, removed, merged = _core.plan(
+        pts, v, a, eta_f, eps_f, bool(remove_knots), tol, norm, sweeps
+    )
+    return Trajectory._make(
+        inner,
+        stats=PlanStats(**stats),
+        points=pts.copy(),
+        vmax=_broadcast(v, pts.shape[1], norm),
+        amax=_broadcast(a, pts.shape[1], norm),
+        norm=norm,
+        removed_points=removed,
+        merged_points=merged,
+    )
+
+
+def _broadcast(bound: np.ndarray, d: int, norm: str) -> np.ndarray:
+    return np.full(d, bound[0]) if norm == "axis" and bound.size == 1 else bound.copy()
+
+
+def plan_quadratic(points: Any, vmax: Any, *, norm: str = "axis") -> Trajectory:
+    r"""The velocity-only quadratic spline of section 2, time optimal in closed form by (12).
+
+    With control points :math:`x_0, \dots, x_N` (the programmed points) and clamped knots, the
+    velocity is piecewise linear with coefficients
+    :math:`2 (x_j - x_{j-1}) / (t_{j+2} - t_j)`, so each knot is chosen as small as its
+    constraint allows:
+
+    .. math::
+
+        t_{j+2} = \max\{t_{j+1},\; t_j + 2 |x_j - x_{j-1}| / V\}.
+
+    (The paper writes the cubic's factor 3; the quadratic's is 2.) There is no acceleration
+    bound, so the motion starts and ends at speed, not at rest, and the velocity may jump at a
+    double knot. With two points a midpoint is inserted.
+
+    Parameters
+    ----------
+    points : array_like, shape (M, d)
+    vmax : float or array_like, shape (d,)
+    norm : {"axis", "euclidean"}, default "axis"
+
+    Returns
+    -------
+    Trajectory
+        Of degree 2; ``stats.sweeps == 0``.
+    """
+    pts = as_points(points)
+    norm = as_norm(norm)
+    v = as_bound(vmax, "vmax")
+    inner = _core.plan_quadratic(pts, v, norm)
+    knots = inner.knots
+    duration = float(knots[-1] - knots[0])
+    stats = PlanStats(duration, duration, 0, 0, 0, True, 0.0)
+    return Trajectory._make(
+        inner,
+        stats=stats,
+        points=pts.copy(),
+        vmax=_broadcast(v, pts.shape[1], norm),
+        amax=None,
+        norm=norm,
+    )

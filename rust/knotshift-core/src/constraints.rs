@@ -1,0 +1,231 @@
+//! The constraints of problem (8): velocity through the control polygon of the derivative,
+//! `3 |x^(1)_k| <= V` (k = 1..N, eq. (5)), and acceleration, exact by (7),
+//! `6 |x^(2)_k| <= A` (k = 2..N, eq. (6)).
+//!
+//! The planner keeps the knots as *intervals* `h[i] = t_{i+1} - t_i` (`h.len() == N + 4`,
+//! zero for the clamped ends `i < 3` and `i > N`), so that shrinking one interval translates
+//! every later knot for free (NOTES 3). A knot difference is the left-to-right sum of the
+//! intervals between; the NumPy reference sums in the same order, so both agree bit for bit.
+//!
+//! Every constraint is reported as a *ratio* value / bound: feasible means `ratio <= 1`.
+
+use crate::error::{KnotshiftError, Result};
+use std::str::FromStr;
+
+/// How a vector bound is measured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Norm {
+    /// Per-axis (box) limits, one per coordinate: joint limits. `|v_i| <= V_i`.
+    Axis,
+    /// One Euclidean limit on the vector: a Cartesian speed or acceleration. `|v|_2 <= V`.
+    Euclidean,
+}
+
+impl FromStr for Norm {
+    type Err = KnotshiftError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "axis" => Ok(Norm::Axis),
+            "euclidean" => Ok(Norm::Euclidean),
+            other => Err(KnotshiftError::parameter(
+                "norm",
+                format!("'{other}'"),
+                "unknown norm; expected 'axis' (per-axis limits) or 'euclidean' (one Cartesian limit)",
+            )),
+        }
+    }
+}
+
+impl Norm {
+    /// The name accepted by [`Norm::from_str`].
+    pub fn name(self) -> &'static str {
+        match self {
+            Norm::Axis => "axis",
+            Norm::Euclidean => "euclidean",
+        }
+    }
+}
+
+/// `|v| / lim` in the given norm: per axis the largest `|v_i| / lim_i`, Euclidean
+/// `sqrt(sum v_i^2) / lim_0` (sum left to right).
+#[inline]
+pub fn norm_ratio(v: &[f64], lim: &[f64], norm: Norm) -> f64 {
+    match norm {
+        Norm::Axis => {
+            let mut m = 0.0;
+            for (x, l) in v.iter().zip(lim) {
+                let r = x.abs() / l;
+                if r > m {
+                    m = r;
+                }
+            }
+            m
+        }
+        Norm::Euclidean => {
+            let mut s = 0.0;
+            for x in v {
+                s += x * x;
+            }
+            s.sqrt() / lim[0]
+        }
+    }
+}
+
+/// The validated bounds, already divided by the factors of (8): `vlim = V / 3`, `alim = A / 6`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Limits {
+    pub norm: Norm,
+    /// `V_i / 3` (length d for `Axis`, 1 for `Euclidean`).
+    pub vlim: Vec<f64>,
+    /// `A_i / 6`.
+    pub alim: Vec<f64>,
+}
+
+pub(crate) fn check_bound(arg: &'static str, values: &[f64], norm: Norm, dim: usize) -> Result<Vec<f64>> {
+    match norm {
+        Norm::Axis => {
+            if values.len() != 1 && values.len() != dim {
+                return Err(KnotshiftError::shape(
+                    arg,
+                    format!(
+                        "has length {}; with norm='axis' it must be a scalar or have one entry per axis (d = {dim})",
+                        values.len()
+                    ),
+                ));
+            }
+        }
+        Norm::Euclidean => {
+            if values.len() != 1 {
+                return Err(KnotshiftError::shape(
+                    arg,
+                    format!("has length {}; with norm='euclidean' it must be a scalar", values.len()),
+                ));
+            }
+        }
+    }
+    for (index, &value) in values.iter().enumerate() {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(KnotshiftError::Bound {
+                arg,
+                index,
+                value,
+                rule: "bounds must be positive finite numbers",
+            });
+        }
+    }
+    Ok(if norm == Norm::Axis && values.len() == 1 {
+        vec![values[0]; dim]
+    } else {
+        values.to_vec()
+    })
+}
+
+impl Limits {
+    /// Validates `vmax` and `amax` (scalars, or one per axis with `Norm::Axis`) for paths in `R^dim`.
+    pub fn new(vmax: &[f64], amax: &[f64], norm: Norm, dim: usize) -> Result<Self> {
+        let v = check_bound("vmax", vmax, norm, dim)?;
+        let a = check_bound("amax", amax, norm, dim)?;
+        Ok(Limits {
+            norm,
+            vlim: v.iter().map(|x| x / 3.0).collect(),
+            alim: a.iter().map(|x| x / 6.0).collect(),
+        })
+    }
+
+    /// `3 |x^(1)| / V`.
+    #[inline]
+    pub fn velocity_ratio(&self, x1: &[f64]) -> f64 {
+        norm_ratio(x1, &self.vlim, self.norm)
+    }
+
+    /// `6 |x^(2)| / A`.
+    #[inline]
+    pub fn acceleration_ratio(&self, x2: &[f64]) -> f64 {
+        norm_ratio(x2, &self.alim, self.norm)
+    }
+}
+
+/// `t_b - t_a` as the left-to-right sum `h[a] + h[a+1] + ... + h[b-1]`.
+#[inline]
+pub fn span(h: &[f64], a: usize, b: usize) -> f64 {
+    let mut s = h[a];
+    for v in &h[a + 1..b] {
+        s += v;
+    }
+    s
+}
+
+/// Eq. (5): `x^(1)_k = (x_k - x_{k-1}) / (t_{k+3} - t_k)`, written into `out` (length d).
+/// `x` is row-major with rows indexed like `h`'s knots (`x` row `k` is `x_k`).
+#[inline]
+pub fn first_derivative_point(x: &[f64], h: &[f64], d: usize, k: usize, out: &mut [f64]) {
+    let den = span(h, k, k + 3);
+    let (a, b) = (&x[(k - 1) * d..k * d], &x[k * d..(k + 1) * d]);
+    for i in 0..d {
+        out[i] = (b[i] - a[i]) / den;
+    }
+}
+
+/// Eq. (6): `x^(2)_k = (x^(1)_k - x^(1)_{k-1}) / (t_{k+2} - t_k)` from the two first-derivative
+/// points, written into `out`.
+#[inline]
+pub fn second_derivative_point(x1_prev: &[f64], x1_k: &[f64], h: &[f64], k: usize, out: &mut [f64]) {
+    let den = span(h, k, k + 2);
+    for i in 0..out.len() {
+        out[i] = (x1_k[i] - x1_prev[i]) / den;
+    }
+}
+
+/// Largest velocity ratio over `k = 1..=N` and acceleration ratio over `k = 2..=N` of the whole
+/// spline (`n = N + 1` rows in `x`). Returns `(velocity, acceleration)`.
+pub fn all_ratios(x: &[f64], h: &[f64], d: usize, limits: &Limits) -> (f64, f64) {
+    let n_rows = x.len() / d;
+    let big_n = n_rows - 1;
+    let mut prev = vec![0.0; d];
+    let mut cur = vec![0.0; d];
+    let mut acc = vec![0.0; d];
+    let (mut rv, mut ra) = (0.0f64, 0.0f64);
+    for k in 1..=big_n {
+        first_derivative_point(x, h, d, k, &mut cur);
+        rv = rv.max(limits.velocity_ratio(&cur));
+        if k >= 2 {
+            second_derivative_point(&prev, &cur, h, k, &mut acc);
+            ra = ra.max(limits.acceleration_ratio(&acc));
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    (rv, ra)
+}
+
+/// The constraints that interval `h[i]` touches (NOTES 4): `x^(1)_k` for `k = i-2..=i` and
+/// `x^(2)_k` for `k = i-2..=i+1`, clipped to the valid ranges `1..=N` and `2..=N`. Returns the
+/// largest ratio among them. `work` needs `6 d` entries.
+pub fn touched_ratio(x: &[f64], h: &[f64], d: usize, big_n: usize, i: usize, limits: &Limits, work: &mut [f64]) -> f64 {
+    // First-derivative points k = lo1..=hi1 (one more on each side than touched, for x^(2)).
+    let lo1 = if i >= 4 { i - 3 } else { 1 };
+    let hi1 = (i + 1).min(big_n);
+    let (x1s, acc) = work.split_at_mut(5 * d);
+    for k in lo1..=hi1 {
+        let r = k - lo1;
+        first_derivative_point(x, h, d, k, &mut x1s[r * d..(r + 1) * d]);
+    }
+    let mut m = 0.0f64;
+    let vlo = if i >= 3 { i - 2 } else { 1 }.max(1);
+    for k in vlo..=i.min(big_n) {
+        let r = k - lo1;
+        m = m.max(limits.velocity_ratio(&x1s[r * d..(r + 1) * d]));
+    }
+    let alo = (i - 2).max(2).max(lo1 + 1);
+    for k in alo..=(i + 1).min(big_n) {
+        let r = k - lo1;
+        second_derivative_point(
+            &x1s[(r - 1) * d..r * d],
+            &x1s[r * d..(r + 1) * d],
+            h,
+            k,
+            &mut acc[..d],
+        );
+        m = m.max(limits.acceleration_ratio(&acc[..d]));
+    }
+    m
+}

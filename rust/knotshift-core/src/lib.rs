@@ -1,0 +1,28 @@
+//! # knotshift-core
+//!
+//! Time-optimal rest-to-rest motion along a prescribed path as a clamped cubic B-spline whose
+//! control points are the programmed points, by the knot-shifting algorithm of Hoffmann & Sauer,
+//! "A spline optimization problem from robotics" (2006). Plain Rust: no Python in this crate.
+//!
+//! - [`bspline`]: clamped B-splines, de Boor evaluation, derivative control points (5), (6).
+//! - [`constraints`]: the bounds of problem (8) as ratios on derivative control points.
+//! - [`shift`]: the one-sided bisection knot shift of section 3 (13).
+//! - [`removal`]: knot removal where an interval reaches the floor `eta`.
+//! - [`plan`]: the offline planner that strings them together.
+//! - [`quadratic`]: the velocity-only quadratic spline in closed form (12).
+//! - [`extrema`]: exact maxima of velocity and acceleration of a planned spline.
+
+pub mod bspline;
+pub mod constraints;
+pub mod error;
+pub mod extrema;
+pub mod plan;
+pub mod quadratic;
+pub mod removal;
+pub mod shift;
+
+pub use bspline::{BSpline, OutOfDomain};
+pub use constraints::{Limits, Norm};
+pub use error::{KnotshiftError, Result};
+pub use plan::{plan, Plan, PlanOptions, PlanStats};
+pub use quadratic::plan_quadratic;

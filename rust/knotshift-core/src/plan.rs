@@ -1,0 +1,329 @@
+//! The offline planner: programmed points in, a feasible rest-to-rest cubic B-spline out.
+//!
+//! 1. Merge identical consecutive points, triple the first and the last (NOTES 1): control
+//!    points `x_0 = x_1 = x_2 = p_0`, `x_3..x_{N-3} = p_1..p_{M-2}`, `x_{N-2} = x_{N-1} = x_N =
+//!    p_{M-1}`, `N = M + 3`.
+//! 2. Initial knots (NOTES 2): clamped uniform, stretched by the smallest factor `lambda` that
+//!    makes every bound hold (velocity scales with `1/lambda`, acceleration with `1/lambda^2`)
+//!    and every interval at least `eta`.
+//! 3. Sweeps: for every interval `h_3..h_N` in turn (the paper's `t_j`, `j = 4..N+1`), shrink it
+//!    by one-sided bisection ([`crate::shift`]); where it reaches `eta`, try knot removal
+//!    ([`crate::removal`]). Repeat until a sweep shortens the duration by less than `1e-9`
+//!    relative and removes nothing, or `max_sweeps`.
+//!
+//! The interval `h_N` (knot `t_{N+1}`, the end knot) is shrunk too: the paper's `j = 4..N`
+//! would leave the last interval at its stretched initial length, and Theorem 1's property (10)
+//! would fail there.
+
+use crate::bspline::BSpline;
+use crate::constraints::{all_ratios, Limits, Norm};
+use crate::error::{check_finite_matrix, KnotshiftError, Result};
+use crate::removal::{removable, try_remove, Polyline};
+use crate::shift::{relax_interval, KnotState, Relaxed};
+use std::time::Instant;
+
+/// Relative decrease of the duration below which the sweeps stop.
+pub const CONVERGENCE_TOL: f64 = 1e-9;
+
+/// Options of [`plan`]; the defaults are the paper's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanOptions {
+    /// Floor on every knot interval: the controller's reaction time (about 5 ms).
+    pub eta: f64,
+    /// Relative tolerance on a binding constraint: bisection stops at ratio in `[1 - eps, 1]`.
+    pub eps: f64,
+    /// Try knot removal where an interval reaches `eta`.
+    pub remove_knots: bool,
+    /// Largest distance a removal may put the curve from the programmed polyline.
+    pub tolerance: Option<f64>,
+    /// Cap on the number of sweeps.
+    pub max_sweeps: usize,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions {
+            eta: 0.005,
+            eps: 1e-6,
+            remove_knots: true,
+            tolerance: None,
+            max_sweeps: 1000,
+        }
+    }
+}
+
+impl PlanOptions {
+    /// Checks every option's range.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.eta.is_finite() && self.eta > 0.0) {
+            return Err(KnotshiftError::parameter("eta", self.eta, "must be a positive finite number (seconds)"));
+        }
+        if !(self.eps > 0.0 && self.eps < 1.0) {
+            return Err(KnotshiftError::parameter("eps", self.eps, "must lie in the open interval (0, 1)"));
+        }
+        if let Some(tol) = self.tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return Err(KnotshiftError::parameter("tolerance", tol, "must be a positive finite number or None"));
+            }
+        }
+        if self.max_sweeps == 0 {
+            return Err(KnotshiftError::parameter("max_sweeps", 0, "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// What the planner did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PlanStats {
+    /// Duration of the uniformly stretched initial knots.
+    pub initial_duration: f64,
+    /// Duration of the result, `t_{N+1} - t_3`.
+    pub duration: f64,
+    /// Sweeps run.
+    pub sweeps: usize,
+    /// Knots (and control points) removed.
+    pub knots_removed: usize,
+    /// Constraint evaluations (one per trial interval length or removal candidate).
+    pub constraint_evaluations: u64,
+    /// Whether the sweeps stopped by the convergence test rather than by `max_sweeps`.
+    pub converged: bool,
+    /// Wall time of the planning, seconds.
+    pub wall_time: f64,
+}
+
+/// The result of [`plan`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The trajectory: a clamped cubic B-spline on `[0, duration]`.
+    pub spline: BSpline,
+    pub stats: PlanStats,
+    /// Input row indices of the programmed points whose control point was removed, ascending.
+    pub removed_points: Vec<usize>,
+    /// Input row indices dropped because they repeat the row before them exactly.
+    pub merged_points: Vec<usize>,
+}
+
+/// Validates `points` (row-major `m x dim`) and merges exact consecutive duplicates. Returns the
+/// kept rows (row-major) and for each kept row its input index, plus the merged indices.
+pub fn dedupe_points(points: &[f64], dim: usize) -> Result<(Vec<f64>, Vec<usize>, Vec<usize>)> {
+    if dim == 0 {
+        return Err(KnotshiftError::shape("points", "must have at least one column (dimension d >= 1)"));
+    }
+    if points.len() % dim != 0 {
+        return Err(KnotshiftError::shape(
+            "points",
+            format!("length {} is not a multiple of d = {dim}", points.len()),
+        ));
+    }
+    let m = points.len() / dim;
+    if m < 2 {
+        return Err(KnotshiftError::shape("points", format!("has {m} rows; at least 2 points are needed")));
+    }
+    check_finite_matrix("points", points, dim)?;
+    let mut kept = Vec::with_capacity(points.len());
+    let mut index = Vec::with_capacity(m);
+    let mut merged = Vec::new();
+    for r in 0..m {
+        let row = &points[r * dim..(r + 1) * dim];
+        if r > 0 && row == &points[(r - 1) * dim..r * dim] {
+            merged.push(r);
+            continue;
+        }
+        kept.extend_from_slice(row);
+        index.push(r);
+    }
+    if index.len() < 2 {
+        return Err(KnotshiftError::shape(
+            "points",
+            format!("all {m} points are identical; there is no motion to plan"),
+        ));
+    }
+    Ok((kept, index, merged))
+}
+
+/// Control points with tripled ends (NOTES 1) and their programmed-point origins.
+pub fn tripled_control_points(points: &[f64], dim: usize) -> (Vec<f64>, Vec<usize>) {
+    let m = points.len() / dim;
+    let mut x = Vec::with_capacity((m + 4) * dim);
+    let mut origin = Vec::with_capacity(m + 4);
+    for _ in 0..2 {
+        x.extend_from_slice(&points[..dim]);
+        origin.push(0);
+    }
+    for r in 0..m {
+        x.extend_from_slice(&points[r * dim..(r + 1) * dim]);
+        origin.push(r);
+    }
+    for _ in 0..2 {
+        x.extend_from_slice(&points[(m - 1) * dim..]);
+        origin.push(m - 1);
+    }
+    (x, origin)
+}
+
+/// Uniform intervals stretched by the smallest `lambda` that makes every bound hold and every
+/// interval at least `eta` (section 3: velocity scales with `lambda^-1`, acceleration with
+/// `lambda^-2`). Returns the feasible interval vector.
+pub fn initial_intervals(x: &[f64], d: usize, limits: &Limits, eta: f64) -> Result<Vec<f64>> {
+    let big_n = x.len() / d - 1;
+    let mut h = vec![0.0; big_n + 4];
+    for v in &mut h[3..=big_n] {
+        *v = 1.0;
+    }
+    let (rv, ra) = all_ratios(x, &h, d, limits);
+    let mut lambda = rv.max(ra.sqrt()).max(eta);
+    for _ in 0..64 {
+        if !lambda.is_finite() {
+            break;
+        }
+        for v in &mut h[3..=big_n] {
+            *v = lambda;
+        }
+        let (rv, ra) = all_ratios(x, &h, d, limits);
+        if rv <= 1.0 && ra <= 1.0 {
+            return Ok(h);
+        }
+        lambda *= 1.0 + 4.0 * f64::EPSILON;
+    }
+    Err(KnotshiftError::parameter(
+        "points",
+        "(scale)",
+        format!("no finite uniform stretch makes the bounds hold (stretch factor {lambda}); rescale the path or the bounds"),
+    ))
+}
+
+/// Plans a time-optimal (in the sense of the paper's sweep) rest-to-rest C2 motion through the
+/// programmed `points` (row-major `m x dim`) under `vmax`, `amax`.
+///
+/// Guarantee: the returned spline satisfies `3 |x^(1)_k| <= V` and `6 |x^(2)_k| <= A` for every
+/// `k` (so the velocity, by the convex hull property, and the acceleration, exactly by (7), hold
+/// their bounds everywhere), starts and ends at rest, and its duration is at most the initial
+/// uniform duration.
+pub fn plan(points: &[f64], dim: usize, vmax: &[f64], amax: &[f64], norm: Norm, opts: &PlanOptions) -> Result<Plan> {
+    let started = Instant::now();
+    opts.validate()?;
+    let limits = Limits::new(vmax, amax, norm, dim)?;
+    let (kept, index, merged) = dedupe_points(points, dim)?;
+    let (x, origin) = tripled_control_points(&kept, dim);
+    let h = initial_intervals(&x, dim, &limits, opts.eta)?;
+    let mut state = KnotState::new(x, h, dim, origin);
+    let mut stats = PlanStats {
+        initial_duration: state.duration(),
+        ..Default::default()
+    };
+    let poly = Polyline { points: &kept, d: dim };
+    let tolerance = opts.tolerance.map(|t| (t, &poly));
+    let mut evals = 0u64;
+    let mut duration = stats.initial_duration;
+    for sweep in 1..=opts.max_sweeps {
+        let mut removed_now = 0;
+        let mut i = 3;
+        while i <= state.big_n() {
+            let outcome = relax_interval(&mut state, i, &limits, opts.eta, opts.eps, &mut evals);
+            let j = i + 1;
+            if outcome == Relaxed::AtFloor
+                && opts.remove_knots
+                && removable(&state, j)
+                && try_remove(&mut state, j, &limits, tolerance, &mut evals)
+            {
+                removed_now += 1;
+                continue; // the merged interval is now h_i: relax it again
+            }
+            i += 1;
+        }
+        stats.sweeps = sweep;
+        stats.knots_removed += removed_now;
+        let now = state.duration();
+        let decrease = duration - now;
+        duration = now;
+        if removed_now == 0 && decrease <= CONVERGENCE_TOL * now {
+            stats.converged = true;
+            break;
+        }
+    }
+    stats.duration = duration;
+    stats.constraint_evaluations = evals;
+    let removed_points: Vec<usize> = {
+        let mut keep = vec![false; index.len()];
+        for &o in &state.origin {
+            keep[o] = true;
+        }
+        (0..index.len()).filter(|&r| !keep[r]).map(|r| index[r]).collect()
+    };
+    let knots = state.knots();
+    let spline = BSpline::new(3, knots, state.x, dim)?;
+    stats.wall_time = started.elapsed().as_secs_f64();
+    Ok(Plan {
+        spline,
+        stats,
+        removed_points,
+        merged_points: merged,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bspline::OutOfDomain;
+
+    fn circle(m: usize) -> Vec<f64> {
+        (0..m)
+            .flat_map(|k| {
+                let a = 2.0 * std::f64::consts::PI * k as f64 / (m - 1) as f64;
+                [a.cos(), a.sin()]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn circle_plan_is_feasible_and_shorter() {
+        let pts = circle(40);
+        let p = plan(&pts, 2, &[1.0], &[2.0], Norm::Axis, &PlanOptions::default()).unwrap();
+        assert!(p.stats.duration < p.stats.initial_duration);
+        assert!(p.stats.converged);
+        let (a, b) = p.spline.domain();
+        let ts: Vec<f64> = (0..=5000).map(|k| a + (b - a) * k as f64 / 5000.0).collect();
+        let v = p.spline.evaluate(&ts, 1, OutOfDomain::Error).unwrap();
+        let acc = p.spline.evaluate(&ts, 2, OutOfDomain::Error).unwrap();
+        for k in 0..v.len() {
+            assert!(v[k].abs() <= 1.0 * (1.0 + 1e-9), "v={}", v[k]);
+            assert!(acc[k].abs() <= 2.0 * (1.0 + 1e-9), "a={}", acc[k]);
+        }
+        for c in 0..2 {
+            assert!(v[c].abs() < 1e-12 && v[v.len() - 2 + c].abs() < 1e-12);
+            assert!(acc[c].abs() < 1e-12 && acc[acc.len() - 2 + c].abs() < 1e-12);
+        }
+        assert!((p.stats.duration - (b - a)).abs() < 1e-12 * b);
+    }
+
+    #[test]
+    fn straight_run_loses_knots() {
+        // Dense collinear points: the eta floor binds before any bound, so knots go.
+        let pts: Vec<f64> = (0..60).map(|k| k as f64 * 1e-4).collect();
+        let p = plan(&pts, 1, &[1.0], &[10.0], Norm::Axis, &PlanOptions::default()).unwrap();
+        assert!(p.stats.knots_removed > 0, "{:?}", p.stats);
+        assert_eq!(p.removed_points.len(), p.stats.knots_removed);
+        assert!(!p.removed_points.contains(&0) && !p.removed_points.contains(&59));
+        let x = p.spline.control_points();
+        let h: Vec<f64> = p.spline.knots().windows(2).map(|w| w[1] - w[0]).collect();
+        let limits = Limits::new(&[1.0], &[10.0], Norm::Axis, 1).unwrap();
+        let (rv, ra) = all_ratios(x, &h, 1, &limits);
+        assert!(rv <= 1.0 + 1e-12 && ra <= 1.0 + 1e-12, "rv={rv} ra={ra}");
+    }
+
+    #[test]
+    fn bad_inputs_are_typed_errors() {
+        let pts = circle(5);
+        let o = PlanOptions::default();
+        assert!(matches!(plan(&pts, 2, &[0.0], &[1.0], Norm::Axis, &o), Err(KnotshiftError::Bound { arg: "vmax", .. })));
+        assert!(matches!(plan(&pts, 2, &[1.0, 1.0, 1.0], &[1.0], Norm::Axis, &o), Err(KnotshiftError::Shape { .. })));
+        assert!(matches!(plan(&pts[..2], 2, &[1.0], &[1.0], Norm::Axis, &o), Err(KnotshiftError::Shape { .. })));
+        let mut nan = pts.clone();
+        nan[3] = f64::NAN;
+        let e = plan(&nan, 2, &[1.0], &[1.0], Norm::Axis, &o).unwrap_err();
+        assert_eq!(e.to_string(), "points[1, 1] = NaN: must be finite (NaN and inf are not allowed)");
+        let bad_eta = PlanOptions { eta: -1.0, ..o.clone() };
+        assert!(matches!(plan(&pts, 2, &[1.0], &[1.0], Norm::Axis, &bad_eta), Err(KnotshiftError::Parameter { arg: "eta", .. })));
+    }
+}

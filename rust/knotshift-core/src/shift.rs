@@ -1,0 +1,134 @@
+//! The knot shift of section 3: shrink one interval `h_{j-1} = t_j - t_{j-1}` (which translates
+//! every later knot, NOTES 3) by one-sided bisection on the constraints it touches (NOTES 4, 7),
+//! solving (13) from the feasible side.
+
+use crate::constraints::{touched_ratio, Limits};
+
+/// Most bisection steps on one interval. Bisection of a double-precision bracket stops on its own
+/// (the midpoint stops moving) long before; this is the loop's hard cap.
+pub const MAX_BISECTION_STEPS: usize = 200;
+
+/// What one relaxation did to the interval.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Relaxed {
+    /// A touched constraint was already within `eps` of its bound: nothing to gain.
+    Binding,
+    /// Shrunk by bisection to where a touched constraint is within `eps` of its bound.
+    Shrunk,
+    /// The interval sits at the floor `eta` (set now or earlier): a candidate for knot removal.
+    AtFloor,
+}
+
+/// Working data of the planner: control points `x` (row-major `(N+1) x d`) and intervals `h`
+/// (`N + 4` entries, see [`crate::constraints`]).
+#[derive(Debug, Clone)]
+pub struct KnotState {
+    pub x: Vec<f64>,
+    pub h: Vec<f64>,
+    pub d: usize,
+    /// Index of the programmed point each control point came from.
+    pub origin: Vec<usize>,
+    work: Vec<f64>,
+}
+
+impl KnotState {
+    /// Builds the state; `x` has `origin.len()` rows of `d`.
+    pub fn new(x: Vec<f64>, h: Vec<f64>, d: usize, origin: Vec<usize>) -> Self {
+        debug_assert_eq!(x.len(), origin.len() * d);
+        debug_assert_eq!(h.len(), origin.len() + 3);
+        KnotState {
+            x,
+            h,
+            d,
+            origin,
+            work: vec![0.0; 6 * d],
+        }
+    }
+
+    /// `N`, the index of the last control point.
+    pub fn big_n(&self) -> usize {
+        self.origin.len() - 1
+    }
+
+    /// The duration `t_{N+1} - t_3`, summed left to right.
+    pub fn duration(&self) -> f64 {
+        let mut s = 0.0;
+        for v in &self.h {
+            s += v;
+        }
+        s
+    }
+
+    /// Largest touched ratio if interval `i` had length `value` (NOTES 4).
+    pub fn ratio_with(&mut self, i: usize, value: f64, limits: &Limits) -> f64 {
+        let old = self.h[i];
+        self.h[i] = value;
+        let big_n = self.big_n();
+        let r = touched_ratio(&self.x, &self.h, self.d, big_n, i, limits, &mut self.work);
+        self.h[i] = old;
+        r
+    }
+
+    /// The absolute knots `t_0..t_{N+4}` (cumulative sums of the intervals).
+    pub fn knots(&self) -> Vec<f64> {
+        let mut t = Vec::with_capacity(self.h.len() + 1);
+        let mut acc = 0.0;
+        t.push(0.0);
+        for v in &self.h {
+            acc += v;
+            t.push(acc);
+        }
+        // The clamped end: make t_{N+1}..t_{N+4} exactly equal.
+        let n = t.len();
+        for k in n - 3..n {
+            t[k] = t[n - 4];
+        }
+        t
+    }
+}
+
+/// Shrinks interval `i` (`3 <= i <= N`; the paper's knot `t_j` with `j = i + 1`) as far as its
+/// touched constraints allow, keeping every one of them feasible.
+///
+/// Precondition: the state is feasible (every ratio `<= 1`) and `h[i] >= eta`.
+/// Guarantee: afterwards it is still feasible, `eta <= h[i] <=` its old value, and unless the
+/// result is `AtFloor`, a touched constraint has ratio in `[1 - eps, 1]` (or bisection ran out
+/// of representable midpoints, which leaves the feasible end). `evals` counts constraint
+/// evaluations.
+pub fn relax_interval(state: &mut KnotState, i: usize, limits: &Limits, eta: f64, eps: f64, evals: &mut u64) -> Relaxed {
+    let h0 = state.h[i];
+    let r0 = state.ratio_with(i, h0, limits);
+    *evals += 1;
+    if r0 >= 1.0 - eps {
+        return Relaxed::Binding;
+    }
+    if h0 <= eta {
+        return Relaxed::AtFloor;
+    }
+    let r_eta = state.ratio_with(i, eta, limits);
+    *evals += 1;
+    if r_eta <= 1.0 {
+        state.h[i] = eta;
+        return Relaxed::AtFloor;
+    }
+    // One-sided bisection: `hi` is always feasible, `lo` never.
+    let (mut lo, mut hi) = (eta, h0);
+    for _ in 0..MAX_BISECTION_STEPS {
+        let mid = 0.5 * (lo + hi);
+        if !(lo < mid && mid < hi) {
+            break;
+        }
+        let r = state.ratio_with(i, mid, limits);
+        *evals += 1;
+        if r <= 1.0 {
+            hi = mid;
+            if r >= 1.0 - eps {
+                break;
+            }
+        } else {
+            lo = mid;
+        }
+    }
+    state.h[i] = hi;
+    Relaxed::Shrunk
+}
