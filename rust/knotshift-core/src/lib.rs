@@ -11,11 +11,13 @@
 //! - [`plan`]: the offline planner that strings them together.
 //! - [`quadratic`]: the velocity-only quadratic spline in closed form (12).
 //! - [`extrema`]: exact maxima of velocity and acceleration of a planned spline.
+//! - [`paths`]: the named example paths shared by tests, benches and the demo.
 
 pub mod bspline;
 pub mod constraints;
 pub mod error;
 pub mod extrema;
+pub mod paths;
 pub mod plan;
 pub mod quadratic;
 pub mod removal;

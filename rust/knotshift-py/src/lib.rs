@@ -184,6 +184,35 @@ fn plan_quadratic(py: Python<'_>, points: PyReadonlyArray2<'_, f64>, vmax: PyRea
     Ok(PyBSpline { inner })
 }
 
+/// A named example path (see `knotshift_core::paths`), row-major `m x d` as an array.
+#[pyfunction]
+#[pyo3(signature = (name, m, dim = 2, seed = 0, size = 1.0))]
+fn example_path<'py>(py: Python<'py>, name: &str, m: usize, dim: usize, seed: u64, size: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    use core::paths;
+    if m < 2 {
+        return Err(ParameterError::new_err(format!("m = {m}: an example path needs at least 2 points")));
+    }
+    let (data, d) = match name {
+        "triangle" => (paths::triangle(m), 2),
+        "circle" => (paths::circle(m, size), 2),
+        "figure_eight" => (paths::figure_eight(m, size), 2),
+        "zigzag" => (paths::zigzag(m, 4, size, 0.2 * size), 2),
+        "random_smooth" => {
+            if dim == 0 {
+                return Err(ParameterError::new_err("dim = 0: must be at least 1"));
+            }
+            (paths::random_smooth(m, dim, seed), dim)
+        }
+        "cam_like" => (paths::cam_like(m), 2),
+        other => {
+            return Err(ParameterError::new_err(format!(
+                "name = '{other}': unknown example path; expected one of triangle, circle, figure_eight, zigzag, random_smooth, cam_like"
+            )))
+        }
+    };
+    Ok(rows(py, data, d))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -198,5 +227,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBSpline>()?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan_quadratic, m)?)?;
+    m.add_function(wrap_pyfunction!(example_path, m)?)?;
     Ok(())
 }

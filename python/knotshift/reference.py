@@ -1,0 +1,557 @@
+"""The planner in plain NumPy: the specification the Rust core is held to.
+
+Every step of :func:`knotshift.plan` is written out here as readably as the arithmetic allows,
+with the paper's equation numbers (Hoffmann & Sauer, "A spline optimization problem from
+robotics", 2006, and ``shared/paper/NOTES.md``). The parity tests run both implementations on the
+same inputs and require the same knots, durations and removed points. The operations are done in
+the same order as in Rust (sums of knot intervals left to right, Euclidean norms by a sequential
+sum of squares), so the two agree to rounding, not merely to a tolerance.
+
+Notation: programmed points ``p_0..p_{M-1}``; control points ``x_0..x_N`` with ``N = M + 3``
+(first and last point tripled, NOTES 1); knots ``t_0..t_{N+4}``; the planner keeps the
+*intervals* ``h[i] = t_{i+1} - t_i`` (``N + 4`` of them, zero at the clamped ends) so that
+shrinking one interval moves every later knot with it (NOTES 3).
+
+This module needs NumPy only (no native code), except :meth:`ReferencePlan.to_trajectory`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+#: Relative decrease of the duration below which the sweeps stop.
+CONVERGENCE_TOL = 1e-9
+#: Hard cap on bisection steps for one interval.
+MAX_BISECTION_STEPS = 200
+#: Samples per changed curve piece in the removal's tolerance check (ends included).
+SAMPLES_PER_PIECE = 16
+
+
+# --------------------------------------------------------------------------------------------
+# B-splines
+# --------------------------------------------------------------------------------------------
+
+
+def derivative_control_points(
+    knots: Any, control_points: Any, degree: int = 3
+) -> list[np.ndarray]:
+    r"""The paper's derivative control points, (5) and (6) and on.
+
+    :math:`x^{(m)}_j = (x^{(m-1)}_j - x^{(m-1)}_{j-1}) / (t_{j+p+1-m} - t_j)` for
+    ``j = m..N``, ``m = 1..p``, with :math:`x^{(0)} = x`. For the cubic: (5)
+    :math:`x^{(1)}_j = (x_j - x_{j-1})/(t_{j+3} - t_j)`, (6)
+    :math:`x^{(2)}_j = (x^{(1)}_j - x^{(1)}_{j-1})/(t_{j+2} - t_j)`, and the jerk coefficients
+    :math:`x^{(3)}_j`; :math:`\dot x = 3\sum x^{(1)}_j N^2_j`, :math:`\ddot x = 6 \sum x^{(2)}_j
+    N^1_j`. Entry ``m - 1`` has shape ``(N + 1 - m, d)``. A zero denominator gives a zero row.
+    """
+    t = np.asarray(knots, dtype=np.float64)
+    prev = np.asarray(control_points, dtype=np.float64)
+    p = degree
+    out = []
+    for m in range(1, p + 1):
+        rows = []
+        for r in range(prev.shape[0] - 1):
+            j = m + r
+            den = t[j + p + 1 - m] - t[j]
+            rows.append((prev[r + 1] - prev[r]) / den if den > 0 else np.zeros_like(prev[r]))
+        cur = np.array(rows).reshape(len(rows), *prev.shape[1:])
+        out.append(cur)
+        prev = cur
+    return out
+
+
+def find_span(knots: np.ndarray, degree: int, n: int, t: float) -> int:
+    """Index ``s`` with ``t_s <= t < t_{s+1}`` (the last non-empty span at the right end)."""
+    s = degree + int(np.searchsorted(knots[degree + 1 : n + 1], t, side="right"))
+    return min(s, n - 1)
+
+
+def de_boor(knots: np.ndarray, cps: np.ndarray, degree: int, s: int, t: float) -> np.ndarray:
+    """De Boor's algorithm with the polynomial piece of span ``s``."""
+    p = degree
+    work = [cps[s - p + r].copy() for r in range(p + 1)]
+    for level in range(1, p + 1):
+        for r in range(p, level - 1, -1):
+            i = s - p + r
+            left, right = knots[i], knots[i + p + 1 - level]
+            den = right - left
+            alpha = (t - left) / den if den > 0 else 0.0
+            work[r] = (1.0 - alpha) * work[r - 1] + alpha * work[r]
+    return work[p]
+
+
+def derivative_spline(
+    knots: np.ndarray, cps: np.ndarray, degree: int
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """The derivative as a spline of degree ``p - 1`` on ``t_1..t_{N+p}`` (standard scaling)."""
+    p = degree
+    coef = np.zeros((cps.shape[0] - 1, cps.shape[1]))
+    for j in range(cps.shape[0] - 1):
+        den = knots[j + p + 1] - knots[j + 1]
+        if den > 0:
+            coef[j] = p / den * (cps[j + 1] - cps[j])
+    return knots[1:-1], coef, p - 1
+
+
+def evaluate(knots: Any, control_points: Any, t: Any, nu: int = 0, degree: int = 3) -> np.ndarray:
+    """The ``nu``-th derivative at the times ``t`` (inside the domain), shape ``(len(t), d)``."""
+    k = np.asarray(knots, dtype=np.float64)
+    c = np.asarray(control_points, dtype=np.float64)
+    c = c.reshape(c.shape[0], -1)
+    p = degree
+    ts = np.atleast_1d(np.asarray(t, dtype=np.float64))
+    if nu > p:
+        return np.zeros((ts.size, c.shape[1]))
+    for _ in range(nu):
+        k, c, p = derivative_spline(k, c, p)
+    n = c.shape[0]
+    return np.array([de_boor(k, c, p, find_span(k, p, n, float(x)), float(x)) for x in ts])
+
+
+def greville(knots: Any, degree: int = 3) -> np.ndarray:
+    r"""Greville abscissae :math:`\xi_j = (t_{j+1} + \dots + t_{j+p}) / p`, ``j = 0..N``."""
+    t = np.asarray(knots, dtype=np.float64)
+    n = t.size - degree - 1
+    return np.array([t[j + 1 : j + degree + 1].sum() / degree for j in range(n)])
+
+
+# --------------------------------------------------------------------------------------------
+# Constraints of problem (8), as ratios value / bound (feasible: <= 1)
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Bounds divided by the factors of (8): ``vlim = V / 3``, ``alim = A / 6``."""
+
+    norm: str
+    vlim: np.ndarray
+    alim: np.ndarray
+
+    @staticmethod
+    def make(vmax: Any, amax: Any, norm: str, d: int) -> Limits:
+        v = np.atleast_1d(np.asarray(vmax, dtype=np.float64))
+        a = np.atleast_1d(np.asarray(amax, dtype=np.float64))
+        if norm == "axis":
+            v = np.broadcast_to(v, (d,)).copy()
+            a = np.broadcast_to(a, (d,)).copy()
+        elif norm != "euclidean" or v.size != 1 or a.size != 1:
+            raise ValueError(f"norm = {norm!r} with vmax {v.shape}, amax {a.shape}")
+        if not (np.all(np.isfinite(v)) and np.all(v > 0) and np.all(np.isfinite(a)) and np.all(a > 0)):
+            raise ValueError("bounds must be positive finite numbers")
+        return Limits(norm, v / 3.0, a / 6.0)
+
+
+def norm_ratio(v: np.ndarray, lim: np.ndarray, norm: str) -> float:
+    """``|v| / lim``: per axis the largest ``|v_i| / lim_i``; Euclidean ``sqrt(sum v_i^2) / lim``
+    with the squares summed left to right."""
+    if norm == "axis":
+        return float(np.max(np.abs(v) / lim))
+    s = 0.0
+    for c in v.tolist():
+        s += c * c
+    return math.sqrt(s) / float(lim[0])
+
+
+def span(h: list[float], a: int, b: int) -> float:
+    """``t_b - t_a`` as the left-to-right sum ``h[a] + ... + h[b-1]``."""
+    s = h[a]
+    for v in h[a + 1 : b]:
+        s += v
+    return s
+
+
+def first_derivative_point(x: list[np.ndarray], h: list[float], k: int) -> np.ndarray:
+    """(5): ``x^(1)_k = (x_k - x_{k-1}) / (t_{k+3} - t_k)``."""
+    return (x[k] - x[k - 1]) / span(h, k, k + 3)
+
+
+def second_derivative_point(
+    x1_prev: np.ndarray, x1_k: np.ndarray, h: list[float], k: int
+) -> np.ndarray:
+    """(6): ``x^(2)_k = (x^(1)_k - x^(1)_{k-1}) / (t_{k+2} - t_k)``."""
+    return (x1_k - x1_prev) / span(h, k, k + 2)
+
+
+def all_ratios(x: list[np.ndarray], h: list[float], limits: Limits) -> tuple[float, float]:
+    """Largest velocity ratio (``k = 1..N``) and acceleration ratio (``k = 2..N``)."""
+    big_n = len(x) - 1
+    rv = ra = 0.0
+    prev = None
+    for k in range(1, big_n + 1):
+        cur = first_derivative_point(x, h, k)
+        rv = max(rv, norm_ratio(cur, limits.vlim, limits.norm))
+        if k >= 2:
+            acc = second_derivative_point(prev, cur, h, k)
+            ra = max(ra, norm_ratio(acc, limits.alim, limits.norm))
+        prev = cur
+    return rv, ra
+
+
+def touched_ratio(x: list[np.ndarray], h: list[float], i: int, limits: Limits) -> float:
+    """Largest ratio among the constraints interval ``h[i]`` touches (NOTES 4): ``x^(1)_k`` for
+    ``k = i-2..i`` and ``x^(2)_k`` for ``k = i-2..i+1``, clipped to ``1..N`` and ``2..N``."""
+    big_n = len(x) - 1
+    lo1 = i - 3 if i >= 4 else 1
+    hi1 = min(i + 1, big_n)
+    x1 = {k: first_derivative_point(x, h, k) for k in range(lo1, hi1 + 1)}
+    m = 0.0
+    for k in range(max(i - 2, 1), min(i, big_n) + 1):
+        m = max(m, norm_ratio(x1[k], limits.vlim, limits.norm))
+    for k in range(max(i - 2, 2, lo1 + 1), min(i + 1, big_n) + 1):
+        acc = second_derivative_point(x1[k - 1], x1[k], h, k)
+        m = max(m, norm_ratio(acc, limits.alim, limits.norm))
+    return m
+
+
+# --------------------------------------------------------------------------------------------
+# The planner's steps
+# --------------------------------------------------------------------------------------------
+
+
+def dedupe_points(points: np.ndarray) -> tuple[np.ndarray, list[int], list[int]]:
+    """Merge exactly repeated consecutive rows. Returns kept rows, their input indices, and the
+    dropped indices."""
+    keep = [0]
+    merged = []
+    for r in range(1, points.shape[0]):
+        if np.array_equal(points[r], points[r - 1]):
+            merged.append(r)
+        else:
+            keep.append(r)
+    if len(keep) < 2:
+        raise ValueError("all points are identical; there is no motion to plan")
+    return points[keep], keep, merged
+
+
+def tripled_control_points(points: np.ndarray) -> tuple[list[np.ndarray], list[int]]:
+    """NOTES 1: ``x_0 = x_1 = x_2 = p_0``, interior points, ``x_{N-2} = x_{N-1} = x_N = p_{M-1}``,
+    so that velocity and acceleration vanish at both ends."""
+    m = points.shape[0]
+    x = [points[0].copy(), points[0].copy()] + [points[r].copy() for r in range(m)]
+    x += [points[m - 1].copy(), points[m - 1].copy()]
+    origin = [0, 0, *range(m), m - 1, m - 1]
+    return x, origin
+
+
+def initial_intervals(x: list[np.ndarray], limits: Limits, eta: float) -> list[float]:
+    """NOTES 2 and section 3: clamped uniform knots ``h_3 = ... = h_N = lambda`` with the smallest
+    ``lambda`` making the bounds hold (velocity scales with ``1/lambda``, acceleration with
+    ``1/lambda^2``) and every interval at least ``eta``."""
+    big_n = len(x) - 1
+    h = [0.0] * 3 + [1.0] * (big_n - 2) + [0.0] * 3
+    rv, ra = all_ratios(x, h, limits)
+    lam = max(max(rv, math.sqrt(ra)), eta)
+    for _ in range(64):
+        if not math.isfinite(lam):
+            break
+        h = [0.0] * 3 + [lam] * (big_n - 2) + [0.0] * 3
+        rv, ra = all_ratios(x, h, limits)
+        if rv <= 1.0 and ra <= 1.0:
+            return h
+        lam *= 1.0 + 4.0 * np.finfo(np.float64).eps
+    raise ValueError("no finite uniform stretch makes the bounds hold")
+
+
+@dataclass
+class State:
+    """Control points (one row per entry), intervals, and each control point's programmed index."""
+
+    x: list[np.ndarray]
+    h: list[float]
+    origin: list[int]
+    evals: int = 0
+
+    @property
+    def big_n(self) -> int:
+        return len(self.x) - 1
+
+    def duration(self) -> float:
+        s = 0.0
+        for v in self.h:
+            s += v
+        return s
+
+    def ratio_with(self, i: int, value: float, limits: Limits) -> float:
+        """Touched ratio if ``h[i]`` were ``value``."""
+        old = self.h[i]
+        self.h[i] = value
+        r = touched_ratio(self.x, self.h, i, limits)
+        self.h[i] = old
+        self.evals += 1
+        return r
+
+    def knots(self) -> np.ndarray:
+        t = [0.0]
+        acc = 0.0
+        for v in self.h:
+            acc += v
+            t.append(acc)
+        return np.array(t)
+
+
+def relax_interval(state: State, i: int, limits: Limits, eta: float, eps: float) -> str:
+    """Section 3, (13): shrink ``h[i]`` (the paper's knot ``t_j``, ``j = i + 1``) by one-sided
+    bisection (NOTES 7) until a touched constraint is within ``eps`` of its bound, or to ``eta``.
+
+    Returns ``"binding"`` (nothing to gain), ``"shrunk"`` or ``"floor"`` (at ``eta``).
+    """
+    h0 = state.h[i]
+    if state.ratio_with(i, h0, limits) >= 1.0 - eps:
+        return "binding"
+    if h0 <= eta:
+        return "floor"
+    if state.ratio_with(i, eta, limits) <= 1.0:
+        state.h[i] = eta
+        return "floor"
+    lo, hi = eta, h0  # hi is always feasible, lo never
+    for _ in range(MAX_BISECTION_STEPS):
+        mid = 0.5 * (lo + hi)
+        if not (lo < mid < hi):
+            break
+        r = state.ratio_with(i, mid, limits)
+        if r <= 1.0:
+            hi = mid
+            if r >= 1.0 - eps:
+                break
+        else:
+            lo = mid
+    state.h[i] = hi
+    return "shrunk"
+
+
+def distance_to_polyline(q: np.ndarray, points: np.ndarray, lo: int, hi: int) -> float:
+    """Distance from ``q`` to the polyline through ``points[lo..=hi]``."""
+    if lo == hi:
+        s = 0.0
+        for c in (q - points[lo]).tolist():
+            s += c * c
+        return math.sqrt(s)
+    best = math.inf
+    for k in range(lo, hi):
+        a, b = points[k], points[k + 1]
+        vv = wv = 0.0
+        for vi, wi in zip((b - a).tolist(), (q - a).tolist()):
+            vv += vi * vi
+            wv += wi * vi
+        tau = min(max(wv / vv, 0.0), 1.0) if vv > 0 else 0.0
+        s = 0.0
+        for qi, ai, bi in zip(q.tolist(), a.tolist(), b.tolist()):
+            r = qi - ai - tau * (bi - ai)
+            s += r * r
+        best = min(best, math.sqrt(s))
+    return best
+
+
+def eval_piece(x: list[np.ndarray], h: list[float], s: int, tau: float) -> np.ndarray:
+    """The cubic piece on ``[t_s, t_{s+1}]`` at ``t_s + tau`` by de Boor, from ``x_{s-3..s}``
+    and knots relative to ``t_s``."""
+    u = [
+        -(h[s - 2] + h[s - 1]),
+        -h[s - 1],
+        0.0,
+        h[s],
+        h[s] + h[s + 1],
+        h[s] + h[s + 1] + h[s + 2],
+    ]
+    work = [x[s - 3 + r].copy() for r in range(4)]
+    for level in range(1, 4):
+        for r in range(3, level - 1, -1):
+            left, right = u[r - 1], u[r + 3 - level]
+            den = right - left
+            alpha = (tau - left) / den if den > 0 else 0.0
+            work[r] = (1.0 - alpha) * work[r - 1] + alpha * work[r]
+    return work[3]
+
+
+def removable(state: State, j: int) -> bool:
+    """The tripled end points ``x_0..x_2`` and ``x_{N-2}..x_N`` are never removed."""
+    return 3 <= j and j + 3 <= state.big_n
+
+
+def try_remove(
+    state: State,
+    j: int,
+    limits: Limits,
+    tolerance: float | None,
+    points: np.ndarray,
+) -> bool:
+    """NOTES 8: remove knot ``t_j`` and control point ``x_j`` (merging ``h_{j-1}`` and ``h_j``)
+    if every changed constraint still holds and, with a tolerance, every changed curve piece
+    stays within it of the programmed polyline (measured on samples). Applies it if accepted."""
+    x = state.x[:j] + state.x[j + 1 :]
+    h = state.h[: j - 1] + [state.h[j - 1] + state.h[j]] + state.h[j + 1 :]
+    origin = state.origin[:j] + state.origin[j + 1 :]
+    n_new = len(x) - 1
+    state.evals += 1
+    # Changed constraints: x^(1)_k, k = j-3..j, and x^(2)_k, k = j-3..j+1.
+    k_lo = max(j - 4, 1)
+    prev = None
+    for k in range(k_lo, min(j + 1, n_new) + 1):
+        x1 = first_derivative_point(x, h, k)
+        if j - 3 <= k <= j and norm_ratio(x1, limits.vlim, limits.norm) > 1.0:
+            return False
+        if k > k_lo and k >= 2 and k >= j - 3:
+            x2 = second_derivative_point(prev, x1, h, k)
+            if norm_ratio(x2, limits.alim, limits.norm) > 1.0:
+                return False
+        prev = x1
+    if tolerance is not None:
+        # The polyline between the programmed points of the window's control points.
+        lo = origin[max(j - 7, 0)]
+        hi = origin[min(j + 3, n_new)]
+        for s in range(max(j - 3, 3), min(j + 2, n_new) + 1):
+            for step in range(SAMPLES_PER_PIECE + 1):
+                tau = h[s] * (step / SAMPLES_PER_PIECE)
+                q = eval_piece(x, h, s, tau)
+                if distance_to_polyline(q, points, lo, hi) > tolerance:
+                    return False
+    state.x, state.h, state.origin = x, h, origin
+    return True
+
+
+# --------------------------------------------------------------------------------------------
+# The planner
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class ReferencePlan:
+    """What :func:`plan` returns: plain arrays and numbers."""
+
+    knots: np.ndarray
+    control_points: np.ndarray
+    stats: dict[str, Any]
+    removed_points: list[int] = field(default_factory=list)
+    merged_points: list[int] = field(default_factory=list)
+
+    @property
+    def duration(self) -> float:
+        return float(self.knots[-1] - self.knots[0])
+
+    def to_trajectory(self) -> Any:
+        """The result as a :class:`knotshift.BSpline` (needs the native module)."""
+        from ._bspline import BSpline
+
+        return BSpline(self.knots, self.control_points, 3)
+
+
+def plan(
+    points: Any,
+    vmax: Any,
+    amax: Any,
+    *,
+    eta: float = 0.005,
+    eps: float = 1e-6,
+    remove_knots: bool = True,
+    tolerance: float | None = None,
+    norm: str = "axis",
+    max_sweeps: int = 1000,
+) -> ReferencePlan:
+    """The same algorithm and signature as :func:`knotshift.plan`, in NumPy.
+
+    1. Merge repeated points, triple the ends (NOTES 1).
+    2. Uniform knots stretched until feasible (NOTES 2).
+    3. Sweep ``i = 3..N`` (the paper's ``j = i + 1 = 4..N+1``; the last interval is shrunk too):
+       relax each interval (13); where it reaches ``eta``, try knot removal (NOTES 8) and, if
+       accepted, relax the merged interval again.
+    4. Stop when a sweep removes nothing and shortens the motion by ``<= 1e-9`` relative.
+    """
+    started = time.perf_counter()
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[0] < 2 or not np.all(np.isfinite(pts)):
+        raise ValueError("points must be a finite (M, d) array with M >= 2")
+    if not (eta > 0 and 0 < eps < 1 and max_sweeps >= 1):
+        raise ValueError("eta > 0, 0 < eps < 1, max_sweeps >= 1")
+    limits = Limits.make(vmax, amax, norm, pts.shape[1])
+    kept, index, merged = dedupe_points(pts)
+    x, origin = tripled_control_points(kept)
+    state = State(x, initial_intervals(x, limits, eta), origin)
+    initial = duration = state.duration()
+    sweeps = removed_total = 0
+    converged = False
+    for sweep in range(1, max_sweeps + 1):
+        removed_now = 0
+        i = 3
+        while i <= state.big_n:
+            outcome = relax_interval(state, i, limits, eta, eps)
+            j = i + 1
+            if (
+                outcome == "floor"
+                and remove_knots
+                and removable(state, j)
+                and try_remove(state, j, limits, tolerance, kept)
+            ):
+                removed_now += 1
+                continue
+            i += 1
+        sweeps = sweep
+        removed_total += removed_now
+        now = state.duration()
+        decrease = duration - now
+        duration = now
+        if removed_now == 0 and decrease <= CONVERGENCE_TOL * now:
+            converged = True
+            break
+    kept_rows = set(state.origin)
+    removed = [index[r] for r in range(len(index)) if r not in kept_rows]
+    stats = {
+        "initial_duration": initial,
+        "duration": duration,
+        "sweeps": sweeps,
+        "knots_removed": removed_total,
+        "constraint_evaluations": state.evals,
+        "converged": converged,
+        "wall_time": time.perf_counter() - started,
+    }
+    return ReferencePlan(state.knots(), np.array(state.x), stats, removed, merged)
+
+
+def plan_quadratic(points: Any, vmax: Any, *, norm: str = "axis") -> tuple[np.ndarray, np.ndarray]:
+    """(12) for the velocity-only quadratic spline; returns ``(knots, control_points)``.
+
+    ``t_{j+2} = max(t_{j+1}, t_j + c_j)``, ``c_j = 2 |x_j - x_{j-1}| / V``, and the clamped
+    end the larger of the last two constraints (see :func:`knotshift.plan_quadratic`).
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    x, _, _ = dedupe_points(pts)
+    if x.shape[0] == 2:
+        x = np.array([x[0], 0.5 * (x[0] + x[1]), x[1]])
+    v = np.atleast_1d(np.asarray(vmax, dtype=np.float64))
+    lim = np.broadcast_to(v, (x.shape[1],)) if norm == "axis" else v
+    big_n = x.shape[0] - 1
+
+    def c(j: int) -> float:
+        return 2.0 * norm_ratio(x[j] - x[j - 1], lim, norm)
+
+    t = [0.0] * (big_n + 4)
+    for j in range(1, big_n - 1):
+        t[j + 2] = max(t[j + 1], t[j] + c(j))
+    end = max(t[big_n - 1] + c(big_n - 1), t[big_n] + c(big_n))
+    for k in range(big_n + 1, big_n + 4):
+        t[k] = end
+    return np.array(t), x
+
+
+__all__ = [
+    "Limits",
+    "ReferencePlan",
+    "all_ratios",
+    "de_boor",
+    "derivative_control_points",
+    "evaluate",
+    "first_derivative_point",
+    "greville",
+    "initial_intervals",
+    "plan",
+    "plan_quadratic",
+    "relax_interval",
+    "second_derivative_point",
+    "touched_ratio",
+    "try_remove",
+]
