@@ -155,4 +155,7 @@ class BSpline:
     def __repr__(self) -> str:
         a, b = self.domain
         n = self.control_points.shape[0]
-        return f"BSpline(degree={self.degree}, dim={self.dim}, control_points={n}, domain=[{a:g}, {b:g}])"
+        return (
+            f"BSpline(degree={self.degree}, dim={self.dim}, control_points={n}, "
+            f"domain=[{a:g}, {b:g}])"
+        )

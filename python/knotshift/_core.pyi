@@ -1,6 +1,4 @@
 # Hand-written stub of the native module built from rust/knotshift-py.
-from typing import Optional
-
 import numpy as np
 import numpy.typing as npt
 
@@ -39,11 +37,9 @@ def plan(
     eta: float,
     eps: float,
     remove_knots: bool,
-    tolerance: Optional[float],
+    tolerance: float | None,
     norm: str,
     max_sweeps: int,
 ) -> tuple[BSpline, dict[str, float | int | bool], list[int], list[int]]: ...
 def plan_quadratic(points: _F2, vmax: _F1, norm: str) -> BSpline: ...
-def example_path(
-    name: str, m: int, dim: int = 2, seed: int = 0, size: float = 1.0
-) -> _F2: ...
+def example_path(name: str, m: int, dim: int = 2, seed: int = 0, size: float = 1.0) -> _F2: ...

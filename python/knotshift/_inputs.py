@@ -15,7 +15,7 @@ from ._core import ParameterError, ShapeError
 
 
 def as_float_array(value: Any, name: str) -> np.ndarray:
-    """``np.asarray(value, float64)``, raising :class:`ShapeError` for ragged or non-numeric input."""
+    """``np.asarray(value, float64)``; :class:`ShapeError` for ragged or non-numeric input."""
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -28,7 +28,9 @@ def as_points(points: Any, name: str = "points") -> np.ndarray:
     arr = as_float_array(points, name)
     if arr.ndim != 2:
         hint = " (for a 1-D path pass points.reshape(-1, 1))" if arr.ndim == 1 else ""
-        raise ShapeError(f"{name}: must be a 2-D array of shape (M, d), got shape {arr.shape}{hint}")
+        raise ShapeError(
+            f"{name}: must be a 2-D array of shape (M, d), got shape {arr.shape}{hint}"
+        )
     return np.ascontiguousarray(arr)
 
 

@@ -196,7 +196,8 @@ class Trajectory(BSpline):
     def __repr__(self) -> str:
         s = self.stats
         return (
-            f"Trajectory(duration={self.duration:.6g} s, dim={self.dim}, points={len(self.points)}, "
+            f"Trajectory(duration={self.duration:.6g} s, dim={self.dim}, "
+            f"points={len(self.points)}, "
             f"control_points={self.control_points.shape[0]}, norm={self.norm!r}, "
             f"initial_duration={s.initial_duration:.6g} s, sweeps={s.sweeps}, "
             f"knots_removed={s.knots_removed}, converged={s.converged})"

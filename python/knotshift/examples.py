@@ -52,4 +52,12 @@ def cam_like(m: int = 10_000) -> np.ndarray:
     return _core.example_path("cam_like", m)
 
 
-__all__ = ["DEFAULT_BOUNDS", "cam_like", "circle", "figure_eight", "random_smooth", "triangle", "zigzag"]
+__all__ = [
+    "DEFAULT_BOUNDS",
+    "cam_like",
+    "circle",
+    "figure_eight",
+    "random_smooth",
+    "triangle",
+    "zigzag",
+]

@@ -37,9 +37,7 @@ SAMPLES_PER_PIECE = 16
 # --------------------------------------------------------------------------------------------
 
 
-def derivative_control_points(
-    knots: Any, control_points: Any, degree: int = 3
-) -> list[np.ndarray]:
+def derivative_control_points(knots: Any, control_points: Any, degree: int = 3) -> list[np.ndarray]:
     r"""The paper's derivative control points, (5) and (6) and on.
 
     :math:`x^{(m)}_j = (x^{(m-1)}_j - x^{(m-1)}_{j-1}) / (t_{j+p+1-m} - t_j)` for
@@ -142,9 +140,26 @@ class Limits:
             a = np.broadcast_to(a, (d,)).copy()
         elif norm != "euclidean" or v.size != 1 or a.size != 1:
             raise ValueError(f"norm = {norm!r} with vmax {v.shape}, amax {a.shape}")
-        if not (np.all(np.isfinite(v)) and np.all(v > 0) and np.all(np.isfinite(a)) and np.all(a > 0)):
+        if not (
+            np.all(np.isfinite(v)) and np.all(v > 0) and np.all(np.isfinite(a)) and np.all(a > 0)
+        ):
             raise ValueError("bounds must be positive finite numbers")
         return Limits(norm, v / 3.0, a / 6.0)
+
+
+def _speed_bound(self: Limits) -> float:
+    """Upper bound on the Euclidean speed of a motion within the limits: ``V`` (Euclidean) or
+    ``sqrt(sum V_i^2)`` (per axis), summed left to right."""
+    if self.norm == "euclidean":
+        return 3.0 * float(self.vlim[0])
+    s = 0.0
+    for v in self.vlim.tolist():
+        w = 3.0 * v
+        s += w * w
+    return math.sqrt(s)
+
+
+Limits.speed_bound = _speed_bound  # type: ignore[attr-defined]
 
 
 def norm_ratio(v: np.ndarray, lim: np.ndarray, norm: str) -> float:
@@ -265,7 +280,14 @@ class State:
     x: list[np.ndarray]
     h: list[float]
     origin: list[int]
+    #: Per piece ``s`` (indexed like ``h``): changed by an accepted removal under a contour
+    #: tolerance, so later knot shifts must keep it within the tolerance.
+    guarded: list[bool] = field(default_factory=list)
     evals: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.guarded:
+            self.guarded = [False] * len(self.h)
 
     @property
     def big_n(self) -> int:
@@ -286,6 +308,17 @@ class State:
         self.evals += 1
         return r
 
+    def guarded_within(self, i: int, value: float, contour: Contour) -> bool:
+        """With ``h[i] = value``, is every guarded piece ``s = i-2..i+2`` within tolerance?"""
+        pieces = [s for s in range(max(i - 2, 3), min(i + 2, self.big_n) + 1) if self.guarded[s]]
+        if not pieces:
+            return True
+        old = self.h[i]
+        self.h[i] = value
+        ok = all(contour.piece_within(self.x, self.h, self.origin, s) for s in pieces)
+        self.h[i] = old
+        return ok
+
     def knots(self) -> np.ndarray:
         t = [0.0]
         acc = 0.0
@@ -295,9 +328,12 @@ class State:
         return np.array(t)
 
 
-def relax_interval(state: State, i: int, limits: Limits, eta: float, eps: float) -> str:
+def relax_interval(
+    state: State, i: int, limits: Limits, eta: float, eps: float, contour: Contour | None = None
+) -> str:
     """Section 3, (13): shrink ``h[i]`` (the paper's knot ``t_j``, ``j = i + 1``) by one-sided
     bisection (NOTES 7) until a touched constraint is within ``eps`` of its bound, or to ``eta``.
+    Next to a removed knot (with a contour tolerance) the guarded pieces must stay within it.
 
     Returns ``"binding"`` (nothing to gain), ``"shrunk"`` or ``"floor"`` (at ``eta``).
     """
@@ -306,7 +342,13 @@ def relax_interval(state: State, i: int, limits: Limits, eta: float, eps: float)
         return "binding"
     if h0 <= eta:
         return "floor"
-    if state.ratio_with(i, eta, limits) <= 1.0:
+
+    def feasible(value: float) -> tuple[bool, float]:
+        r = state.ratio_with(i, value, limits)
+        ok = r <= 1.0 and (contour is None or state.guarded_within(i, value, contour))
+        return ok, r
+
+    if feasible(eta)[0]:
         state.h[i] = eta
         return "floor"
     lo, hi = eta, h0  # hi is always feasible, lo never
@@ -314,8 +356,8 @@ def relax_interval(state: State, i: int, limits: Limits, eta: float, eps: float)
         mid = 0.5 * (lo + hi)
         if not (lo < mid < hi):
             break
-        r = state.ratio_with(i, mid, limits)
-        if r <= 1.0:
+        ok, r = feasible(mid)
+        if ok:
             hi = mid
             if r >= 1.0 - eps:
                 break
@@ -369,21 +411,71 @@ def eval_piece(x: list[np.ndarray], h: list[float], s: int, tau: float) -> np.nd
     return work[3]
 
 
+#: Golden-section steps refining the distance between two samples.
+REFINE_STEPS = 40
+
+
+@dataclass(frozen=True)
+class Contour:
+    """The contour tolerance: pieces changed by a removal must stay within ``tol`` of the
+    polyline through ``points``. ``speed`` bounds the Euclidean speed of a feasible motion."""
+
+    tol: float
+    points: np.ndarray
+    speed: float
+
+    def piece_within(self, x: list[np.ndarray], h: list[float], origin: list[int], s: int) -> bool:
+        """Piece ``s`` within tolerance of the polyline through the programmed points of
+        ``x_{s-4..s+1}``: measured at ``SAMPLES_PER_PIECE + 1`` samples; between two samples the
+        distance exceeds their mean by at most ``speed * dtau / 2``, and where that could break
+        the tolerance a golden-section search finds the largest distance between them (the
+        distance to a polyline peaks sharply where the nearest segment changes)."""
+        lo = origin[max(s - 4, 0)]
+        hi = origin[min(s + 1, len(origin) - 1)]
+        hs = h[s]
+        dtau = hs / SAMPLES_PER_PIECE
+
+        def dist(tau: float) -> float:
+            return distance_to_polyline(eval_piece(x, h, s, tau), self.points, lo, hi)
+
+        prev = 0.0
+        for step in range(SAMPLES_PER_PIECE + 1):
+            tau = hs * (step / SAMPLES_PER_PIECE)
+            cur = dist(tau)
+            if cur > self.tol:
+                return False
+            if step > 0 and 0.5 * (prev + cur) + 0.5 * self.speed * dtau > self.tol:
+                g = 0.5 * (math.sqrt(5.0) - 1.0)
+                a, b = hs * ((step - 1) / SAMPLES_PER_PIECE), tau
+                c, e = b - g * (b - a), a + g * (b - a)
+                fc, fe = dist(c), dist(e)
+                for _ in range(REFINE_STEPS):
+                    if max(fc, fe) > self.tol:
+                        return False
+                    if fc > fe:
+                        b, e, fe = e, c, fc
+                        c = b - g * (b - a)
+                        fc = dist(c)
+                    else:
+                        a, c, fc = c, e, fe
+                        e = a + g * (b - a)
+                        fe = dist(e)
+                if max(fc, fe) > self.tol:
+                    return False
+            prev = cur
+        return True
+
+
 def removable(state: State, j: int) -> bool:
     """The tripled end points ``x_0..x_2`` and ``x_{N-2}..x_N`` are never removed."""
     return 3 <= j and j + 3 <= state.big_n
 
 
-def try_remove(
-    state: State,
-    j: int,
-    limits: Limits,
-    tolerance: float | None,
-    points: np.ndarray,
-) -> bool:
+def try_remove(state: State, j: int, limits: Limits, contour: Contour | None) -> bool:
     """NOTES 8: remove knot ``t_j`` and control point ``x_j`` (merging ``h_{j-1}`` and ``h_j``)
-    if every changed constraint still holds and, with a tolerance, every changed curve piece
-    stays within it of the programmed polyline (measured on samples). Applies it if accepted."""
+    if every changed constraint still holds and, with a contour tolerance, every changed curve
+    piece (``s = j-3..j+2``) stays within it (measured on samples); those pieces are then
+    guarded. Applies it if accepted."""
     x = state.x[:j] + state.x[j + 1 :]
     h = state.h[: j - 1] + [state.h[j - 1] + state.h[j]] + state.h[j + 1 :]
     origin = state.origin[:j] + state.origin[j + 1 :]
@@ -401,17 +493,16 @@ def try_remove(
             if norm_ratio(x2, limits.alim, limits.norm) > 1.0:
                 return False
         prev = x1
-    if tolerance is not None:
-        # The polyline between the programmed points of the window's control points.
-        lo = origin[max(j - 7, 0)]
-        hi = origin[min(j + 3, n_new)]
-        for s in range(max(j - 3, 3), min(j + 2, n_new) + 1):
-            for step in range(SAMPLES_PER_PIECE + 1):
-                tau = h[s] * (step / SAMPLES_PER_PIECE)
-                q = eval_piece(x, h, s, tau)
-                if distance_to_polyline(q, points, lo, hi) > tolerance:
-                    return False
-    state.x, state.h, state.origin = x, h, origin
+    changed = range(max(j - 3, 3), min(j + 2, n_new) + 1)
+    if contour is not None:
+        if not all(contour.piece_within(x, h, origin, s) for s in changed):
+            return False
+    guarded = state.guarded[: j - 1] + [state.guarded[j - 1] or state.guarded[j]]
+    guarded += state.guarded[j + 1 :]
+    if contour is not None:
+        for s in changed:
+            guarded[s] = True
+    state.x, state.h, state.origin, state.guarded = x, h, origin, guarded
     return True
 
 
@@ -472,6 +563,7 @@ def plan(
     kept, index, merged = dedupe_points(pts)
     x, origin = tripled_control_points(kept)
     state = State(x, initial_intervals(x, limits, eta), origin)
+    contour = None if tolerance is None else Contour(float(tolerance), kept, limits.speed_bound())
     initial = duration = state.duration()
     sweeps = removed_total = 0
     converged = False
@@ -479,13 +571,13 @@ def plan(
         removed_now = 0
         i = 3
         while i <= state.big_n:
-            outcome = relax_interval(state, i, limits, eta, eps)
+            outcome = relax_interval(state, i, limits, eta, eps, contour)
             j = i + 1
             if (
                 outcome == "floor"
                 and remove_knots
                 and removable(state, j)
-                and try_remove(state, j, limits, tolerance, kept)
+                and try_remove(state, j, limits, contour)
             ):
                 removed_now += 1
                 continue
@@ -539,6 +631,7 @@ def plan_quadratic(points: Any, vmax: Any, *, norm: str = "axis") -> tuple[np.nd
 
 
 __all__ = [
+    "Contour",
     "Limits",
     "ReferencePlan",
     "all_ratios",

@@ -37,7 +37,12 @@ pub const MAX_DEGREE: usize = 7;
 impl BSpline {
     /// Validates and builds a clamped spline of degree `degree` from `knots` and the row-major
     /// `n x dim` array `control_points`.
-    pub fn new(degree: usize, knots: Vec<f64>, control_points: Vec<f64>, dim: usize) -> Result<Self> {
+    pub fn new(
+        degree: usize,
+        knots: Vec<f64>,
+        control_points: Vec<f64>,
+        dim: usize,
+    ) -> Result<Self> {
         if degree == 0 || degree > MAX_DEGREE {
             return Err(KnotshiftError::parameter(
                 "degree",
@@ -54,14 +59,20 @@ impl BSpline {
         if control_points.len() % dim != 0 {
             return Err(KnotshiftError::shape(
                 "control_points",
-                format!("length {} is not a multiple of d = {dim}", control_points.len()),
+                format!(
+                    "length {} is not a multiple of d = {dim}",
+                    control_points.len()
+                ),
             ));
         }
         let n = control_points.len() / dim;
         if n < degree + 1 {
             return Err(KnotshiftError::shape(
                 "control_points",
-                format!("has {n} rows; a clamped spline of degree {degree} needs at least {}", degree + 1),
+                format!(
+                    "has {n} rows; a clamped spline of degree {degree} needs at least {}",
+                    degree + 1
+                ),
             ));
         }
         if knots.len() != n + degree + 1 {
@@ -87,7 +98,12 @@ impl BSpline {
 
     /// Builds without validation; used for derivative splines, whose knot vectors may carry an
     /// interior multiplicity of `p + 1` (a jump of the derivative) where the parent had `p`.
-    pub(crate) fn from_parts_unchecked(degree: usize, knots: Vec<f64>, control_points: Vec<f64>, dim: usize) -> Self {
+    pub(crate) fn from_parts_unchecked(
+        degree: usize,
+        knots: Vec<f64>,
+        control_points: Vec<f64>,
+        dim: usize,
+    ) -> Self {
         BSpline {
             degree,
             dim,
@@ -126,7 +142,10 @@ impl BSpline {
     }
     /// Domain `[t_p, t_{N+1}]`.
     pub fn domain(&self) -> (f64, f64) {
-        (self.knots[self.degree], self.knots[self.num_control_points()])
+        (
+            self.knots[self.degree],
+            self.knots[self.num_control_points()],
+        )
     }
 
     /// The derivative as a spline of degree `p - 1` on the knots `t_1..t_{N+p}` (standard
@@ -137,7 +156,12 @@ impl BSpline {
         let d = self.dim;
         let n = self.num_control_points();
         if p == 0 {
-            return BSpline::from_parts_unchecked(0, self.knots.clone(), vec![0.0; self.control_points.len()], d);
+            return BSpline::from_parts_unchecked(
+                0,
+                self.knots.clone(),
+                vec![0.0; self.control_points.len()],
+                d,
+            );
         }
         let mut coef = vec![0.0; (n - 1) * d];
         for j in 0..n - 1 {
@@ -145,7 +169,8 @@ impl BSpline {
             if den > 0.0 {
                 let f = p as f64 / den;
                 for i in 0..d {
-                    coef[j * d + i] = f * (self.control_points[(j + 1) * d + i] - self.control_points[j * d + i]);
+                    coef[j * d + i] =
+                        f * (self.control_points[(j + 1) * d + i] - self.control_points[j * d + i]);
                 }
             }
         }
@@ -235,7 +260,8 @@ impl BSpline {
                 let den = right - left;
                 let alpha = if den > 0.0 { (t - left) / den } else { 0.0 };
                 for c in 0..d {
-                    work[r * d + c] = (1.0 - alpha) * work[(r - 1) * d + c] + alpha * work[r * d + c];
+                    work[r * d + c] =
+                        (1.0 - alpha) * work[(r - 1) * d + c] + alpha * work[r * d + c];
                 }
             }
         }
@@ -274,7 +300,11 @@ impl BSpline {
             if t < a || t > b {
                 // Hold: position of the nearer end, derivatives zero.
                 if nu == 0 {
-                    let idx = if t < a { 0 } else { self.num_control_points() - 1 };
+                    let idx = if t < a {
+                        0
+                    } else {
+                        self.num_control_points() - 1
+                    };
                     row.copy_from_slice(self.control_point(idx));
                 }
                 continue;
@@ -293,7 +323,11 @@ pub fn validate_clamped_knots(knots: &[f64], p: usize) -> Result<()> {
             return Err(KnotshiftError::Knot {
                 index: i,
                 value: knots[i],
-                rule: format!("knots must be non-decreasing, but knots[{}] = {}", i - 1, knots[i - 1]),
+                rule: format!(
+                    "knots must be non-decreasing, but knots[{}] = {}",
+                    i - 1,
+                    knots[i - 1]
+                ),
             });
         }
     }
@@ -302,7 +336,11 @@ pub fn validate_clamped_knots(knots: &[f64], p: usize) -> Result<()> {
             return Err(KnotshiftError::Knot {
                 index: i,
                 value: knots[i],
-                rule: format!("the first p + 1 = {} knots must be equal (clamped start) to knots[0] = {}", p + 1, knots[0]),
+                rule: format!(
+                    "the first p + 1 = {} knots must be equal (clamped start) to knots[0] = {}",
+                    p + 1,
+                    knots[0]
+                ),
             });
         }
         if knots[len - 1 - i] != knots[len - 1] {
@@ -376,9 +414,18 @@ mod tests {
             let got = s.evaluate(&[t], 0, OutOfDomain::Error).unwrap();
             for c in 0..2 {
                 let want: f64 = (0..4)
-                    .map(|j| binom(3, j) * u.powi(j as i32) * (1. - u).powi(3 - j as i32) * cps[j * 2 + c])
+                    .map(|j| {
+                        binom(3, j)
+                            * u.powi(j as i32)
+                            * (1. - u).powi(3 - j as i32)
+                            * cps[j * 2 + c]
+                    })
                     .sum();
-                assert!((got[c] - want).abs() < 1e-14, "t={t} c={c} got={} want={want}", got[c]);
+                assert!(
+                    (got[c] - want).abs() < 1e-14,
+                    "t={t} c={c} got={} want={want}",
+                    got[c]
+                );
             }
         }
     }
@@ -394,7 +441,10 @@ mod tests {
                 let f = |x: f64| s.evaluate(&[x], nu - 1, OutOfDomain::Error).unwrap()[0];
                 let fd = (f(t + h) - f(t - h)) / (2.0 * h);
                 let d = s.evaluate(&[t], nu, OutOfDomain::Error).unwrap()[0];
-                assert!((fd - d).abs() < 1e-5 * (1.0 + d.abs()), "t={t} nu={nu} fd={fd} d={d}");
+                assert!(
+                    (fd - d).abs() < 1e-5 * (1.0 + d.abs()),
+                    "t={t} nu={nu} fd={fd} d={d}"
+                );
             }
         }
     }
@@ -425,11 +475,26 @@ mod tests {
     fn rejects_bad_knots() {
         let cps = vec![0.0; 5];
         let bad = |k: Vec<f64>| BSpline::new(3, k, cps.clone(), 1).unwrap_err();
-        assert!(matches!(bad(vec![0., 0., 0., 0., 0.5, 0.4, 1., 1., 1.]), KnotshiftError::Knot { index: 5, .. }));
-        assert!(matches!(bad(vec![0., 0., 0., 0.1, 0.5, 1., 1., 1., 1.]), KnotshiftError::Knot { index: 3, .. }));
-        assert!(matches!(bad(vec![0., 0., 0., 0., 0., 1., 1., 1., 1.]), KnotshiftError::Knot { index: 4, .. }));
-        assert!(matches!(bad(vec![0., 0., 0., 0., f64::NAN, 1., 1., 1., 1.]), KnotshiftError::NonFinite { .. }));
-        assert!(matches!(bad(vec![0., 0., 0., 0., 1., 1., 1.]), KnotshiftError::Shape { .. }));
+        assert!(matches!(
+            bad(vec![0., 0., 0., 0., 0.5, 0.4, 1., 1., 1.]),
+            KnotshiftError::Knot { index: 5, .. }
+        ));
+        assert!(matches!(
+            bad(vec![0., 0., 0., 0.1, 0.5, 1., 1., 1., 1.]),
+            KnotshiftError::Knot { index: 3, .. }
+        ));
+        assert!(matches!(
+            bad(vec![0., 0., 0., 0., 0., 1., 1., 1., 1.]),
+            KnotshiftError::Knot { index: 4, .. }
+        ));
+        assert!(matches!(
+            bad(vec![0., 0., 0., 0., f64::NAN, 1., 1., 1., 1.]),
+            KnotshiftError::NonFinite { .. }
+        ));
+        assert!(matches!(
+            bad(vec![0., 0., 0., 0., 1., 1., 1.]),
+            KnotshiftError::Shape { .. }
+        ));
     }
 
     #[test]

@@ -81,7 +81,12 @@ pub struct Limits {
     pub alim: Vec<f64>,
 }
 
-pub(crate) fn check_bound(arg: &'static str, values: &[f64], norm: Norm, dim: usize) -> Result<Vec<f64>> {
+pub(crate) fn check_bound(
+    arg: &'static str,
+    values: &[f64],
+    norm: Norm,
+    dim: usize,
+) -> Result<Vec<f64>> {
     match norm {
         Norm::Axis => {
             if values.len() != 1 && values.len() != dim {
@@ -98,7 +103,10 @@ pub(crate) fn check_bound(arg: &'static str, values: &[f64], norm: Norm, dim: us
             if values.len() != 1 {
                 return Err(KnotshiftError::shape(
                     arg,
-                    format!("has length {}; with norm='euclidean' it must be a scalar", values.len()),
+                    format!(
+                        "has length {}; with norm='euclidean' it must be a scalar",
+                        values.len()
+                    ),
                 ));
             }
         }
@@ -130,6 +138,22 @@ impl Limits {
             vlim: v.iter().map(|x| x / 3.0).collect(),
             alim: a.iter().map(|x| x / 6.0).collect(),
         })
+    }
+
+    /// An upper bound on the Euclidean speed `|x'(t)|` of any motion within the limits:
+    /// `V` (Euclidean) or `sqrt(sum V_i^2)` (per axis), summed left to right.
+    pub fn speed_bound(&self) -> f64 {
+        match self.norm {
+            Norm::Euclidean => 3.0 * self.vlim[0],
+            Norm::Axis => {
+                let mut s = 0.0;
+                for v in &self.vlim {
+                    let w = 3.0 * v;
+                    s += w * w;
+                }
+                s.sqrt()
+            }
+        }
     }
 
     /// `3 |x^(1)| / V`.
@@ -169,7 +193,13 @@ pub fn first_derivative_point(x: &[f64], h: &[f64], d: usize, k: usize, out: &mu
 /// Eq. (6): `x^(2)_k = (x^(1)_k - x^(1)_{k-1}) / (t_{k+2} - t_k)` from the two first-derivative
 /// points, written into `out`.
 #[inline]
-pub fn second_derivative_point(x1_prev: &[f64], x1_k: &[f64], h: &[f64], k: usize, out: &mut [f64]) {
+pub fn second_derivative_point(
+    x1_prev: &[f64],
+    x1_k: &[f64],
+    h: &[f64],
+    k: usize,
+    out: &mut [f64],
+) {
     let den = span(h, k, k + 2);
     for i in 0..out.len() {
         out[i] = (x1_k[i] - x1_prev[i]) / den;
@@ -200,7 +230,15 @@ pub fn all_ratios(x: &[f64], h: &[f64], d: usize, limits: &Limits) -> (f64, f64)
 /// The constraints that interval `h[i]` touches (NOTES 4): `x^(1)_k` for `k = i-2..=i` and
 /// `x^(2)_k` for `k = i-2..=i+1`, clipped to the valid ranges `1..=N` and `2..=N`. Returns the
 /// largest ratio among them. `work` needs `6 d` entries.
-pub fn touched_ratio(x: &[f64], h: &[f64], d: usize, big_n: usize, i: usize, limits: &Limits, work: &mut [f64]) -> f64 {
+pub fn touched_ratio(
+    x: &[f64],
+    h: &[f64],
+    d: usize,
+    big_n: usize,
+    i: usize,
+    limits: &Limits,
+    work: &mut [f64],
+) -> f64 {
     // First-derivative points k = lo1..=hi1 (one more on each side than touched, for x^(2)).
     let lo1 = if i >= 4 { i - 3 } else { 1 };
     let hi1 = (i + 1).min(big_n);

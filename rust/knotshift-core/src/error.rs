@@ -57,7 +57,11 @@ pub enum KnotshiftError {
 pub type Result<T> = std::result::Result<T, KnotshiftError>;
 
 impl KnotshiftError {
-    pub(crate) fn parameter(arg: &'static str, value: impl ToString, rule: impl Into<String>) -> Self {
+    pub(crate) fn parameter(
+        arg: &'static str,
+        value: impl ToString,
+        rule: impl Into<String>,
+    ) -> Self {
         KnotshiftError::Parameter {
             arg,
             value: value.to_string(),

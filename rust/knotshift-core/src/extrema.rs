@@ -49,7 +49,13 @@ pub fn max_derivative_norm(spline: &BSpline, nu: usize, norm: Norm) -> Result<Ve
         eval(s, 0.5 * (t0 + t1), &mut fm);
         // Local quadratic in u in [0, 1]: a + b u + c u^2.
         let a = DVector::from_column_slice(&f0);
-        let c = DVector::from_fn(d, |i, _| if q == 2 { 2.0 * (f1[i] - 2.0 * fm[i] + f0[i]) } else { 0.0 });
+        let c = DVector::from_fn(d, |i, _| {
+            if q == 2 {
+                2.0 * (f1[i] - 2.0 * fm[i] + f0[i])
+            } else {
+                0.0
+            }
+        });
         let b = DVector::from_fn(d, |i, _| f1[i] - f0[i] - c[i]);
         let mut candidates = vec![0.0, 1.0];
         match norm {
@@ -144,14 +150,18 @@ mod tests {
 
     fn dense_max(s: &BSpline, nu: usize, norm: Norm) -> Vec<f64> {
         let (a, b) = s.domain();
-        let ts: Vec<f64> = (0..=200_000).map(|k| a + (b - a) * k as f64 / 200_000.0).collect();
+        let ts: Vec<f64> = (0..=200_000)
+            .map(|k| a + (b - a) * k as f64 / 200_000.0)
+            .collect();
         let v = s.evaluate(&ts, nu, OutOfDomain::Error).unwrap();
         let d = s.dim();
         let mut best = vec![0.0f64; if norm == Norm::Axis { d } else { 1 }];
         for row in v.chunks(d) {
             match norm {
                 Norm::Axis => (0..d).for_each(|i| best[i] = best[i].max(row[i].abs())),
-                Norm::Euclidean => best[0] = best[0].max(row.iter().map(|x| x * x).sum::<f64>().sqrt()),
+                Norm::Euclidean => {
+                    best[0] = best[0].max(row.iter().map(|x| x * x).sum::<f64>().sqrt())
+                }
             }
         }
         best
@@ -160,7 +170,9 @@ mod tests {
     #[test]
     fn exact_maxima_match_dense_sampling_and_bound_it() {
         let knots = vec![0., 0., 0., 0., 0.3, 0.7, 1.6, 2.0, 2.0, 2.0, 2.0];
-        let cps: Vec<f64> = (0..14).map(|k| ((k * 7 % 11) as f64 * 0.61).sin()).collect();
+        let cps: Vec<f64> = (0..14)
+            .map(|k| ((k * 7 % 11) as f64 * 0.61).sin())
+            .collect();
         let s = BSpline::new(3, knots, cps, 2).unwrap();
         for norm in [Norm::Axis, Norm::Euclidean] {
             for nu in 1..=2 {
@@ -168,7 +180,10 @@ mod tests {
                 let dense = dense_max(&s, nu, norm);
                 for (e, dm) in exact.iter().zip(&dense) {
                     assert!(*e >= dm - 1e-12, "{norm:?} nu={nu} exact={e} dense={dm}");
-                    assert!(*e - dm < 1e-8 * (1.0 + e), "{norm:?} nu={nu} exact={e} dense={dm}");
+                    assert!(
+                        *e - dm < 1e-8 * (1.0 + e),
+                        "{norm:?} nu={nu} exact={e} dense={dm}"
+                    );
                 }
             }
         }

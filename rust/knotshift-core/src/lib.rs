@@ -8,6 +8,7 @@
 //! - [`constraints`]: the bounds of problem (8) as ratios on derivative control points.
 //! - [`shift`]: the one-sided bisection knot shift of section 3 (13).
 //! - [`removal`]: knot removal where an interval reaches the floor `eta`.
+//! - [`contour`]: the curve's distance from the programmed polyline (the removal tolerance).
 //! - [`plan`]: the offline planner that strings them together.
 //! - [`quadratic`]: the velocity-only quadratic spline in closed form (12).
 //! - [`extrema`]: exact maxima of velocity and acceleration of a planned spline.
@@ -15,6 +16,7 @@
 
 pub mod bspline;
 pub mod constraints;
+pub mod contour;
 pub mod error;
 pub mod extrema;
 pub mod paths;

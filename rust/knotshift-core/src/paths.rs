@@ -89,7 +89,11 @@ pub fn open_polyline(corners: &[[f64; 2]], m: usize) -> Vec<f64> {
             i += 1;
         }
         let (a, b) = (corners[i], corners[i + 1]);
-        let u = if lens[i] > 0.0 { (s / lens[i]).clamp(0.0, 1.0) } else { 0.0 };
+        let u = if lens[i] > 0.0 {
+            (s / lens[i]).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         out.push(a[0] + u * (b[0] - a[0]));
         out.push(a[1] + u * (b[1] - a[1]));
     }
@@ -138,7 +142,11 @@ pub fn random_smooth(m: usize, dim: usize, seed: u64) -> Vec<f64> {
     for k in 0..m {
         let s = k as f64 / (m - 1) as f64;
         for axis in &terms {
-            out.push(axis.iter().map(|[a, f, p]| a * (2.0 * PI * f * s + p).sin()).sum());
+            out.push(
+                axis.iter()
+                    .map(|[a, f, p]| a * (2.0 * PI * f * s + p).sin())
+                    .sum(),
+            );
         }
     }
     out
@@ -165,7 +173,11 @@ mod tests {
     fn polygons_start_and_end_at_a_corner() {
         let t = triangle(30);
         assert_eq!(t.len(), 60);
-        assert!((t[0] - 0.55).abs() < 1e-15 && (t[58] - 0.55).abs() < 1e-12 && (t[59] - 0.45).abs() < 1e-12);
+        assert!(
+            (t[0] - 0.55).abs() < 1e-15
+                && (t[58] - 0.55).abs() < 1e-12
+                && (t[59] - 0.45).abs() < 1e-12
+        );
         let z = zigzag(100, 4, 1.0, 0.2);
         assert!((z[198] - 0.0).abs() < 1e-12 && (z[199] - 0.6).abs() < 1e-12);
     }

@@ -17,8 +17,9 @@
 
 use crate::bspline::BSpline;
 use crate::constraints::{all_ratios, Limits, Norm};
+use crate::contour::{Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
-use crate::removal::{removable, try_remove, Polyline};
+use crate::removal::{removable, try_remove};
 use crate::shift::{relax_interval, KnotState, Relaxed};
 use std::time::Instant;
 
@@ -56,18 +57,34 @@ impl PlanOptions {
     /// Checks every option's range.
     pub fn validate(&self) -> Result<()> {
         if !(self.eta.is_finite() && self.eta > 0.0) {
-            return Err(KnotshiftError::parameter("eta", self.eta, "must be a positive finite number (seconds)"));
+            return Err(KnotshiftError::parameter(
+                "eta",
+                self.eta,
+                "must be a positive finite number (seconds)",
+            ));
         }
         if !(self.eps > 0.0 && self.eps < 1.0) {
-            return Err(KnotshiftError::parameter("eps", self.eps, "must lie in the open interval (0, 1)"));
+            return Err(KnotshiftError::parameter(
+                "eps",
+                self.eps,
+                "must lie in the open interval (0, 1)",
+            ));
         }
         if let Some(tol) = self.tolerance {
             if !(tol.is_finite() && tol > 0.0) {
-                return Err(KnotshiftError::parameter("tolerance", tol, "must be a positive finite number or None"));
+                return Err(KnotshiftError::parameter(
+                    "tolerance",
+                    tol,
+                    "must be a positive finite number or None",
+                ));
             }
         }
         if self.max_sweeps == 0 {
-            return Err(KnotshiftError::parameter("max_sweeps", 0, "must be at least 1"));
+            return Err(KnotshiftError::parameter(
+                "max_sweeps",
+                0,
+                "must be at least 1",
+            ));
         }
         Ok(())
     }
@@ -108,7 +125,10 @@ pub struct Plan {
 /// kept rows (row-major) and for each kept row its input index, plus the merged indices.
 pub fn dedupe_points(points: &[f64], dim: usize) -> Result<(Vec<f64>, Vec<usize>, Vec<usize>)> {
     if dim == 0 {
-        return Err(KnotshiftError::shape("points", "must have at least one column (dimension d >= 1)"));
+        return Err(KnotshiftError::shape(
+            "points",
+            "must have at least one column (dimension d >= 1)",
+        ));
     }
     if points.len() % dim != 0 {
         return Err(KnotshiftError::shape(
@@ -118,7 +138,10 @@ pub fn dedupe_points(points: &[f64], dim: usize) -> Result<(Vec<f64>, Vec<usize>
     }
     let m = points.len() / dim;
     if m < 2 {
-        return Err(KnotshiftError::shape("points", format!("has {m} rows; at least 2 points are needed")));
+        return Err(KnotshiftError::shape(
+            "points",
+            format!("has {m} rows; at least 2 points are needed"),
+        ));
     }
     check_finite_matrix("points", points, dim)?;
     let mut kept = Vec::with_capacity(points.len());
@@ -200,7 +223,14 @@ pub fn initial_intervals(x: &[f64], d: usize, limits: &Limits, eta: f64) -> Resu
 /// `k` (so the velocity, by the convex hull property, and the acceleration, exactly by (7), hold
 /// their bounds everywhere), starts and ends at rest, and its duration is at most the initial
 /// uniform duration.
-pub fn plan(points: &[f64], dim: usize, vmax: &[f64], amax: &[f64], norm: Norm, opts: &PlanOptions) -> Result<Plan> {
+pub fn plan(
+    points: &[f64],
+    dim: usize,
+    vmax: &[f64],
+    amax: &[f64],
+    norm: Norm,
+    opts: &PlanOptions,
+) -> Result<Plan> {
     let started = Instant::now();
     opts.validate()?;
     let limits = Limits::new(vmax, amax, norm, dim)?;
@@ -212,20 +242,29 @@ pub fn plan(points: &[f64], dim: usize, vmax: &[f64], amax: &[f64], norm: Norm, 
         initial_duration: state.duration(),
         ..Default::default()
     };
-    let poly = Polyline { points: &kept, d: dim };
-    let tolerance = opts.tolerance.map(|t| (t, &poly));
+    let contour = opts.tolerance.map(|tol| Contour {
+        tol,
+        poly: Polyline {
+            points: &kept,
+            d: dim,
+        },
+        speed: limits.speed_bound(),
+    });
+    let contour = contour.as_ref();
     let mut evals = 0u64;
     let mut duration = stats.initial_duration;
     for sweep in 1..=opts.max_sweeps {
         let mut removed_now = 0;
         let mut i = 3;
         while i <= state.big_n() {
-            let outcome = relax_interval(&mut state, i, &limits, opts.eta, opts.eps, &mut evals);
+            let outcome = relax_interval(
+                &mut state, i, &limits, opts.eta, opts.eps, contour, &mut evals,
+            );
             let j = i + 1;
             if outcome == Relaxed::AtFloor
                 && opts.remove_knots
                 && removable(&state, j)
-                && try_remove(&mut state, j, &limits, tolerance, &mut evals)
+                && try_remove(&mut state, j, &limits, contour, &mut evals)
             {
                 removed_now += 1;
                 continue; // the merged interval is now h_i: relax it again
@@ -249,7 +288,10 @@ pub fn plan(points: &[f64], dim: usize, vmax: &[f64], amax: &[f64], norm: Norm, 
         for &o in &state.origin {
             keep[o] = true;
         }
-        (0..index.len()).filter(|&r| !keep[r]).map(|r| index[r]).collect()
+        (0..index.len())
+            .filter(|&r| !keep[r])
+            .map(|r| index[r])
+            .collect()
     };
     let knots = state.knots();
     let spline = BSpline::new(3, knots, state.x, dim)?;
@@ -283,7 +325,9 @@ mod tests {
         assert!(p.stats.duration < p.stats.initial_duration);
         assert!(p.stats.converged);
         let (a, b) = p.spline.domain();
-        let ts: Vec<f64> = (0..=5000).map(|k| a + (b - a) * k as f64 / 5000.0).collect();
+        let ts: Vec<f64> = (0..=5000)
+            .map(|k| a + (b - a) * k as f64 / 5000.0)
+            .collect();
         let v = p.spline.evaluate(&ts, 1, OutOfDomain::Error).unwrap();
         let acc = p.spline.evaluate(&ts, 2, OutOfDomain::Error).unwrap();
         for k in 0..v.len() {
@@ -301,7 +345,15 @@ mod tests {
     fn straight_run_loses_knots() {
         // Dense collinear points: the eta floor binds before any bound, so knots go.
         let pts: Vec<f64> = (0..60).map(|k| k as f64 * 1e-4).collect();
-        let p = plan(&pts, 1, &[1.0], &[10.0], Norm::Axis, &PlanOptions::default()).unwrap();
+        let p = plan(
+            &pts,
+            1,
+            &[1.0],
+            &[10.0],
+            Norm::Axis,
+            &PlanOptions::default(),
+        )
+        .unwrap();
         assert!(p.stats.knots_removed > 0, "{:?}", p.stats);
         assert_eq!(p.removed_points.len(), p.stats.knots_removed);
         assert!(!p.removed_points.contains(&0) && !p.removed_points.contains(&59));
@@ -316,14 +368,32 @@ mod tests {
     fn bad_inputs_are_typed_errors() {
         let pts = circle(5);
         let o = PlanOptions::default();
-        assert!(matches!(plan(&pts, 2, &[0.0], &[1.0], Norm::Axis, &o), Err(KnotshiftError::Bound { arg: "vmax", .. })));
-        assert!(matches!(plan(&pts, 2, &[1.0, 1.0, 1.0], &[1.0], Norm::Axis, &o), Err(KnotshiftError::Shape { .. })));
-        assert!(matches!(plan(&pts[..2], 2, &[1.0], &[1.0], Norm::Axis, &o), Err(KnotshiftError::Shape { .. })));
+        assert!(matches!(
+            plan(&pts, 2, &[0.0], &[1.0], Norm::Axis, &o),
+            Err(KnotshiftError::Bound { arg: "vmax", .. })
+        ));
+        assert!(matches!(
+            plan(&pts, 2, &[1.0, 1.0, 1.0], &[1.0], Norm::Axis, &o),
+            Err(KnotshiftError::Shape { .. })
+        ));
+        assert!(matches!(
+            plan(&pts[..2], 2, &[1.0], &[1.0], Norm::Axis, &o),
+            Err(KnotshiftError::Shape { .. })
+        ));
         let mut nan = pts.clone();
         nan[3] = f64::NAN;
         let e = plan(&nan, 2, &[1.0], &[1.0], Norm::Axis, &o).unwrap_err();
-        assert_eq!(e.to_string(), "points[1, 1] = NaN: must be finite (NaN and inf are not allowed)");
-        let bad_eta = PlanOptions { eta: -1.0, ..o.clone() };
-        assert!(matches!(plan(&pts, 2, &[1.0], &[1.0], Norm::Axis, &bad_eta), Err(KnotshiftError::Parameter { arg: "eta", .. })));
+        assert_eq!(
+            e.to_string(),
+            "points[1, 1] = NaN: must be finite (NaN and inf are not allowed)"
+        );
+        let bad_eta = PlanOptions {
+            eta: -1.0,
+            ..o.clone()
+        };
+        assert!(matches!(
+            plan(&pts, 2, &[1.0], &[1.0], Norm::Axis, &bad_eta),
+            Err(KnotshiftError::Parameter { arg: "eta", .. })
+        ));
     }
 }

@@ -3,6 +3,7 @@
 //! solving (13) from the feasible side.
 
 use crate::constraints::{touched_ratio, Limits};
+use crate::contour::Contour;
 
 /// Most bisection steps on one interval. Bisection of a double-precision bracket stops on its own
 /// (the midpoint stops moving) long before; this is the loop's hard cap.
@@ -13,7 +14,8 @@ pub const MAX_BISECTION_STEPS: usize = 200;
 pub enum Relaxed {
     /// A touched constraint was already within `eps` of its bound: nothing to gain.
     Binding,
-    /// Shrunk by bisection to where a touched constraint is within `eps` of its bound.
+    /// Shrunk by bisection to where a touched constraint is within `eps` of its bound (or, next
+    /// to a removed knot, to where the contour tolerance stops it).
     Shrunk,
     /// The interval sits at the floor `eta` (set now or earlier): a candidate for knot removal.
     AtFloor,
@@ -28,6 +30,9 @@ pub struct KnotState {
     pub d: usize,
     /// Index of the programmed point each control point came from.
     pub origin: Vec<usize>,
+    /// Per piece `s` (indexed like `h`): changed by an accepted removal under a contour
+    /// tolerance, so it must stay within the tolerance.
+    pub guarded: Vec<bool>,
     work: Vec<f64>,
 }
 
@@ -36,12 +41,14 @@ impl KnotState {
     pub fn new(x: Vec<f64>, h: Vec<f64>, d: usize, origin: Vec<usize>) -> Self {
         debug_assert_eq!(x.len(), origin.len() * d);
         debug_assert_eq!(h.len(), origin.len() + 3);
+        let guarded = vec![false; h.len()];
         KnotState {
             x,
             h,
             d,
             origin,
-            work: vec![0.0; 6 * d],
+            guarded,
+            work: vec![0.0; 11 * d],
         }
     }
 
@@ -69,6 +76,25 @@ impl KnotState {
         r
     }
 
+    /// Whether, with interval `i` of length `value`, every guarded piece it touches
+    /// (`s = i-2..=i+2`) stays within the contour tolerance.
+    pub fn guarded_within(&mut self, i: usize, value: f64, contour: &Contour) -> bool {
+        let big_n = self.big_n();
+        let (lo, hi) = ((i - 2).max(3), (i + 2).min(big_n));
+        if !(lo..=hi).any(|s| self.guarded[s]) {
+            return true;
+        }
+        let old = self.h[i];
+        self.h[i] = value;
+        let d = self.d;
+        let (work, q) = self.work[6 * d..].split_at_mut(4 * d);
+        let ok = (lo..=hi)
+            .filter(|&s| self.guarded[s])
+            .all(|s| contour.piece_within(&self.x, &self.h, &self.origin, d, s, work, &mut q[..d]));
+        self.h[i] = old;
+        ok
+    }
+
     /// The absolute knots `t_0..t_{N+4}` (cumulative sums of the intervals).
     pub fn knots(&self) -> Vec<f64> {
         let mut t = Vec::with_capacity(self.h.len() + 1);
@@ -78,24 +104,29 @@ impl KnotState {
             acc += v;
             t.push(acc);
         }
-        // The clamped end: make t_{N+1}..t_{N+4} exactly equal.
-        let n = t.len();
-        for k in n - 3..n {
-            t[k] = t[n - 4];
-        }
         t
     }
 }
 
 /// Shrinks interval `i` (`3 <= i <= N`; the paper's knot `t_j` with `j = i + 1`) as far as its
-/// touched constraints allow, keeping every one of them feasible.
+/// touched constraints allow, keeping every one of them feasible (and, with a contour, every
+/// guarded piece within the tolerance).
 ///
-/// Precondition: the state is feasible (every ratio `<= 1`) and `h[i] >= eta`.
-/// Guarantee: afterwards it is still feasible, `eta <= h[i] <=` its old value, and unless the
-/// result is `AtFloor`, a touched constraint has ratio in `[1 - eps, 1]` (or bisection ran out
-/// of representable midpoints, which leaves the feasible end). `evals` counts constraint
-/// evaluations.
-pub fn relax_interval(state: &mut KnotState, i: usize, limits: &Limits, eta: f64, eps: f64, evals: &mut u64) -> Relaxed {
+/// Precondition: the state is feasible (every ratio `<= 1`, guarded pieces within tolerance)
+/// and `h[i] >= eta`.
+/// Guarantee: afterwards it is still feasible, `eta <= h[i] <=` its old value, and if the
+/// result is `Shrunk`, a touched constraint has ratio in `[1 - eps, 1]`, or the contour stopped
+/// it, or bisection ran out of representable midpoints (it returns the feasible end). `evals`
+/// counts constraint evaluations.
+pub fn relax_interval(
+    state: &mut KnotState,
+    i: usize,
+    limits: &Limits,
+    eta: f64,
+    eps: f64,
+    contour: Option<&Contour>,
+    evals: &mut u64,
+) -> Relaxed {
     let h0 = state.h[i];
     let r0 = state.ratio_with(i, h0, limits);
     *evals += 1;
@@ -105,9 +136,13 @@ pub fn relax_interval(state: &mut KnotState, i: usize, limits: &Limits, eta: f64
     if h0 <= eta {
         return Relaxed::AtFloor;
     }
-    let r_eta = state.ratio_with(i, eta, limits);
-    *evals += 1;
-    if r_eta <= 1.0 {
+    let mut feasible = |state: &mut KnotState, value: f64, evals: &mut u64| -> (bool, f64) {
+        let r = state.ratio_with(i, value, limits);
+        *evals += 1;
+        let ok = r <= 1.0 && contour.is_none_or(|c| state.guarded_within(i, value, c));
+        (ok, r)
+    };
+    if feasible(state, eta, evals).0 {
         state.h[i] = eta;
         return Relaxed::AtFloor;
     }
@@ -118,9 +153,8 @@ pub fn relax_interval(state: &mut KnotState, i: usize, limits: &Limits, eta: f64
         if !(lo < mid && mid < hi) {
             break;
         }
-        let r = state.ratio_with(i, mid, limits);
-        *evals += 1;
-        if r <= 1.0 {
+        let (ok, r) = feasible(state, mid, evals);
+        if ok {
             hi = mid;
             if r >= 1.0 - eps {
                 break;

@@ -14,12 +14,42 @@ create_exception!(
     PyValueError,
     "Base class of every error knotshift raises for bad input (a ValueError)."
 );
-create_exception!(_core, ShapeError, KnotshiftError, "Wrong rank, shape or length of an array, or too few points.");
-create_exception!(_core, NonFiniteError, KnotshiftError, "NaN or infinity in an input array.");
-create_exception!(_core, BoundError, KnotshiftError, "A velocity or acceleration bound that is not a positive finite number.");
-create_exception!(_core, ParameterError, KnotshiftError, "A scalar option (eta, eps, tolerance, norm, nu, dt, ...) out of range.");
-create_exception!(_core, KnotError, KnotshiftError, "A knot vector that is not valid for a clamped B-spline.");
-create_exception!(_core, DomainError, KnotshiftError, "An evaluation time that is NaN or outside the spline's domain.");
+create_exception!(
+    _core,
+    ShapeError,
+    KnotshiftError,
+    "Wrong rank, shape or length of an array, or too few points."
+);
+create_exception!(
+    _core,
+    NonFiniteError,
+    KnotshiftError,
+    "NaN or infinity in an input array."
+);
+create_exception!(
+    _core,
+    BoundError,
+    KnotshiftError,
+    "A velocity or acceleration bound that is not a positive finite number."
+);
+create_exception!(
+    _core,
+    ParameterError,
+    KnotshiftError,
+    "A scalar option (eta, eps, tolerance, norm, nu, dt, ...) out of range."
+);
+create_exception!(
+    _core,
+    KnotError,
+    KnotshiftError,
+    "A knot vector that is not valid for a clamped B-spline."
+);
+create_exception!(
+    _core,
+    DomainError,
+    KnotshiftError,
+    "An evaluation time that is NaN or outside the spline's domain."
+);
 
 fn to_py(e: core::KnotshiftError) -> PyErr {
     let msg = e.to_string();
@@ -64,7 +94,11 @@ struct PyBSpline {
 impl PyBSpline {
     #[new]
     #[pyo3(signature = (knots, control_points, degree = 3))]
-    fn new(knots: PyReadonlyArray1<'_, f64>, control_points: PyReadonlyArray2<'_, f64>, degree: usize) -> PyResult<Self> {
+    fn new(
+        knots: PyReadonlyArray1<'_, f64>,
+        control_points: PyReadonlyArray2<'_, f64>,
+        degree: usize,
+    ) -> PyResult<Self> {
         let (cps, d) = matrix(&control_points);
         let inner = core::BSpline::new(degree, vector(&knots), cps, d).map_err(to_py)?;
         Ok(PyBSpline { inner })
@@ -93,9 +127,19 @@ impl PyBSpline {
     /// Evaluates the `nu`-th derivative at the times `t`; `hold` holds the end states outside
     /// the domain instead of raising.
     #[pyo3(signature = (t, nu = 0, hold = false))]
-    fn evaluate<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'_, f64>, nu: usize, hold: bool) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'_, f64>,
+        nu: usize,
+        hold: bool,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let ts = vector(&t);
-        let mode = if hold { core::OutOfDomain::Hold } else { core::OutOfDomain::Error };
+        let mode = if hold {
+            core::OutOfDomain::Hold
+        } else {
+            core::OutOfDomain::Error
+        };
         let inner = &self.inner;
         let out = py.detach(|| inner.evaluate(&ts, nu, mode)).map_err(to_py)?;
         Ok(rows(py, out, self.inner.dim()))
@@ -116,7 +160,12 @@ impl PyBSpline {
     }
 
     /// Exact maximum of |x^(nu)| over the domain, per axis or Euclidean.
-    fn max_derivative_norm<'py>(&self, py: Python<'py>, nu: usize, norm: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn max_derivative_norm<'py>(
+        &self,
+        py: Python<'py>,
+        nu: usize,
+        norm: &str,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let norm = parse_norm(norm)?;
         let inner = &self.inner;
         let out = py
@@ -165,7 +214,9 @@ fn plan<'py>(
     stats.set_item("converged", s.converged)?;
     stats.set_item("wall_time", s.wall_time)?;
     Ok((
-        PyBSpline { inner: result.spline },
+        PyBSpline {
+            inner: result.spline,
+        },
         stats,
         result.removed_points,
         result.merged_points,
@@ -174,7 +225,12 @@ fn plan<'py>(
 
 /// The velocity-only quadratic spline of (12).
 #[pyfunction]
-fn plan_quadratic(py: Python<'_>, points: PyReadonlyArray2<'_, f64>, vmax: PyReadonlyArray1<'_, f64>, norm: &str) -> PyResult<PyBSpline> {
+fn plan_quadratic(
+    py: Python<'_>,
+    points: PyReadonlyArray2<'_, f64>,
+    vmax: PyReadonlyArray1<'_, f64>,
+    norm: &str,
+) -> PyResult<PyBSpline> {
     let norm = parse_norm(norm)?;
     let (pts, d) = matrix(&points);
     let vmax = vector(&vmax);
@@ -187,10 +243,19 @@ fn plan_quadratic(py: Python<'_>, points: PyReadonlyArray2<'_, f64>, vmax: PyRea
 /// A named example path (see `knotshift_core::paths`), row-major `m x d` as an array.
 #[pyfunction]
 #[pyo3(signature = (name, m, dim = 2, seed = 0, size = 1.0))]
-fn example_path<'py>(py: Python<'py>, name: &str, m: usize, dim: usize, seed: u64, size: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn example_path<'py>(
+    py: Python<'py>,
+    name: &str,
+    m: usize,
+    dim: usize,
+    seed: u64,
+    size: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     use core::paths;
     if m < 2 {
-        return Err(ParameterError::new_err(format!("m = {m}: an example path needs at least 2 points")));
+        return Err(ParameterError::new_err(format!(
+            "m = {m}: an example path needs at least 2 points"
+        )));
     }
     let (data, d) = match name {
         "triangle" => (paths::triangle(m), 2),

@@ -1,0 +1,401 @@
+"""Tests of the command line interface (``knotshift demo``, ``knotshift plan``)."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import knotshift
+from knotshift import examples
+from knotshift.cli import InputError, main, parse_points, read_points
+
+REPO_PYTHON = Path(__file__).resolve().parents[1] / "python"
+DEMO_PATHS = ("triangle", "circle", "random_smooth")
+
+
+def _env() -> dict[str, str]:
+    """The environment for a subprocess, with the repository's python dir on PYTHONPATH."""
+    env = dict(os.environ)
+    if (REPO_PYTHON / "knotshift").is_dir():
+        parts = [str(REPO_PYTHON)]
+        if env.get("PYTHONPATH"):
+            parts.append(env["PYTHONPATH"])
+        env["PYTHONPATH"] = os.pathsep.join(parts)
+    return env
+
+
+def _run(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "knotshift", *args],
+        input=stdin,
+        capture_output=True,
+        text=True,
+        env=_env(),
+        timeout=120,
+    )
+
+
+def _demo_rows(stdout: str) -> dict[str, list[str]]:
+    rows = {}
+    for line in stdout.splitlines():
+        cells = line.split()
+        if cells and cells[0] in DEMO_PATHS:
+            rows[cells[0]] = cells
+    return rows
+
+
+def _header_index(stdout: str) -> dict[str, int]:
+    """Column positions of the demo table, from its header (titles are split on 2+ blanks)."""
+    for line in stdout.splitlines():
+        if line.startswith("path "):
+            titles = re.split(r"\s{2,}", line.strip())
+            return {t: i for i, t in enumerate(titles)}
+    raise AssertionError(f"no table header in:\n{stdout}")
+
+
+def _write_circle(path: Path, header: bool) -> np.ndarray:
+    pts = examples.circle(40)
+    with path.open("w") as fh:
+        fh.write("# a circle, radius 1 m\n\n")
+        if header:
+            fh.write("x, y\n")
+        for p in pts:
+            fh.write(f"{float(p[0])!r},{float(p[1])!r}\n")
+    return pts
+
+
+def _assert_clean_error(err: str) -> None:
+    assert "Traceback" not in err
+    assert err.startswith("knotshift: error: ")
+
+
+# ------------------------------------------------------------------------------------------
+# demo
+
+
+def test_demo_table(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["demo"]) == 0
+    out = capsys.readouterr().out
+    col = _header_index(out)
+    rows = _demo_rows(out)
+    assert set(rows) == set(DEMO_PATHS)
+    expected_points = {"triangle": 30, "circle": 60, "random_smooth": 200}
+    expected_dim = {"triangle": 2, "circle": 2, "random_smooth": 6}
+    for name, cells in rows.items():
+        assert len(cells) == len(col), cells
+        assert int(cells[col["points"]]) == expected_points[name]
+        assert int(cells[col["dim"]]) == expected_dim[name]
+        vmax, amax = examples.DEFAULT_BOUNDS[name]
+        assert float(cells[col["V"]]) == vmax and float(cells[col["A"]]) == amax
+        initial = float(cells[col["T uniform [s]"]])
+        planned = float(cells[col["T planned [s]"]])
+        assert 0 < planned < initial
+        assert float(cells[col["ratio"]]) == pytest.approx(planned / initial, abs=2e-3)
+        # Within the bounds (printed to 6 decimals) and some bound binds.
+        worst_v = float(cells[col["max|v|/V"]])
+        worst_a = float(cells[col["max|a|/A"]])
+        assert worst_v <= 1.0 and worst_a <= 1.0
+        assert max(worst_v, worst_a) >= 0.9999
+        assert int(cells[col["sweeps"]].rstrip("*")) >= 1
+        assert int(cells[col["removed"]]) >= 0
+        assert float(cells[col["time [ms]"]]) >= 0
+    # The triangle row agrees with the library.
+    traj = knotshift.plan(examples.triangle(30), 0.5, 2.0)
+    assert float(rows["triangle"][col["T planned [s]"]]) == pytest.approx(traj.duration, abs=1e-4)
+
+
+def test_demo_out_writes_triangle(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out_dir = tmp_path / "new" / "dir"
+    assert main(["demo", "--out", str(out_dir)]) == 0
+    assert "demo_triangle.csv" in capsys.readouterr().out
+    path = out_dir / "demo_triangle.csv"
+    assert path.read_text().splitlines()[0] == "t,x0,x1,v0,v1,a0,a1"
+    data = np.loadtxt(path, delimiter=",", skiprows=1)
+    traj = knotshift.plan(examples.triangle(30), 0.5, 2.0)
+    assert data[0, 0] == 0.0
+    assert data[-1, 0] == pytest.approx(traj.duration, rel=1e-12)
+    np.testing.assert_allclose(np.diff(data[:-1, 0]), 0.005, rtol=1e-9)
+    pts = examples.triangle(30)
+    np.testing.assert_allclose(data[0, 1:3], pts[0], atol=1e-12)
+    np.testing.assert_allclose(data[-1, 1:3], pts[-1], atol=1e-12)
+    assert np.all(np.abs(data[:, 3:5]) <= 0.5 * (1 + 1e-9))
+    assert np.all(np.abs(data[:, 5:7]) <= 2.0 * (1 + 1e-9))
+
+
+# ------------------------------------------------------------------------------------------
+# plan
+
+
+@pytest.mark.parametrize("header", [True, False])
+def test_plan_round_trip(tmp_path: Path, capsys: pytest.CaptureFixture[str], header: bool) -> None:
+    src = tmp_path / "circle.csv"
+    pts = _write_circle(src, header)
+    out = tmp_path / "out.csv"
+    vmax, amax, dt = [1.0, 0.8], 2.0, 0.004
+    argv = ["plan", str(src), "--vmax", *map(str, vmax), "--amax", str(amax), "--dt", str(dt)]
+    assert main([*argv, "-o", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    summary = captured.err.strip().splitlines()
+    assert len(summary) == 1 and "duration" in summary[0] and "knots removed" in summary[0]
+
+    names = ["x", "y"] if header else ["x0", "x1"]
+    vel_names = ["v_x", "v_y"] if header else ["v0", "v1"]
+    acc_names = ["a_x", "a_y"] if header else ["a0", "a1"]
+    assert out.read_text().splitlines()[0].split(",") == ["t", *names, *vel_names, *acc_names]
+
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    traj = knotshift.plan(pts, vmax, amax)
+    t, pos, vel, acc = data[:, 0], data[:, 1:3], data[:, 3:5], data[:, 5:7]
+    assert f"{traj.duration:.6g}" in summary[0]
+    assert t[0] == 0.0
+    assert t[-1] == pytest.approx(traj.duration, rel=1e-12)
+    assert np.all(np.diff(t) > 0)
+    np.testing.assert_allclose(np.diff(t[:-1]), dt, rtol=1e-9)
+    assert np.all(np.abs(vel) <= np.asarray(vmax) * (1 + 1e-9))
+    assert np.all(np.abs(acc) <= amax * (1 + 1e-9))
+    assert np.all(np.abs(vel[[0, -1]]) < 1e-9)
+    np.testing.assert_allclose(pos[0], pts[0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(pos[-1], pts[-1], rtol=0, atol=1e-12)
+    # The file holds exactly the library's samples.
+    _, p_ref, v_ref, a_ref = traj.sample(dt)
+    np.testing.assert_array_equal(pos, p_ref)
+    np.testing.assert_array_equal(vel, v_ref)
+    np.testing.assert_array_equal(acc, a_ref)
+
+
+def test_plan_options_passed_through(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    src = tmp_path / "circle.csv"
+    pts = _write_circle(src, header=False)
+    out = tmp_path / "out.csv"
+    argv = ["plan", str(src), "--vmax", "1", "--amax", "2", "--norm", "euclidean"]
+    argv += ["--eta", "0.01", "--eps", "1e-4", "--no-remove-knots", "--max-sweeps", "1"]
+    assert main([*argv, "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    traj = knotshift.plan(
+        pts, 1.0, 2.0, norm="euclidean", eta=0.01, eps=1e-4, remove_knots=False, max_sweeps=1
+    )
+    assert traj.stats.knots_removed == 0
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert data[-1, 0] == pytest.approx(traj.duration, rel=1e-12)
+    assert np.all(np.hypot(data[:, 3], data[:, 4]) <= 1.0 * (1 + 1e-9))
+    if not traj.stats.converged:
+        assert "NOT converged" in err
+
+
+def test_plan_to_stdout(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    src = tmp_path / "circle.csv"
+    _write_circle(src, header=True)
+    assert main(["plan", str(src), "--vmax", "1", "--amax", "2", "-o", "-"]) == 0
+    captured = capsys.readouterr()
+    lines = captured.out.splitlines()
+    assert lines[0] == "t,x,y,v_x,v_y,a_x,a_y"
+    assert len(lines) > 100
+    assert "duration" in captured.err
+
+
+# ------------------------------------------------------------------------------------------
+# errors
+
+
+def _plan_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], text: str | None, *extra: str
+) -> str:
+    """Run ``plan`` on a file with ``text`` (None: a missing file), expect exit 1, return stderr."""
+    src = tmp_path / "in.csv"
+    if text is not None:
+        src.write_text(text)
+    out = tmp_path / "out.csv"
+    args = list(extra) or ["--vmax", "1", "--amax", "2"]
+    assert main(["plan", str(src), *args, "-o", str(out)]) == 1
+    captured = capsys.readouterr()
+    _assert_clean_error(captured.err)
+    assert not out.exists()
+    return captured.err
+
+
+def test_error_nan(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, "x,y\n0,0\n1,NaN\n2,0\n")
+    assert "'NaN'" in err and "in.csv:3" in err and "column 2" in err
+
+
+def test_error_inf(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, "0,0\n1,1\n-inf,0\n")
+    assert "'-inf'" in err and "in.csv:3" in err
+
+
+def test_error_malformed_value(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, "# comment\n0,0\n\n1,1\n1,abc\n2,2\n")
+    assert "in.csv:5" in err and "'abc'" in err
+
+
+def test_error_wrong_column_count(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, "0,0\n1,1\n2,2,2\n")
+    assert "in.csv:3" in err and "3 columns" in err and "expected 2" in err
+
+
+def test_error_wrong_separator(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, "0 0\n1 1\n")
+    assert "in.csv:1" in err and "commas" in err
+
+
+def test_error_empty_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, "# nothing\n\n")
+    assert "no data lines" in err
+
+
+def test_error_missing_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, None)
+    assert "in.csv" in err and "no such file" in err
+
+
+@pytest.mark.parametrize("value", ["0", "-1", "nan", "inf"])
+def test_error_nonpositive_vmax(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], value: str
+) -> None:
+    err = _plan_error(tmp_path, capsys, "0,0\n1,1\n", "--vmax", value, "--amax", "2")
+    assert "vmax" in err
+
+
+def test_error_nonpositive_amax(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, "0,0\n1,1\n", "--vmax", "1", "--amax", "0")
+    assert "amax" in err
+
+
+def test_error_wrong_number_of_vmax(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, "0,0\n1,1\n", "--vmax", "1", "2", "3", "--amax", "2")
+    assert "vmax" in err and "3" in err
+
+
+def test_error_euclidean_needs_one_bound(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = ("--vmax", "1", "2", "--amax", "2", "--norm", "euclidean")
+    err = _plan_error(tmp_path, capsys, "0,0\n1,1\n", *args)
+    assert "vmax" in err and "euclidean" in err
+
+
+def test_error_bad_dt(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, "0,0\n1,1\n", "--vmax", "1", "--amax", "2", "--dt", "0")
+    assert "dt" in err
+
+
+def test_error_identical_points(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    err = _plan_error(tmp_path, capsys, "1,1\n1,1\n1,1\n")
+    assert "identical" in err
+
+
+def test_error_unwritable_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    src = tmp_path / "in.csv"
+    src.write_text("0,0\n1,1\n")
+    out = tmp_path / "missing" / "out.csv"
+    assert main(["plan", str(src), "--vmax", "1", "--amax", "2", "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    _assert_clean_error(err)
+    assert str(out) in err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        [],
+        ["bogus"],
+        ["plan"],
+        ["plan", "in.csv", "--vmax", "1", "--amax", "2"],  # no -o
+        ["plan", "in.csv", "--amax", "2", "-o", "-"],  # no --vmax
+        ["plan", "in.csv", "--vmax", "fast", "--amax", "2", "-o", "-"],
+        ["plan", "in.csv", "--vmax", "1", "--amax", "2", "--norm", "l1", "-o", "-"],
+        ["plan", "in.csv", "--vmax", "1", "--amax", "2", "--max-sweeps", "2.5", "-o", "-"],
+    ],
+)
+def test_usage_errors_exit_2(argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert err.splitlines()[-1].startswith("knotshift: error: ")
+
+
+def test_version(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"knotshift {knotshift.__version__}"
+
+
+def test_help(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plan", "--help"]) == 0
+    out = capsys.readouterr().out
+    for option in ("--vmax", "--amax", "--dt", "--eta", "--eps", "--norm", "--tolerance"):
+        assert option in out
+
+
+# ------------------------------------------------------------------------------------------
+# parser unit tests
+
+
+def test_parse_points_header_comments_and_line_numbers() -> None:
+    lines = ["# header follows", "", ' "j1" , j2 ', "1, 2", "  # skip", "3,4", "5,6\r"]
+    table = parse_points(lines, "f.csv")
+    assert table.names == ("j1", "j2")
+    np.testing.assert_array_equal(table.points, [[1, 2], [3, 4], [5, 6]])
+    assert table.lines == (4, 6, 7)
+
+
+def test_read_points_utf8_bom(tmp_path: Path) -> None:
+    src = tmp_path / "bom.csv"
+    src.write_bytes("\ufeffx,y\r\n0,0\r\n1,2\r\n".encode())
+    table = read_points(str(src))
+    assert table.names == ("x", "y")
+    np.testing.assert_array_equal(table.points, [[0, 0], [1, 2]])
+
+
+def test_parse_points_rejects_repeated_output_names() -> None:
+    with pytest.raises(InputError, match="repeated"):
+        parse_points(["x,v_x", "0,0", "1,1"], "f.csv")
+
+
+# ------------------------------------------------------------------------------------------
+# python -m knotshift in a subprocess
+
+
+def test_subprocess_round_trip(tmp_path: Path) -> None:
+    src = tmp_path / "circle.csv"
+    pts = _write_circle(src, header=True)
+    proc = _run("plan", str(src), "--vmax", "1", "--amax", "2", "-o", "-")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0] == "t,x,y,v_x,v_y,a_x,a_y"
+    data = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    traj = knotshift.plan(pts, 1.0, 2.0)
+    assert data[0, 0] == 0.0 and data[-1, 0] == pytest.approx(traj.duration, rel=1e-12)
+    np.testing.assert_allclose(data[[0, -1], 1:3], pts[[0, -1]], rtol=0, atol=1e-12)
+    assert "knots removed" in proc.stderr
+
+
+def test_subprocess_demo_and_version() -> None:
+    proc = _run("demo")
+    assert proc.returncode == 0, proc.stderr
+    assert set(_demo_rows(proc.stdout)) == set(DEMO_PATHS)
+    proc = _run("--version")
+    assert proc.returncode == 0
+    assert proc.stdout.strip() == f"knotshift {knotshift.__version__}"
+
+
+def test_subprocess_errors_without_traceback(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.csv"
+    bad.write_text("0,0\n1,oops\n")
+    proc = _run("plan", str(bad), "--vmax", "1", "--amax", "2", "-o", "-")
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr
+    assert f"knotshift: error: {bad}:2" in proc.stderr
+    proc = _run("plan", str(tmp_path / "nope.csv"), "--vmax", "1", "--amax", "2", "-o", "-")
+    assert proc.returncode == 1 and "Traceback" not in proc.stderr
+    proc = _run("plan", "-", "--vmax", "1", "--amax", "2", "-o", "-", stdin="0,0\n1,nan\n")
+    assert proc.returncode == 1 and "'nan'" in proc.stderr and "<stdin>:2" in proc.stderr
+    proc = _run("plan", str(bad), "--vmax", "1")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.splitlines()[-1].startswith("knotshift: error: ")
