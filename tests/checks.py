@@ -61,3 +61,27 @@ def check_trajectory(traj, points, vmax, amax, norm="axis", label=""):
     assert traj.duration <= traj.stats.initial_duration * (1 + 1e-12), label
     assert np.all(np.isfinite(cps)) and np.all(np.isfinite(knots)), label
     return t, x, v, a
+
+
+def random_case(seed: int) -> dict:
+    """A seeded random path and options; 1 to 6 dimensions, 2 to 40 points."""
+    rng = np.random.default_rng(seed)
+    d = 1 + seed % 6
+    m = int(rng.integers(2, 41))
+    steps = rng.normal(size=(m, d)) * rng.uniform(0.02, 0.5)
+    steps = np.cumsum(steps, axis=0)  # smooth-ish: a random walk of random walks
+    points = np.cumsum(steps, axis=0) * rng.uniform(0.01, 0.3)
+    norm = "euclidean" if seed % 4 == 3 else "axis"
+    if norm == "axis":
+        vmax = rng.uniform(0.3, 3.0, size=d)
+        amax = rng.uniform(0.5, 10.0, size=d)
+    else:
+        vmax, amax = float(rng.uniform(0.3, 3.0)), float(rng.uniform(0.5, 10.0))
+    opts = {
+        "eta": float(rng.choice([0.001, 0.005, 0.02])),
+        "eps": float(rng.choice([1e-6, 1e-4])),
+        "remove_knots": bool(seed % 5 != 4),
+        "tolerance": None if seed % 3 else float(rng.uniform(1e-3, 5e-2)),
+        "norm": norm,
+    }
+    return {"points": points, "vmax": vmax, "amax": amax, "opts": opts}

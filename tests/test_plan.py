@@ -10,7 +10,7 @@ import pytest
 import knotshift
 from knotshift import examples as ex
 
-from checks import check_trajectory, dense_eval, norm_of
+from checks import check_trajectory, dense_eval, norm_of, random_case
 
 CASES = {
     "triangle-fig2": (ex.triangle(30), 0.5, 2.0, "axis"),
@@ -253,3 +253,14 @@ def test_plan_quadratic_closed_form_12():
     line = knotshift.plan_quadratic([[0.0], [1.0], [2.0]], 2.0)
     assert line.duration == pytest.approx(1.0, rel=1e-15)
     assert np.allclose(line(np.linspace(0, 1, 11), 1), 2.0, rtol=1e-14)
+
+
+@pytest.mark.parametrize("seed", range(60))
+def test_seeded_random_paths_hold_every_property(seed):
+    case = random_case(seed)
+    traj = knotshift.plan(case["points"], case["vmax"], case["amax"], **case["opts"])
+    label = f"seed {seed}: {case!r}"
+    check_trajectory(traj, case["points"], case["vmax"], case["amax"], case["opts"]["norm"], label)
+    assert traj.stats.converged, label
+    if case["opts"]["tolerance"] is None:  # a guarded piece may stop a shrink instead
+        assert theorem1_slack(traj, case["opts"]["eta"]) >= 1 - 10 * case["opts"]["eps"], label

@@ -94,7 +94,7 @@ impl Contour<'_> {
         let hi = origin[(s + 1).min(origin.len() - 1)];
         let hs = h[s];
         let dtau = hs / SAMPLES_PER_PIECE as f64;
-        let mut dist = |tau: f64, work: &mut [f64], q: &mut [f64]| {
+        let dist = |tau: f64, work: &mut [f64], q: &mut [f64]| {
             eval_piece(x, h, d, s, tau, work, q);
             self.poly.distance(q, lo, hi)
         };

@@ -140,7 +140,10 @@ pub fn dedupe_points(points: &[f64], dim: usize) -> Result<(Vec<f64>, Vec<usize>
     if m < 2 {
         return Err(KnotshiftError::shape(
             "points",
-            format!("has {m} rows; at least 2 points are needed"),
+            format!(
+                "has {m} row{}; at least 2 points are needed",
+                if m == 1 { "" } else { "s" }
+            ),
         ));
     }
     check_finite_matrix("points", points, dim)?;
@@ -169,19 +172,14 @@ pub fn dedupe_points(points: &[f64], dim: usize) -> Result<(Vec<f64>, Vec<usize>
 pub fn tripled_control_points(points: &[f64], dim: usize) -> (Vec<f64>, Vec<usize>) {
     let m = points.len() / dim;
     let mut x = Vec::with_capacity((m + 4) * dim);
-    let mut origin = Vec::with_capacity(m + 4);
-    for _ in 0..2 {
-        x.extend_from_slice(&points[..dim]);
-        origin.push(0);
-    }
-    for r in 0..m {
-        x.extend_from_slice(&points[r * dim..(r + 1) * dim]);
-        origin.push(r);
-    }
-    for _ in 0..2 {
-        x.extend_from_slice(&points[(m - 1) * dim..]);
-        origin.push(m - 1);
-    }
+    x.extend_from_slice(&points[..dim]);
+    x.extend_from_slice(&points[..dim]);
+    x.extend_from_slice(points);
+    x.extend_from_slice(&points[(m - 1) * dim..]);
+    x.extend_from_slice(&points[(m - 1) * dim..]);
+    let mut origin = vec![0, 0];
+    origin.extend(0..m);
+    origin.extend([m - 1, m - 1]);
     (x, origin)
 }
 
@@ -294,6 +292,22 @@ pub fn plan(
             .collect()
     };
     let knots = state.knots();
+    // Every interval is >= eta > 0, but at absolute times far above eta the cumulative sums can
+    // round two knots together, which would break C2: refuse rather than return that.
+    if let Some(i) = (3..=state.big_n()).find(|&i| knots[i + 1] <= knots[i]) {
+        return Err(KnotshiftError::parameter(
+            "eta",
+            opts.eta,
+            format!(
+                "the motion lasts {:e} s, too long for intervals of {:e} s in double precision (knots {} and {} round to the same time {:e}); raise eta or rescale the path",
+                duration,
+                state.h[i],
+                i,
+                i + 1,
+                knots[i]
+            ),
+        ));
+    }
     let spline = BSpline::new(3, knots, state.x, dim)?;
     stats.wall_time = started.elapsed().as_secs_f64();
     Ok(Plan {

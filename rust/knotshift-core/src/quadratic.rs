@@ -37,9 +37,7 @@ pub fn plan_quadratic(points: &[f64], dim: usize, vmax: &[f64], norm: Norm) -> R
         t[j + 2] = t[j + 1].max(t[j] + c(j));
     }
     let end = (t[big_n - 1] + c(big_n - 1)).max(t[big_n] + c(big_n));
-    for k in big_n + 1..=big_n + 3 {
-        t[k] = end;
-    }
+    t[big_n + 1..].fill(end);
     BSpline::new(2, t, x, dim)
 }
 

@@ -136,7 +136,7 @@ pub fn relax_interval(
     if h0 <= eta {
         return Relaxed::AtFloor;
     }
-    let mut feasible = |state: &mut KnotState, value: f64, evals: &mut u64| -> (bool, f64) {
+    let feasible = |state: &mut KnotState, value: f64, evals: &mut u64| -> (bool, f64) {
         let r = state.ratio_with(i, value, limits);
         *evals += 1;
         let ok = r <= 1.0 && contour.is_none_or(|c| state.guarded_within(i, value, c));

@@ -175,6 +175,9 @@ impl PyBSpline {
     }
 }
 
+/// `(spline, stats, removed_points, merged_points)`.
+type PlanResult<'py> = (PyBSpline, Bound<'py, PyDict>, Vec<usize>, Vec<usize>);
+
 /// Runs the offline planner. Returns `(spline, stats, removed_points, merged_points)`.
 #[pyfunction]
 #[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps))]
@@ -190,7 +193,7 @@ fn plan<'py>(
     tolerance: Option<f64>,
     norm: &str,
     max_sweeps: usize,
-) -> PyResult<(PyBSpline, Bound<'py, PyDict>, Vec<usize>, Vec<usize>)> {
+) -> PyResult<PlanResult<'py>> {
     let norm = parse_norm(norm)?;
     let (pts, d) = matrix(&points);
     let (vmax, amax) = (vector(&vmax), vector(&amax));

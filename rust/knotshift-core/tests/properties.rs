@@ -1,0 +1,99 @@
+//! Property tests (proptest) of the core: B-spline identities and the planner's guarantees on
+//! random inputs. A failing case is printed by proptest with its seed and shrunk input.
+
+use knotshift_core::constraints::all_ratios;
+use knotshift_core::{plan, BSpline, KnotshiftError, Limits, Norm, OutOfDomain, PlanOptions};
+use proptest::prelude::*;
+
+/// A clamped cubic knot vector with `n` control points and random positive interior gaps.
+fn knots_from_gaps(gaps: &[f64]) -> Vec<f64> {
+    let mut t = vec![0.0; 4];
+    let mut acc = 0.0;
+    for g in gaps {
+        acc += g;
+        t.push(acc);
+    }
+    let end = *t.last().unwrap();
+    t.extend([end; 3]);
+    t
+}
+
+fn intervals(knots: &[f64]) -> Vec<f64> {
+    knots.windows(2).map(|w| w[1] - w[0]).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn partition_of_unity(gaps in prop::collection::vec(0.05f64..2.0, 1..12), u in 0.0f64..1.0) {
+        let knots = knots_from_gaps(&gaps);
+        let n = knots.len() - 4;
+        let s = BSpline::new(3, knots.clone(), vec![1.0; n], 1).unwrap();
+        let t = u * knots[knots.len() - 1];
+        let v = s.evaluate(&[t], 0, OutOfDomain::Error).unwrap()[0];
+        prop_assert!((v - 1.0).abs() < 1e-13, "t={t} v={v}");
+    }
+
+    #[test]
+    fn derivative_matches_central_differences(
+        gaps in prop::collection::vec(0.2f64..2.0, 1..8),
+        seed in prop::collection::vec(-3.0f64..3.0, 12),
+        u in 0.05f64..0.95,
+        nu in 1usize..=3,
+    ) {
+        let knots = knots_from_gaps(&gaps);
+        let n = knots.len() - 4;
+        let cps: Vec<f64> = (0..n).map(|k| seed[k % seed.len()] * (1.0 + k as f64 * 0.1)).collect();
+        let s = BSpline::new(3, knots.clone(), cps, 1).unwrap();
+        let t = u * knots[knots.len() - 1];
+        // Stay off the knots for the jerk (piecewise constant).
+        let h = 1e-6;
+        prop_assume!(knots.iter().all(|k| (k - t).abs() > 10.0 * h));
+        let f = |x: f64| s.evaluate(&[x], nu - 1, OutOfDomain::Error).unwrap()[0];
+        let fd = (f(t + h) - f(t - h)) / (2.0 * h);
+        let d = s.evaluate(&[t], nu, OutOfDomain::Error).unwrap()[0];
+        prop_assert!((fd - d).abs() < 1e-4 * (1.0 + d.abs()), "nu={nu} t={t} fd={fd} d={d}");
+    }
+
+    #[test]
+    fn planned_motion_is_feasible_at_rest_and_no_longer(
+        dim in 1usize..=4,
+        raw in prop::collection::vec(-5.0f64..5.0, 2..120),
+        vmax in prop::collection::vec(0.1f64..5.0, 4),
+        amax in prop::collection::vec(0.1f64..20.0, 4),
+        euclidean in any::<bool>(),
+        remove in any::<bool>(),
+        eta in prop::sample::select(vec![1e-4, 5e-3, 5e-2]),
+    ) {
+        let m = raw.len() / dim;
+        prop_assume!(m >= 2);
+        let pts = &raw[..m * dim];
+        let norm = if euclidean { Norm::Euclidean } else { Norm::Axis };
+        let (v, a) = if euclidean { (&vmax[..1], &amax[..1]) } else { (&vmax[..dim], &amax[..dim]) };
+        let opts = PlanOptions { eta, remove_knots: remove, ..Default::default() };
+        let p = match plan(pts, dim, v, a, norm, &opts) {
+            Ok(p) => p,
+            Err(KnotshiftError::Shape { rule, .. }) if rule.contains("identical") => return Ok(()),
+            Err(e) => return Err(TestCaseError::fail(format!("unexpected error {e}"))),
+        };
+        let limits = Limits::new(v, a, norm, dim).unwrap();
+        let (rv, ra) = all_ratios(p.spline.control_points(), &intervals(p.spline.knots()), dim, &limits);
+        prop_assert!(rv <= 1.0 + 1e-12 && ra <= 1.0 + 1e-12, "rv={rv} ra={ra}");
+        prop_assert!(p.stats.duration <= p.stats.initial_duration);
+        prop_assert!(p.stats.converged);
+        let (t0, t1) = p.spline.domain();
+        for nu in 1..=2 {
+            let ends = p.spline.evaluate(&[t0, t1], nu, OutOfDomain::Error).unwrap();
+            prop_assert!(ends.iter().all(|x| *x == 0.0), "nu={nu} ends={ends:?}");
+        }
+        // Interior knots simple (C2) and every interval at least eta (up to the rounding of
+        // absolute knots of size t1).
+        let k = p.spline.knots();
+        let n = p.spline.num_control_points() - 1;
+        for i in 3..=n {
+            let h = k[i + 1] - k[i];
+            prop_assert!(h > 0.0 && h >= eta - 8.0 * f64::EPSILON * t1, "h[{i}]={h}");
+        }
+    }
+}
