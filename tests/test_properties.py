@@ -3,6 +3,8 @@ both ends; anything else raises a typed KnotshiftError. Never a panic, never NaN
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -12,7 +14,11 @@ import knotshift
 
 from checks import check_trajectory
 
-SETTINGS = settings(max_examples=int(__import__("os").environ.get("KNOTSHIFT_HYPOTHESIS_EXAMPLES", "60")), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+#: More examples for a long local run: KNOTSHIFT_HYPOTHESIS_EXAMPLES=2000 pytest ...
+EXAMPLES = int(os.environ.get("KNOTSHIFT_HYPOTHESIS_EXAMPLES", "60"))
+SETTINGS = settings(
+    max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
 
 
 @st.composite

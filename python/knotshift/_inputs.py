@@ -17,8 +17,13 @@ from ._core import ParameterError, ShapeError
 def as_float_array(value: Any, name: str) -> np.ndarray:
     """``np.asarray(value, float64)``; :class:`ShapeError` for ragged or non-numeric input."""
     try:
-        arr = np.asarray(value, dtype=np.float64)
+        raw = np.asarray(value)
+        if np.iscomplexobj(raw):
+            raise ShapeError(f"{name}: complex values are not allowed; pass real numbers")
+        arr = np.asarray(raw, dtype=np.float64)
     except (TypeError, ValueError) as exc:
+        if isinstance(exc, ShapeError):
+            raise
         raise ShapeError(f"{name}: cannot be read as an array of floats ({exc})") from None
     return arr
 
@@ -51,13 +56,27 @@ def as_real(value: Any, name: str) -> float:
     return float(value)
 
 
-def as_count(value: Any, name: str, minimum: int) -> int:
-    """An integer option of at least ``minimum``."""
+#: Largest integer option passed to the core (its ``usize`` on every 64-bit platform).
+MAX_COUNT = 2**63 - 1
+
+
+def as_count(value: Any, name: str, minimum: int, maximum: int = MAX_COUNT) -> int:
+    """An integer option in ``[minimum, maximum]``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise ParameterError(f"{name} = {value!r}: must be an integer")
     if value < minimum:
         raise ParameterError(f"{name} = {value}: must be at least {minimum}")
+    if value > maximum:
+        raise ParameterError(f"{name} = {value}: must be at most {maximum}")
     return int(value)
+
+
+def as_flag(value: Any, name: str) -> bool:
+    """A boolean option (anything with an unambiguous truth value)."""
+    try:
+        return bool(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} = {value!r}: must be True or False") from None
 
 
 def as_norm(value: Any) -> str:

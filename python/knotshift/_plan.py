@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._inputs import as_bound, as_count, as_norm, as_points, as_real
+from ._inputs import as_bound, as_count, as_flag, as_norm, as_points, as_real
 from ._trajectory import PlanStats, Trajectory
 
 
@@ -93,7 +93,7 @@ def plan(
     tol = None if tolerance is None else as_real(tolerance, "tolerance")
     sweeps = as_count(max_sweeps, "max_sweeps", 1)
     inner, stats, removed, merged = _core.plan(
-        pts, v, a, eta_f, eps_f, bool(remove_knots), tol, norm, sweeps
+        pts, v, a, eta_f, eps_f, as_flag(remove_knots, "remove_knots"), tol, norm, sweeps
     )
     return Trajectory._make(
         inner,

@@ -284,7 +284,7 @@ impl BSpline {
                 return Err(KnotshiftError::Domain {
                     index,
                     value,
-                    rule: format!("outside the spline's domain [{a}, {b}]"),
+                    rule: format!("outside the spline's domain [{a:?}, {b:?}]"),
                 });
             }
         }
@@ -324,7 +324,7 @@ pub fn validate_clamped_knots(knots: &[f64], p: usize) -> Result<()> {
                 index: i,
                 value: knots[i],
                 rule: format!(
-                    "knots must be non-decreasing, but knots[{}] = {}",
+                    "knots must be non-decreasing, but knots[{}] = {:?}",
                     i - 1,
                     knots[i - 1]
                 ),
@@ -337,7 +337,7 @@ pub fn validate_clamped_knots(knots: &[f64], p: usize) -> Result<()> {
                 index: i,
                 value: knots[i],
                 rule: format!(
-                    "the first p + 1 = {} knots must be equal (clamped start) to knots[0] = {}",
+                    "the first p + 1 = {} knots must be equal (clamped start) to knots[0] = {:?}",
                     p + 1,
                     knots[0]
                 ),
@@ -348,7 +348,7 @@ pub fn validate_clamped_knots(knots: &[f64], p: usize) -> Result<()> {
                 index: len - 1 - i,
                 value: knots[len - 1 - i],
                 rule: format!(
-                    "the last p + 1 = {} knots must be equal (clamped end) to knots[{}] = {}",
+                    "the last p + 1 = {} knots must be equal (clamped end) to knots[{}] = {:?}",
                     p + 1,
                     len - 1,
                     knots[len - 1]

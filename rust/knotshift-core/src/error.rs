@@ -12,7 +12,7 @@ pub enum KnotshiftError {
     Shape { arg: &'static str, rule: String },
 
     /// NaN or infinity where a finite number is required.
-    #[error("{arg}[{index}] = {value}: must be finite (NaN and inf are not allowed)")]
+    #[error("{arg}[{index}] = {value:?}: must be finite (NaN and inf are not allowed)")]
     NonFinite {
         arg: &'static str,
         index: String,
@@ -20,7 +20,7 @@ pub enum KnotshiftError {
     },
 
     /// A velocity, acceleration or jerk bound that is not a positive finite number.
-    #[error("{arg}[{index}] = {value}: {rule}")]
+    #[error("{arg}[{index}] = {value:?}: {rule}")]
     Bound {
         arg: &'static str,
         index: usize,
@@ -37,7 +37,7 @@ pub enum KnotshiftError {
     },
 
     /// A knot vector that is not valid for a clamped B-spline.
-    #[error("knots[{index}] = {value}: {rule}")]
+    #[error("knots[{index}] = {value:?}: {rule}")]
     Knot {
         index: usize,
         value: f64,
@@ -45,7 +45,7 @@ pub enum KnotshiftError {
     },
 
     /// An evaluation time outside the spline's domain.
-    #[error("t[{index}] = {value}: {rule}")]
+    #[error("t[{index}] = {value:?}: {rule}")]
     Domain {
         index: usize,
         value: f64,

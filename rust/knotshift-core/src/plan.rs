@@ -297,7 +297,7 @@ pub fn plan(
     if let Some(i) = (3..=state.big_n()).find(|&i| knots[i + 1] <= knots[i]) {
         return Err(KnotshiftError::parameter(
             "eta",
-            opts.eta,
+            format!("{:?}", opts.eta),
             format!(
                 "the motion lasts {:e} s, too long for intervals of {:e} s in double precision (knots {} and {} round to the same time {:e}); raise eta or rescale the path",
                 duration,

@@ -10,7 +10,7 @@
 
 use crate::bspline::BSpline;
 use crate::constraints::{check_bound, norm_ratio, Norm};
-use crate::error::Result;
+use crate::error::{KnotshiftError, Result};
 use crate::plan::dedupe_points;
 
 /// Plans the velocity-only quadratic spline through `points` (row-major `m x dim`, `m >= 2`;
@@ -38,6 +38,13 @@ pub fn plan_quadratic(points: &[f64], dim: usize, vmax: &[f64], norm: Norm) -> R
     }
     let end = (t[big_n - 1] + c(big_n - 1)).max(t[big_n] + c(big_n));
     t[big_n + 1..].fill(end);
+    if !end.is_finite() {
+        return Err(KnotshiftError::parameter(
+            "vmax",
+            format!("{vmax:?}"),
+            format!("the motion's duration overflows ({end:?} s): the path is too long for this velocity bound; rescale the path or the bound"),
+        ));
+    }
     BSpline::new(2, t, x, dim)
 }
 

@@ -1,0 +1,171 @@
+//! Criterion benches of the Rust core: the full planner, one sweep of it, and B-spline
+//! evaluation of a planned trajectory.
+//!
+//! Every path comes from `knotshift_core::paths` (the one module shared by the tests, these
+//! benches, the demo and `knotshift.examples`), with the bounds of `knotshift.examples.
+//! DEFAULT_BOUNDS`. Run with
+//!
+//! ```text
+//! cargo bench -p knotshift-core --bench plan
+//! ```
+//!
+//! (`-- --quick` for a fast check, `-- plan_one_sweep` to run one group). See `benches/README.md`.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use knotshift_core::paths;
+use knotshift_core::{plan, BSpline, Norm, OutOfDomain, PlanOptions};
+
+/// Seed of the random smooth 6-D joint path (the default of `knotshift.examples.random_smooth`).
+const SEED: u64 = 0;
+/// Joints of the random smooth path.
+const JOINTS: usize = 6;
+
+/// One planning problem: row-major points, their dimension and per-axis bounds.
+struct Problem {
+    points: Vec<f64>,
+    dim: usize,
+    vmax: Vec<f64>,
+    amax: Vec<f64>,
+}
+
+impl Problem {
+    fn new(points: Vec<f64>, dim: usize, vmax: f64, amax: f64) -> Self {
+        Problem {
+            points,
+            dim,
+            vmax: vec![vmax; dim],
+            amax: vec![amax; dim],
+        }
+    }
+
+    fn random_smooth(m: usize) -> Self {
+        Problem::new(paths::random_smooth(m, JOINTS, SEED), JOINTS, 1.0, 2.0)
+    }
+
+    fn triangle(m: usize) -> Self {
+        Problem::new(paths::triangle(m), 2, 0.5, 2.0)
+    }
+
+    fn cam_like(m: usize) -> Self {
+        Problem::new(paths::cam_like(m), 2, 100.0, 1000.0)
+    }
+
+    fn points(&self) -> usize {
+        self.points.len() / self.dim
+    }
+
+    fn plan(&self, opts: &PlanOptions) -> knotshift_core::Plan {
+        plan(
+            black_box(&self.points),
+            self.dim,
+            black_box(&self.vmax),
+            black_box(&self.amax),
+            Norm::Axis,
+            opts,
+        )
+        .expect("an example path must plan")
+    }
+}
+
+/// Fewer samples for the slow cases, so that a sample's iterations fit the measurement time.
+fn sample_size_for(points: usize) -> usize {
+    if points >= 3000 {
+        30
+    } else {
+        100
+    }
+}
+
+/// The full planner (sweeps to convergence, knot removal on) at 30, 300 and 3,000 points.
+fn bench_plan(c: &mut Criterion) {
+    let opts = PlanOptions::default();
+    let mut group = c.benchmark_group("plan");
+    let cases: Vec<(&str, Problem)> = vec![
+        ("random_smooth_6d", Problem::random_smooth(30)),
+        ("random_smooth_6d", Problem::random_smooth(300)),
+        ("random_smooth_6d", Problem::random_smooth(3000)),
+        ("triangle", Problem::triangle(30)),
+        ("cam_like", Problem::cam_like(300)),
+        ("cam_like", Problem::cam_like(3000)),
+    ];
+    for (name, problem) in &cases {
+        let m = problem.points();
+        group.sample_size(sample_size_for(m));
+        group.throughput(Throughput::Elements(m as u64));
+        group.bench_with_input(BenchmarkId::new(*name, m), problem, |b, p| {
+            b.iter(|| p.plan(&opts))
+        });
+    }
+    group.finish();
+}
+
+/// The planner capped at one sweep (initial stretch plus one pass of bisection and removal).
+fn bench_plan_one_sweep(c: &mut Criterion) {
+    let opts = PlanOptions {
+        max_sweeps: 1,
+        ..PlanOptions::default()
+    };
+    let mut group = c.benchmark_group("plan_one_sweep");
+    let cases: Vec<(&str, Problem)> = vec![
+        ("random_smooth_6d", Problem::random_smooth(300)),
+        ("random_smooth_6d", Problem::random_smooth(3000)),
+        ("cam_like", Problem::cam_like(300)),
+        ("cam_like", Problem::cam_like(3000)),
+    ];
+    for (name, problem) in &cases {
+        let m = problem.points();
+        group.sample_size(sample_size_for(m));
+        group.throughput(Throughput::Elements(m as u64));
+        group.bench_with_input(BenchmarkId::new(*name, m), problem, |b, p| {
+            b.iter(|| p.plan(&opts))
+        });
+    }
+    group.finish();
+}
+
+/// Evaluation of a planned 3,000-point spline at 10,000 times (position and acceleration) and
+/// its derivative control points (5), (6).
+fn bench_bspline(c: &mut Criterion) {
+    const TIMES: usize = 10_000;
+    let problem = Problem::random_smooth(3000);
+    let spline: BSpline = problem.plan(&PlanOptions::default()).spline;
+    let (a, b) = spline.domain();
+    let ts: Vec<f64> = (0..TIMES)
+        .map(|k| a + (b - a) * k as f64 / (TIMES - 1) as f64)
+        .collect();
+
+    let mut group = c.benchmark_group("bspline");
+    group.throughput(Throughput::Elements(TIMES as u64));
+    group.sample_size(50);
+    for nu in [0usize, 2] {
+        group.bench_with_input(BenchmarkId::new("evaluate_nu", nu), &nu, |bch, &nu| {
+            bch.iter(|| {
+                spline
+                    .evaluate(black_box(&ts), nu, OutOfDomain::Error)
+                    .expect("times are inside the domain")
+            })
+        });
+    }
+    let n = spline.num_control_points();
+    group.sample_size(100);
+    group.throughput(Throughput::Elements(n as u64));
+    group.bench_function(BenchmarkId::new("derivative_control_points", 3000), |bch| {
+        bch.iter(|| black_box(&spline).derivative_control_points())
+    });
+    group.finish();
+}
+
+criterion_group! {
+    name = benches;
+    // Short windows so the whole bench takes about a minute; a noisy shared machine gets a wider
+    // noise threshold. Command-line options (`--quick`, `--measurement-time`, ...) override these.
+    config = Criterion::default()
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3))
+        .noise_threshold(0.05);
+    targets = bench_plan, bench_plan_one_sweep, bench_bspline
+}
+criterion_main!(benches);
