@@ -214,6 +214,81 @@ pub fn initial_intervals(x: &[f64], d: usize, limits: &Limits, eta: f64) -> Resu
     ))
 }
 
+/// How far left of a changed interval the next sweep must look again (see
+/// [`sweep_to_fixpoint`]).
+pub const SWEEP_REACH: usize = 6;
+
+/// What [`sweep_to_fixpoint`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SweepOutcome {
+    /// Sweeps run.
+    pub sweeps: usize,
+    /// Knots removed.
+    pub removed: usize,
+    /// Whether the last sweep met the convergence test (rather than `max_sweeps` ending it).
+    pub converged: bool,
+}
+
+/// Sweeps the intervals `first..=N` (section 3): relax each ([`relax_interval`]); where one
+/// sits at `eta`, try removing its knot ([`try_remove`]) and relax the merged interval again.
+/// Repeats until a sweep removes nothing and shortens the duration by at most
+/// [`CONVERGENCE_TOL`] relative, or `opts.max_sweeps`.
+///
+/// Intervals below `first` are frozen, and so is every control point a removal would need
+/// below `first + 1`. After the first sweep, a sweep starts [`SWEEP_REACH`] intervals before
+/// the lowest interval the previous sweep changed: relaxing interval `i` reads only
+/// `h_{i-3..=i+3}` (with a contour, guarded pieces read `h_{i-4..=i+4}`, and a removal at `i`
+/// marks pieces up to `i+3` guarded), so an interval further left would find exactly what it
+/// found before. The result is therefore bit for bit that of full sweeps (the NumPy reference
+/// sweeps in full; the parity tests hold the two equal).
+pub fn sweep_to_fixpoint(
+    state: &mut KnotState,
+    first: usize,
+    limits: &Limits,
+    opts: &PlanOptions,
+    contour: Option<&Contour>,
+    evals: &mut u64,
+) -> SweepOutcome {
+    let mut out = SweepOutcome::default();
+    let mut duration = state.duration();
+    let mut start = first;
+    for sweep in 1..=opts.max_sweeps {
+        let mut removed_now = 0;
+        let mut lowest_changed = usize::MAX;
+        let mut i = start;
+        while i <= state.big_n() {
+            let before = state.h[i];
+            let outcome = relax_interval(state, i, limits, opts.eta, opts.eps, contour, evals);
+            if state.h[i] != before {
+                lowest_changed = lowest_changed.min(i);
+            }
+            let j = i + 1;
+            if outcome == Relaxed::AtFloor
+                && opts.remove_knots
+                && j > first
+                && removable(state, j)
+                && try_remove(state, j, limits, contour, evals)
+            {
+                removed_now += 1;
+                lowest_changed = lowest_changed.min(i);
+                continue; // the merged interval is now h_i: relax it again
+            }
+            i += 1;
+        }
+        out.sweeps = sweep;
+        out.removed += removed_now;
+        let now = state.duration();
+        let decrease = duration - now;
+        duration = now;
+        if removed_now == 0 && decrease <= CONVERGENCE_TOL * now {
+            out.converged = true;
+            break;
+        }
+        start = lowest_changed.saturating_sub(SWEEP_REACH).max(first);
+    }
+    out
+}
+
 /// Plans a time-optimal (in the sense of the paper's sweep) rest-to-rest C2 motion through the
 /// programmed `points` (row-major `m x dim`) under `vmax`, `amax`.
 ///
@@ -250,35 +325,11 @@ pub fn plan(
     });
     let contour = contour.as_ref();
     let mut evals = 0u64;
-    let mut duration = stats.initial_duration;
-    for sweep in 1..=opts.max_sweeps {
-        let mut removed_now = 0;
-        let mut i = 3;
-        while i <= state.big_n() {
-            let outcome = relax_interval(
-                &mut state, i, &limits, opts.eta, opts.eps, contour, &mut evals,
-            );
-            let j = i + 1;
-            if outcome == Relaxed::AtFloor
-                && opts.remove_knots
-                && removable(&state, j)
-                && try_remove(&mut state, j, &limits, contour, &mut evals)
-            {
-                removed_now += 1;
-                continue; // the merged interval is now h_i: relax it again
-            }
-            i += 1;
-        }
-        stats.sweeps = sweep;
-        stats.knots_removed += removed_now;
-        let now = state.duration();
-        let decrease = duration - now;
-        duration = now;
-        if removed_now == 0 && decrease <= CONVERGENCE_TOL * now {
-            stats.converged = true;
-            break;
-        }
-    }
+    let outcome = sweep_to_fixpoint(&mut state, 3, &limits, opts, contour, &mut evals);
+    stats.sweeps = outcome.sweeps;
+    stats.knots_removed = outcome.removed;
+    stats.converged = outcome.converged;
+    let duration = state.duration();
     stats.duration = duration;
     stats.constraint_evaluations = evals;
     let removed_points: Vec<usize> = {
