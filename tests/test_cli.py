@@ -15,18 +15,19 @@ import knotshift
 from knotshift import examples
 from knotshift.cli import InputError, main, parse_points, read_points
 
-REPO_PYTHON = Path(__file__).resolve().parents[1] / "python"
+# The directory holding the knotshift package this test process imported (the installed
+# wheel in CI, the source tree with a built module in development), for subprocesses.
+PACKAGE_PARENT = Path(knotshift.__file__).resolve().parents[1]
 DEMO_PATHS = ("triangle", "circle", "random_smooth")
 
 
 def _env() -> dict[str, str]:
-    """The environment for a subprocess, with the repository's python dir on PYTHONPATH."""
+    """The environment for a subprocess: the same knotshift package first on PYTHONPATH."""
     env = dict(os.environ)
-    if (REPO_PYTHON / "knotshift").is_dir():
-        parts = [str(REPO_PYTHON)]
-        if env.get("PYTHONPATH"):
-            parts.append(env["PYTHONPATH"])
-        env["PYTHONPATH"] = os.pathsep.join(parts)
+    parts = [str(PACKAGE_PARENT)]
+    if env.get("PYTHONPATH"):
+        parts.append(env["PYTHONPATH"])
+    env["PYTHONPATH"] = os.pathsep.join(parts)
     return env
 
 
