@@ -20,6 +20,7 @@ from ._core import (
     __version__,
 )
 from ._plan import plan, plan_quadratic
+from .online import OnlinePlanner, Segment
 from ._trajectory import PlanStats, Trajectory
 
 __all__ = [
@@ -29,8 +30,10 @@ __all__ = [
     "KnotError",
     "KnotshiftError",
     "NonFiniteError",
+    "OnlinePlanner",
     "ParameterError",
     "PlanStats",
+    "Segment",
     "ShapeError",
     "Trajectory",
     "__version__",

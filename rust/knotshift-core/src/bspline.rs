@@ -315,6 +315,93 @@ impl BSpline {
     }
 }
 
+/// Boehm's knot insertion: the same curve with the knot `u` added once (`knots[p] <= u <
+/// knots[n]`). Returns the new knots and row-major control points.
+pub fn insert_knot(knots: &[f64], cps: &[f64], d: usize, p: usize, u: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = cps.len() / d;
+    // Span s: knots[s] <= u < knots[s + 1], the rightmost such s (so s - p + 1.. covers u).
+    let s = knots
+        .partition_point(|&t| t <= u)
+        .saturating_sub(1)
+        .min(n - 1);
+    let mut out = Vec::with_capacity(cps.len() + d);
+    for i in 0..=n {
+        if i + p <= s {
+            out.extend_from_slice(&cps[i * d..(i + 1) * d]);
+        } else if i > s {
+            out.extend_from_slice(&cps[(i - 1) * d..i * d]);
+        } else {
+            let alpha = (u - knots[i]) / (knots[i + p] - knots[i]);
+            for c in 0..d {
+                out.push((1.0 - alpha) * cps[(i - 1) * d + c] + alpha * cps[i * d + c]);
+            }
+        }
+    }
+    let mut k = knots.to_vec();
+    k.insert(s + 1, u);
+    (k, out)
+}
+
+/// The curve restricted to `[lo, hi]` (both inside the domain, `lo < hi`) as a clamped spline of
+/// the same degree, by inserting `lo` and `hi` until each has multiplicity `p` and cutting there.
+/// The input need not be clamped (a window of a longer spline: knots `t_{a-p}..t_{b+p+1}`,
+/// control points `x_{a-p}..x_b`, domain `[t_a, t_{b+1}]`).
+pub fn restrict(
+    knots: &[f64],
+    cps: &[f64],
+    d: usize,
+    p: usize,
+    lo: f64,
+    hi: f64,
+) -> Result<BSpline> {
+    let n = cps.len() / d.max(1);
+    if d == 0 || cps.len() % d != 0 || n < p + 1 || knots.len() != n + p + 1 {
+        return Err(KnotshiftError::shape(
+            "knots",
+            format!(
+                "{} knots for {n} control points of degree {p}: need n + p + 1",
+                knots.len()
+            ),
+        ));
+    }
+    check_finite_vector("knots", knots)?;
+    check_finite_matrix("control_points", cps, d)?;
+    if let Some(i) = (1..knots.len()).find(|&i| knots[i] < knots[i - 1]) {
+        return Err(KnotshiftError::Knot {
+            index: i,
+            value: knots[i],
+            rule: "knots must be non-decreasing".into(),
+        });
+    }
+    let (a, b) = (knots[p], knots[n]);
+    if !(lo.is_finite() && hi.is_finite() && a <= lo && lo < hi && hi <= b) {
+        return Err(KnotshiftError::parameter(
+            "lo, hi",
+            format!("{lo:?}, {hi:?}"),
+            format!("need {a:?} <= lo < hi <= {b:?} (the spline's base interval)"),
+        ));
+    }
+    let (mut k, mut c) = (knots.to_vec(), cps.to_vec());
+    for u in [lo, hi] {
+        while k.iter().filter(|&&t| t == u).count() < p {
+            let (k2, c2) = insert_knot(&k, &c, d, p, u);
+            k = k2;
+            c = c2;
+        }
+    }
+    // Left cut at hi.
+    let r0 = k.iter().position(|&t| t == hi).expect("hi was inserted");
+    let mut kl: Vec<f64> = k[..r0 + p].to_vec();
+    kl.push(hi);
+    let cl = c[..r0 * d].to_vec();
+    // Right cut at lo.
+    let r1 = kl.iter().rposition(|&t| t == lo).expect("lo was inserted");
+    let mut kr = vec![lo];
+    kr.extend_from_slice(&kl[r1 + 1 - p..]);
+    let cr = cl[(r1 - p) * d..].to_vec();
+    BSpline::new(p, kr, cr, d)
+}
+
 /// Checks the knot rules of a clamped spline of degree `p` (see [`BSpline`]).
 pub fn validate_clamped_knots(knots: &[f64], p: usize) -> Result<()> {
     let len = knots.len();
@@ -495,6 +582,27 @@ mod tests {
             bad(vec![0., 0., 0., 0., 1., 1., 1.]),
             KnotshiftError::Shape { .. }
         ));
+    }
+
+    #[test]
+    fn restriction_is_the_same_curve() {
+        let knots = vec![0., 0., 0., 0., 0.4, 0.9, 1.6, 2.2, 3.0, 3.0, 3.0, 3.0];
+        let cps: Vec<f64> = (0..16).map(|k| ((k * 5 % 7) as f64 * 0.8).sin()).collect();
+        let s = BSpline::new(3, knots.clone(), cps.clone(), 2).unwrap();
+        for (lo, hi) in [(0.0, 3.0), (0.4, 2.2), (0.0, 0.9), (1.6, 3.0), (0.5, 1.2)] {
+            let r = restrict(&knots, &cps, 2, 3, lo, hi).unwrap();
+            assert_eq!(r.domain(), (lo, hi));
+            for k in 0..=50 {
+                let t = lo + (hi - lo) * k as f64 / 50.0;
+                for nu in 0..=2 {
+                    let a = s.evaluate(&[t], nu, OutOfDomain::Error).unwrap();
+                    let b = r.evaluate(&[t], nu, OutOfDomain::Error).unwrap();
+                    for c in 0..2 {
+                        assert!((a[c] - b[c]).abs() < 1e-12, "lo={lo} hi={hi} t={t} nu={nu}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -3,7 +3,11 @@
 //!
 //! Piece `s` is the polynomial on `[t_s, t_{s+1}]`; it depends on the control points
 //! `x_{s-3..=s}` and the knots `t_{s-2..=s+3}` (intervals `h_{s-2..=s+2}`), and it is measured
-//! against the polyline through the programmed points from which `x_{s-4..=s+1}` came.
+//! against the polyline through the programmed points from which `x_{s-4..=s+1}` came (mapped
+//! to Cartesian coordinates by a two-joint arm's forward transformation when planning in joint
+//! space, [`crate::kinematics`]).
+
+use crate::kinematics::TwoLinkArm;
 
 /// Samples per curve piece (the piece's two ends included: `SAMPLES_PER_PIECE + 1` points).
 pub const SAMPLES_PER_PIECE: usize = 16;
@@ -68,12 +72,19 @@ pub const REFINE_STEPS: usize = 40;
 /// could break the tolerance, a golden-section search finds the largest distance between them
 /// (the distance to a polyline peaks sharply where the nearest segment changes, so plain
 /// sampling would miss it by a first-order amount).
+///
+/// With a kinematic map (`arm`), the curve is in joint space and each sample `x(t)` is mapped to
+/// the working point `f(x(t))` ([`TwoLinkArm::forward_one`]) before its distance to `poly`, the
+/// Cartesian polyline, is measured; `speed` then bounds the working point's speed.
 #[derive(Debug, Clone, Copy)]
 pub struct Contour<'a> {
     pub tol: f64,
     pub poly: Polyline<'a>,
-    /// Upper bound on the Euclidean speed `|x'(t)|` of any feasible motion.
+    /// Upper bound on the Euclidean speed `|x'(t)|` (or `|d f(x(t))/dt|` with `arm`) of any
+    /// feasible motion.
     pub speed: f64,
+    /// The forward transformation from the curve's (joint) coordinates to the polyline's.
+    pub arm: Option<TwoLinkArm>,
 }
 
 impl Contour<'_> {
@@ -96,7 +107,10 @@ impl Contour<'_> {
         let dtau = hs / SAMPLES_PER_PIECE as f64;
         let dist = |tau: f64, work: &mut [f64], q: &mut [f64]| {
             eval_piece(x, h, d, s, tau, work, q);
-            self.poly.distance(q, lo, hi)
+            match &self.arm {
+                None => self.poly.distance(q, lo, hi),
+                Some(arm) => self.poly.distance(&arm.forward_one(q[0], q[1]), lo, hi),
+            }
         };
         let mut prev = 0.0;
         for step in 0..=SAMPLES_PER_PIECE {

@@ -44,6 +44,17 @@ pub enum KnotshiftError {
         rule: String,
     },
 
+    /// A Cartesian point the arm cannot reach: out of its reach, or needing a joint angle
+    /// outside the joint limits (outside the working area, [`crate::kinematics`]).
+    #[error("{arg}[{index}] = ({x:?}, {y:?}): {rule}")]
+    Reach {
+        arg: &'static str,
+        index: usize,
+        x: f64,
+        y: f64,
+        rule: String,
+    },
+
     /// An evaluation time outside the spline's domain.
     #[error("t[{index}] = {value:?}: {rule}")]
     Domain {

@@ -10,8 +10,10 @@
 //! - [`removal`]: knot removal where an interval reaches the floor `eta`.
 //! - [`contour`]: the curve's distance from the programmed polyline (the removal tolerance).
 //! - [`plan`]: the offline planner that strings them together.
+//! - [`lookahead`]: the online look-ahead planner (points stream in, C2 segments out).
 //! - [`quadratic`]: the velocity-only quadratic spline in closed form (12).
 //! - [`extrema`]: exact maxima of velocity and acceleration of a planned spline.
+//! - [`kinematics`]: the paper's two-joint arm (forward, inverse within the joint limits, Jacobian).
 //! - [`paths`]: the named example paths shared by tests, benches and the demo.
 
 pub mod bspline;
@@ -19,6 +21,8 @@ pub mod constraints;
 pub mod contour;
 pub mod error;
 pub mod extrema;
+pub mod kinematics;
+pub mod lookahead;
 pub mod paths;
 pub mod plan;
 pub mod quadratic;
@@ -28,5 +32,6 @@ pub mod shift;
 pub use bspline::{BSpline, OutOfDomain};
 pub use constraints::{Limits, Norm};
 pub use error::{KnotshiftError, Result};
-pub use plan::{plan, Plan, PlanOptions, PlanStats};
+pub use kinematics::TwoLinkArm;
+pub use plan::{plan, plan_with_arm, Plan, PlanOptions, PlanStats};
 pub use quadratic::plan_quadratic;

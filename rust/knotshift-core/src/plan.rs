@@ -19,6 +19,7 @@ use crate::bspline::BSpline;
 use crate::constraints::{all_ratios, Limits, Norm};
 use crate::contour::{Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
+use crate::kinematics::TwoLinkArm;
 use crate::removal::{removable, try_remove};
 use crate::shift::{relax_interval, KnotState, Relaxed};
 use std::time::Instant;
@@ -235,7 +236,8 @@ pub struct SweepOutcome {
 /// [`CONVERGENCE_TOL`] relative, or `opts.max_sweeps`.
 ///
 /// Intervals below `first` are frozen, and so is every control point a removal would need
-/// below `first + 1`. After the first sweep, a sweep starts [`SWEEP_REACH`] intervals before
+/// below `first + 1`. The first sweep starts at `start` (`>= first`): a caller that changed
+/// nothing left of `start + SWEEP_REACH` since the last fixpoint loses nothing. After it, a sweep starts [`SWEEP_REACH`] intervals before
 /// the lowest interval the previous sweep changed: relaxing interval `i` reads only
 /// `h_{i-3..=i+3}` (with a contour, guarded pieces read `h_{i-4..=i+4}`, and a removal at `i`
 /// marks pieces up to `i+3` guarded), so an interval further left would find exactly what it
@@ -244,6 +246,7 @@ pub struct SweepOutcome {
 pub fn sweep_to_fixpoint(
     state: &mut KnotState,
     first: usize,
+    start: usize,
     limits: &Limits,
     opts: &PlanOptions,
     contour: Option<&Contour>,
@@ -251,7 +254,7 @@ pub fn sweep_to_fixpoint(
 ) -> SweepOutcome {
     let mut out = SweepOutcome::default();
     let mut duration = state.duration();
-    let mut start = first;
+    let mut start = start.max(first);
     for sweep in 1..=opts.max_sweeps {
         let mut removed_now = 0;
         let mut lowest_changed = usize::MAX;
@@ -304,10 +307,39 @@ pub fn plan(
     norm: Norm,
     opts: &PlanOptions,
 ) -> Result<Plan> {
+    plan_with_arm(points, dim, vmax, amax, norm, opts, None)
+}
+
+/// [`plan`] in the joint space of a two-joint arm: `points` are joint angles (`dim == 2`,
+/// radians), the bounds joint limits, and the contour tolerance (`opts.tolerance`) is measured
+/// in Cartesian units, between the working point `f(x(t))` of the curve and the polyline through
+/// the working points `f(p_j)` of the programmed points (`f` the forward transformation of
+/// [`crate::kinematics`]). Between samples the contour check bounds the working point's speed by
+/// [`TwoLinkArm::speed_bound`]. With `arm = None` this is [`plan`].
+pub fn plan_with_arm(
+    points: &[f64],
+    dim: usize,
+    vmax: &[f64],
+    amax: &[f64],
+    norm: Norm,
+    opts: &PlanOptions,
+    arm: Option<&TwoLinkArm>,
+) -> Result<Plan> {
     let started = Instant::now();
     opts.validate()?;
+    if arm.is_some() && dim != 2 {
+        return Err(KnotshiftError::shape(
+            "points",
+            format!("has {dim} columns; planning for a two-joint arm needs 2 (phi1, phi2)"),
+        ));
+    }
     let limits = Limits::new(vmax, amax, norm, dim)?;
     let (kept, index, merged) = dedupe_points(points, dim)?;
+    // The programmed points in the contour's (Cartesian) coordinates.
+    let cartesian = match (arm, opts.tolerance) {
+        (Some(arm), Some(_)) => Some(arm.forward_unchecked(&kept)),
+        _ => None,
+    };
     let (x, origin) = tripled_control_points(&kept, dim);
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
     let mut state = KnotState::new(x, h, dim, origin);
@@ -318,14 +350,15 @@ pub fn plan(
     let contour = opts.tolerance.map(|tol| Contour {
         tol,
         poly: Polyline {
-            points: &kept,
+            points: cartesian.as_deref().unwrap_or(&kept),
             d: dim,
         },
-        speed: limits.speed_bound(),
+        speed: arm.map_or_else(|| limits.speed_bound(), |a| a.speed_bound(&limits)),
+        arm: arm.copied(),
     });
     let contour = contour.as_ref();
     let mut evals = 0u64;
-    let outcome = sweep_to_fixpoint(&mut state, 3, &limits, opts, contour, &mut evals);
+    let outcome = sweep_to_fixpoint(&mut state, 3, 3, &limits, opts, contour, &mut evals);
     stats.sweeps = outcome.sweeps;
     stats.knots_removed = outcome.removed;
     stats.converged = outcome.converged;

@@ -1,6 +1,9 @@
 //! PyO3 binding of `knotshift-core`: converts NumPy arrays to plain vectors and core errors to
 //! Python exceptions, releases the GIL around core work, and does nothing else.
 
+mod kinematics;
+mod online;
+
 use knotshift_core as core;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::create_exception;
@@ -51,7 +54,7 @@ create_exception!(
     "An evaluation time that is NaN or outside the spline's domain."
 );
 
-fn to_py(e: core::KnotshiftError) -> PyErr {
+pub(crate) fn to_py(e: core::KnotshiftError) -> PyErr {
     let msg = e.to_string();
     match e {
         core::KnotshiftError::Shape { .. } => ShapeError::new_err(msg),
@@ -60,34 +63,35 @@ fn to_py(e: core::KnotshiftError) -> PyErr {
         core::KnotshiftError::Parameter { .. } => ParameterError::new_err(msg),
         core::KnotshiftError::Knot { .. } => KnotError::new_err(msg),
         core::KnotshiftError::Domain { .. } => DomainError::new_err(msg),
+        core::KnotshiftError::Reach { .. } => kinematics::ReachError::new_err(msg),
     }
 }
 
 /// Copies a (possibly strided) 2-D array into a row-major vector; returns it and the column count.
-fn matrix(a: &PyReadonlyArray2<'_, f64>) -> (Vec<f64>, usize) {
+pub(crate) fn matrix(a: &PyReadonlyArray2<'_, f64>) -> (Vec<f64>, usize) {
     let v = a.as_array();
     (v.iter().copied().collect(), v.ncols())
 }
 
-fn vector(a: &PyReadonlyArray1<'_, f64>) -> Vec<f64> {
+pub(crate) fn vector(a: &PyReadonlyArray1<'_, f64>) -> Vec<f64> {
     a.as_array().iter().copied().collect()
 }
 
-fn rows<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> Bound<'py, PyArray2<f64>> {
+pub(crate) fn rows<'py>(py: Python<'py>, data: Vec<f64>, cols: usize) -> Bound<'py, PyArray2<f64>> {
     let n = data.len().checked_div(cols).unwrap_or(0);
     numpy::ndarray::Array2::from_shape_vec((n, cols), data)
         .expect("row-major buffer of n * cols entries")
         .into_pyarray(py)
 }
 
-fn parse_norm(norm: &str) -> PyResult<core::Norm> {
+pub(crate) fn parse_norm(norm: &str) -> PyResult<core::Norm> {
     norm.parse::<core::Norm>().map_err(to_py)
 }
 
 /// A validated clamped B-spline owned by Rust.
 #[pyclass(module = "knotshift._core", name = "BSpline", frozen)]
-struct PyBSpline {
-    inner: core::BSpline,
+pub(crate) struct PyBSpline {
+    pub(crate) inner: core::BSpline,
 }
 
 #[pymethods]
@@ -180,7 +184,7 @@ type PlanResult<'py> = (PyBSpline, Bound<'py, PyDict>, Vec<usize>, Vec<usize>);
 
 /// Runs the offline planner. Returns `(spline, stats, removed_points, merged_points)`.
 #[pyfunction]
-#[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps))]
+#[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, arm = None))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -193,8 +197,10 @@ fn plan<'py>(
     tolerance: Option<f64>,
     norm: &str,
     max_sweeps: usize,
+    arm: Option<PyRef<'_, kinematics::PyTwoLinkArm>>,
 ) -> PyResult<PlanResult<'py>> {
     let norm = parse_norm(norm)?;
+    let arm = arm.map(|a| a.inner);
     let (pts, d) = matrix(&points);
     let (vmax, amax) = (vector(&vmax), vector(&amax));
     let opts = core::PlanOptions {
@@ -205,7 +211,7 @@ fn plan<'py>(
         max_sweeps,
     };
     let result = py
-        .detach(|| core::plan(&pts, d, &vmax, &amax, norm, &opts))
+        .detach(|| core::plan_with_arm(&pts, d, &vmax, &amax, norm, &opts, arm.as_ref()))
         .map_err(to_py)?;
     let s = &result.stats;
     let stats = PyDict::new(py);
@@ -296,5 +302,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(plan_quadratic, m)?)?;
     m.add_function(wrap_pyfunction!(example_path, m)?)?;
+    online::register(m)?;
+    kinematics::register(m)?;
     Ok(())
 }

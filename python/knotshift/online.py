@@ -1,0 +1,267 @@
+"""The online look-ahead planner: stream points in, commit C2 segments out, always able to stop.
+
+Path points arrive while the machine already moves (a CAM stream, a teleoperated path, G-code
+read line by line). :class:`OnlinePlanner` keeps one C2 cubic B-spline, as the offline
+:func:`knotshift.plan` does, whose tail is re-planned as points arrive while everything the
+machine may already execute is *committed* and never changes. The plan always ends at rest at
+the last point received, so a starved stream slows the machine to rest there; when points arrive
+again it resumes from rest. See ``shared/design/online-feasibility.md`` and ARCHITECTURE.md.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from ._bspline import BSpline
+from ._inputs import as_bound, as_count, as_flag, as_float_array, as_norm, as_real
+from ._trajectory import PlanStats, Trajectory
+
+
+@dataclass(frozen=True, eq=False)
+class Segment:
+    r"""Committed pieces ``first_piece, ...`` of the motion on ``[t_start, t_end]``.
+
+    A cubic B-spline in its unclamped window form: ``knots`` :math:`t_{a-3}..t_{b+4}` and
+    ``control_points`` :math:`x_{a-3}..x_b` for pieces ``a..b``, so that
+    ``scipy.interpolate.BSpline(knots, control_points, 3)`` evaluates it on its base interval
+    ``[t_start, t_end]``. Times are absolute (seconds since the motion started).
+    """
+
+    first_piece: int
+    t_start: float
+    t_end: float
+    knots: np.ndarray
+    control_points: np.ndarray
+
+    @property
+    def pieces(self) -> int:
+        """Number of polynomial pieces (knot spans) in the segment."""
+        return self.knots.size - 7
+
+    def to_bspline(self) -> BSpline:
+        """The same curve as a clamped :class:`BSpline` on ``[t_start, t_end]``."""
+        inner = _core.restrict(self.knots, self.control_points, self.t_start, self.t_end)
+        return BSpline._wrap(inner)
+
+    def __call__(self, t: Any, nu: int = 0) -> np.ndarray:
+        """Evaluate the ``nu``-th derivative at times inside ``[t_start, t_end]``."""
+        return self.to_bspline()(t, nu)
+
+    def __repr__(self) -> str:
+        return (
+            f"Segment(t=[{self.t_start:.6g}, {self.t_end:.6g}] s, pieces={self.pieces}, "
+            f"first_piece={self.first_piece})"
+        )
+
+
+def _segments(raw: list) -> list[Segment]:
+    return [Segment(int(a), float(t0), float(t1), k, c) for a, t0, t1, k, c in raw]
+
+
+class OnlinePlanner:
+    r"""Plan a C2 motion while its points stream in.
+
+    Parameters
+    ----------
+    vmax, amax : float or array_like, shape (d,)
+        Bounds, as for :func:`knotshift.plan`.
+    dim : int
+        Dimension ``d`` of the points.
+    horizon : float, optional
+        Seconds of motion before the plan's end that stay re-plannable; pieces ending earlier
+        are committed when points arrive. Measured in time. The default,
+        :math:`2 \max_i V_i / A_i` (at least ``10 eta``), covers the stopping distance of every
+        axis from its speed limit with margin. A short horizon costs duration, never
+        feasibility.
+    lead : float, optional
+        :meth:`advance` commits everything starting before ``t + lead``; default ``10 eta``.
+    eta, eps, norm, remove_knots, tolerance, max_sweeps
+        As for :func:`knotshift.plan`.
+    keep_history : bool, default True
+        Keep the committed motion for :attr:`committed`, :meth:`provisional` and sampling of
+        the past. With ``False`` memory stays bounded by the horizon however long the stream
+        (use the returned segments).
+
+    Notes
+    -----
+    Invariants: committed segments never change; after every call, committed plus provisional
+    is one C2 rest-to-rest motion through the points received (as control points) within the
+    bounds; pushing everything at once and finishing gives exactly :func:`knotshift.plan`.
+    When points arrive, the plan is continued through the old end point (its tripled copies give
+    way to the new points, junction intervals stretched until feasible); where that cannot work
+    (the stopping tail is already committed) the motion comes to rest at the old end point and
+    starts again from rest (stop-and-go). Then the free part is swept as in the offline planner.
+
+    An instance is not thread-safe: use it from one thread (calls release the GIL, so other
+    threads run meanwhile).
+
+    Examples
+    --------
+    >>> import numpy as np, knotshift
+    >>> planner = knotshift.OnlinePlanner(1.0, 2.0, dim=2)
+    >>> s = np.linspace(0, 2 * np.pi, 60)
+    >>> segments = []
+    >>> for chunk in np.array_split(np.c_[np.cos(s), np.sin(s)], 6):
+    ...     segments += planner.push(chunk)
+    >>> segments += planner.finish()
+    >>> bool(abs(planner.committed.duration - segments[-1].t_end) < 1e-12)
+    True
+    """
+
+    def __init__(
+        self,
+        vmax: Any,
+        amax: Any,
+        *,
+        dim: int,
+        horizon: float | None = None,
+        lead: float | None = None,
+        eta: float = 0.005,
+        eps: float = 1e-6,
+        norm: str = "axis",
+        remove_knots: bool = True,
+        tolerance: float | None = None,
+        max_sweeps: int = 1000,
+        keep_history: bool = True,
+    ) -> None:
+        self._dim = as_count(dim, "dim", 1)
+        self._norm = as_norm(norm)
+        v = as_bound(vmax, "vmax")
+        a = as_bound(amax, "amax")
+        self._vmax = np.full(self._dim, v[0]) if norm == "axis" and v.size == 1 else v.copy()
+        self._amax = np.full(self._dim, a[0]) if norm == "axis" and a.size == 1 else a.copy()
+        self._keep_history = as_flag(keep_history, "keep_history")
+        self._inner = _core.OnlinePlanner(
+            self._dim,
+            v,
+            a,
+            self._norm,
+            as_real(eta, "eta"),
+            as_real(eps, "eps"),
+            as_flag(remove_knots, "remove_knots"),
+            None if tolerance is None else as_real(tolerance, "tolerance"),
+            as_count(max_sweeps, "max_sweeps", 1),
+            None if horizon is None else as_real(horizon, "horizon"),
+            None if lead is None else as_real(lead, "lead"),
+            self._keep_history,
+        )
+        self._received: list[np.ndarray] = []
+        self._wall = 0.0
+
+    @property
+    def horizon(self) -> float:
+        """The horizon in seconds."""
+        return self._inner.horizon
+
+    @property
+    def lead(self) -> float:
+        """The lead time of :meth:`advance` in seconds."""
+        return self._inner.lead
+
+    @property
+    def dim(self) -> int:
+        """Dimension of the points."""
+        return self._dim
+
+    @property
+    def committed_until(self) -> float:
+        """Time up to which the motion is committed."""
+        return self._inner.committed_until()
+
+    @property
+    def end_time(self) -> float:
+        """End time of the current plan (at rest at the last point received)."""
+        return self._inner.end_time()
+
+    @property
+    def stats(self) -> dict[str, int]:
+        """Counters: points, pushes, continuations, stop_and_go, sweeps, knots_removed,
+        constraint_evaluations, segments."""
+        return dict(self._inner.stats())
+
+    def _timed(self, fn, *args):
+        t0 = time.perf_counter()
+        try:
+            return fn(*args)
+        finally:
+            self._wall += time.perf_counter() - t0
+
+    def push(self, points: Any) -> list[Segment]:
+        """Append one point ``(d,)`` or a batch ``(k, d)``; returns the segments committed by
+        this call (pieces ending more than ``horizon`` before the new plan's end)."""
+        arr = as_float_array(points, "points")
+        if arr.ndim == 1:
+            arr = arr.reshape(1, -1)
+        if arr.ndim != 2 or arr.shape[1] != self._dim:
+            raise _core.ShapeError(
+                f"points: must have shape ({self._dim},) or (k, {self._dim}), got {arr.shape}"
+            )
+        arr = np.ascontiguousarray(arr)
+        segs = _segments(self._timed(self._inner.push, arr))
+        if self._keep_history and arr.shape[0]:
+            self._received.append(arr.copy())
+        return segs
+
+    def advance(self, t: float) -> list[Segment]:
+        """The machine's clock has reached ``t``: commit everything it may need before
+        ``t + lead`` (the stopping tail too when input starves)."""
+        return _segments(self._timed(self._inner.advance, as_real(t, "t")))
+
+    def finish(self) -> list[Segment]:
+        """The path is complete: commit and return the rest, ending at rest at the last point."""
+        return _segments(self._timed(self._inner.finish))
+
+    def _trajectory(self, inner: Any) -> Trajectory | None:
+        if inner is None:
+            return None
+        st = self.stats
+        duration = float(inner.knots[-1] - inner.knots[0])
+        stats = PlanStats(
+            duration,
+            duration,
+            st["sweeps"],
+            st["knots_removed"],
+            st["constraint_evaluations"],
+            True,
+            self._wall,
+        )
+        pts = np.concatenate(self._received) if self._received else np.zeros((0, self._dim))
+        return Trajectory._make(
+            inner,
+            stats=stats,
+            points=pts,
+            vmax=self._vmax,
+            amax=self._amax,
+            norm=self._norm,
+        )
+
+    @property
+    def committed(self) -> Trajectory | None:
+        """The motion committed so far, a :class:`Trajectory` on ``[0, committed_until]``
+        (``None`` before anything is committed; needs ``keep_history``)."""
+        return self._trajectory(self._inner.committed())
+
+    def provisional(self) -> Trajectory | None:
+        """The full current plan: the committed part plus the planned rest, which stops at the
+        last point received (``None`` before two distinct points; needs ``keep_history``)."""
+        return self._trajectory(self._inner.provisional())
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, velocity and acceleration of the committed motion at time ``t`` (for a
+        controller loop; the core's sampler does not allocate and is O(1) for increasing
+        ``t``)."""
+        out = self._inner.sample(as_real(t, "t"))
+        return out[0], out[1], out[2]
+
+    def __repr__(self) -> str:
+        st = self.stats
+        return (
+            f"OnlinePlanner(dim={self._dim}, horizon={self.horizon:.4g} s, "
+            f"points={st['points']}, committed_until={self.committed_until:.6g} s, "
+            f"end_time={self.end_time:.6g} s, segments={st['segments']})"
+        )

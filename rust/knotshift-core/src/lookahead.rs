@@ -1,0 +1,978 @@
+//! The online look-ahead planner: programmed points stream in while the machine moves; C2
+//! segments are committed and never change; the plan can always stop at the last point
+//! received (`shared/design/online-feasibility.md`).
+//!
+//! One cubic B-spline is kept, as in the offline planner, in a [`KnotState`] window (global
+//! index = local index + `base`; whatever lies left of the window was committed and is either
+//! kept in the history or dropped). Pieces `s < next_piece` are committed: piece `s` (on
+//! `[t_s, t_{s+1}]`) depends on `x_{s-3..=s}` and `h_{s-2..=s+2}`, so the intervals
+//! `h_i, i < next_piece + 2` and the control points `x_k, k < next_piece` are frozen; the sweep
+//! runs on the rest ([`sweep_to_fixpoint`] with `first = next_piece + 2`).
+//!
+//! When points arrive, the plan (which stops at the last point `y_m`, tripled) is extended:
+//! 1. *Continuation* (design note 3): the two extra copies of `y_m` give way to the new points
+//!    (tripled at the new end), the old intervals are kept, new ones appended, and intervals at
+//!    the junction are stretched until every changed constraint holds.
+//! 2. *Stop-and-go* fallback (design note 2), when the junction is frozen or the stretch fails:
+//!    `y_m` stays tripled (rest there), new points and intervals are appended; every old
+//!    constraint keeps its value and every new one depends only on new intervals, so a uniform
+//!    stretch of the new intervals always makes it feasible.
+//!
+//! Then the free part is swept to its fixpoint, and every piece ending more than `horizon`
+//! seconds before the plan's end is committed. `advance(t)` commits whatever starts before
+//! `t + lead`, the stopping tail included when input starves.
+
+use crate::bspline::{restrict, BSpline};
+use crate::constraints::{first_derivative_point, second_derivative_point, Limits, Norm};
+use crate::contour::{Contour, Polyline};
+use crate::error::{check_finite_matrix, KnotshiftError, Result};
+use crate::plan::{
+    initial_intervals, sweep_to_fixpoint, tripled_control_points, PlanOptions, SWEEP_REACH,
+};
+use crate::shift::KnotState;
+
+/// Drain the window once this many entries left of it are no longer needed.
+const DRAIN_CHUNK: usize = 64;
+/// Context kept left of the first uncommitted piece (reads of the sweep and removal reach 7).
+const CONTEXT: usize = 8;
+/// Stretch attempts of the continuation before falling back to stop-and-go.
+const STRETCH_STEPS: usize = 48;
+
+/// Options of the online planner.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OnlineOptions {
+    /// The offline planner's options (eta, eps, removal, tolerance, max_sweeps).
+    pub plan: PlanOptions,
+    /// Seconds of plan before its end that stay free (re-plannable); earlier pieces are
+    /// committed when points arrive.
+    pub horizon: f64,
+    /// `advance(t)` commits everything starting before `t + lead`.
+    pub lead: f64,
+    /// Keep committed pieces (for `committed` and `provisional`); off, memory is bounded by the
+    /// horizon.
+    pub keep_history: bool,
+}
+
+/// The default horizon: twice the longest time any axis needs to stop from its speed limit at
+/// its acceleration limit, `2 max_i V_i / A_i` (covers the stopping distance with margin), and
+/// at least `10 eta`.
+pub fn default_horizon(limits: &Limits, eta: f64) -> f64 {
+    let mut worst = 0.0f64;
+    for (v, a) in limits.vlim.iter().zip(&limits.alim) {
+        worst = worst.max((3.0 * v) / (6.0 * a));
+    }
+    (2.0 * worst).max(10.0 * eta)
+}
+
+/// A run of committed pieces `first_piece..first_piece + pieces`, as an unclamped cubic B-spline
+/// on `[t_start, t_end]`: knots `t_{a-3}..t_{b+4}` and control points `x_{a-3}..x_b` for pieces
+/// `a..=b` (`scipy.interpolate.BSpline(knots, control_points, 3)` evaluates it on its base
+/// interval, which is `[t_start, t_end]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    pub first_piece: usize,
+    pub t_start: f64,
+    pub t_end: f64,
+    pub knots: Vec<f64>,
+    pub control_points: Vec<f64>,
+    pub dim: usize,
+}
+
+impl Segment {
+    /// The same curve as a clamped spline on `[t_start, t_end]` (knot insertion).
+    pub fn to_bspline(&self) -> Result<BSpline> {
+        restrict(
+            &self.knots,
+            &self.control_points,
+            self.dim,
+            3,
+            self.t_start,
+            self.t_end,
+        )
+    }
+}
+
+/// Counters of the online planner.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OnlineStats {
+    pub points: usize,
+    pub pushes: usize,
+    pub continuations: usize,
+    pub stop_and_go: usize,
+    pub sweeps: usize,
+    pub knots_removed: usize,
+    pub constraint_evaluations: u64,
+    pub segments: usize,
+}
+
+/// The online look-ahead planner (see the module docs). Not shareable across threads while in
+/// use (`&mut self` everywhere); it is `Send`.
+#[derive(Debug, Clone)]
+pub struct OnlinePlanner {
+    dim: usize,
+    limits: Limits,
+    opts: OnlineOptions,
+    /// Distinct points received, from global point index `point_base` on.
+    points: Vec<f64>,
+    point_base: usize,
+    state: Option<KnotState>,
+    /// Global index of local index 0 of the window (control points and intervals).
+    base: usize,
+    /// Absolute time of global knot `t_base`.
+    time_base: f64,
+    /// First piece not yet committed (global).
+    next_piece: usize,
+    history_x: Vec<f64>,
+    history_h: Vec<f64>,
+    finished: bool,
+    stats: OnlineStats,
+    /// Sampler cursor: a committed piece and its start time, and scratch space.
+    cursor: Option<(usize, f64)>,
+    work: Vec<f64>,
+}
+
+impl OnlinePlanner {
+    /// A planner for paths in `R^dim` under `vmax`, `amax` (as for [`crate::plan`]).
+    pub fn new(
+        dim: usize,
+        vmax: &[f64],
+        amax: &[f64],
+        norm: Norm,
+        opts: OnlineOptions,
+    ) -> Result<Self> {
+        if dim == 0 {
+            return Err(KnotshiftError::parameter("dim", 0, "must be at least 1"));
+        }
+        opts.plan.validate()?;
+        let limits = Limits::new(vmax, amax, norm, dim)?;
+        if !(opts.horizon.is_finite() && opts.horizon > 0.0) {
+            return Err(KnotshiftError::parameter(
+                "horizon",
+                format!("{:?}", opts.horizon),
+                "must be a positive finite number of seconds",
+            ));
+        }
+        if !(opts.lead.is_finite() && opts.lead >= 0.0) {
+            return Err(KnotshiftError::parameter(
+                "lead",
+                format!("{:?}", opts.lead),
+                "must be a non-negative finite number of seconds",
+            ));
+        }
+        Ok(OnlinePlanner {
+            dim,
+            limits,
+            opts,
+            points: Vec::new(),
+            point_base: 0,
+            state: None,
+            base: 0,
+            time_base: 0.0,
+            next_piece: 3,
+            history_x: Vec::new(),
+            history_h: Vec::new(),
+            finished: false,
+            stats: OnlineStats::default(),
+            cursor: None,
+            work: vec![0.0; 13 * dim],
+        })
+    }
+
+    /// Dimension of the points.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Counters so far.
+    pub fn stats(&self) -> OnlineStats {
+        self.stats
+    }
+
+    /// The options in force.
+    pub fn options(&self) -> &OnlineOptions {
+        &self.opts
+    }
+
+    /// Whether [`OnlinePlanner::finish`] was called.
+    pub fn is_finished(&self) -> bool {
+        self.finished
+    }
+
+    /// Absolute time up to which the motion is committed.
+    pub fn committed_until(&self) -> f64 {
+        match &self.state {
+            None => 0.0,
+            Some(_) => self.knot_time(self.next_piece),
+        }
+    }
+
+    /// Absolute end time of the current plan (at rest at the last point).
+    pub fn end_time(&self) -> f64 {
+        match &self.state {
+            None => 0.0,
+            Some(st) => self.knot_time(st.big_n() + 1 + self.base),
+        }
+    }
+
+    /// Time of global knot `g` (`g >= base`).
+    fn knot_time(&self, g: usize) -> f64 {
+        let st = self.state.as_ref().expect("a plan exists");
+        let mut t = self.time_base;
+        for v in &st.h[..g - self.base] {
+            t += v;
+        }
+        t
+    }
+
+    fn check_open(&self) -> Result<()> {
+        if self.finished {
+            return Err(KnotshiftError::parameter(
+                "push",
+                "(after finish)",
+                "the path was finished; start a new OnlinePlanner",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Appends programmed points (row-major `k x dim`); returns the segments committed by this
+    /// call. Exact repeats of the previous point are merged.
+    pub fn push(&mut self, pts: &[f64]) -> Result<Vec<Segment>> {
+        self.check_open()?;
+        let d = self.dim;
+        if pts.len() % d != 0 {
+            return Err(KnotshiftError::shape(
+                "points",
+                format!("length {} is not a multiple of dim = {d}", pts.len()),
+            ));
+        }
+        check_finite_matrix("points", pts, d)?;
+        self.stats.pushes += 1;
+        let mut fresh = Vec::with_capacity(pts.len());
+        for row in pts.chunks(d) {
+            let last = if fresh.len() >= d {
+                Some(&fresh[fresh.len() - d..])
+            } else if !self.points.is_empty() {
+                Some(&self.points[self.points.len() - d..])
+            } else {
+                None
+            };
+            if last != Some(row) {
+                fresh.extend_from_slice(row);
+            }
+        }
+        if fresh.is_empty() {
+            return Ok(Vec::new());
+        }
+        self.stats.points += fresh.len() / d;
+        let had_plan = self.state.is_some();
+        let old_len = self.points.len() / d;
+        self.points.extend_from_slice(&fresh);
+        let mut evals = 0;
+        if !had_plan {
+            if self.points.len() / d < 2 {
+                return Ok(Vec::new());
+            }
+            // The first plan: exactly the offline planner on everything received.
+            let (x, origin) = tripled_control_points(&self.points, d);
+            let h = initial_intervals(&x, d, &self.limits, self.opts.plan.eta)?;
+            let mut st = KnotState::new(x, h, d, origin);
+            let contour = self.contour_owned();
+            let out = sweep_to_fixpoint(
+                &mut st,
+                3,
+                3,
+                &self.limits,
+                &self.opts.plan,
+                borrow(&contour).as_ref(),
+                &mut evals,
+            );
+            self.record(out);
+            self.state = Some(st);
+        } else {
+            let ext = self.extend(old_len, fresh.len() / d)?;
+            let out = match ext.swept {
+                Some(out) => out,
+                None => {
+                    let first = self.next_piece + 2 - self.base;
+                    let contour = self.contour_owned();
+                    let st = self.state.as_mut().expect("a plan exists");
+                    sweep_to_fixpoint(
+                        st,
+                        first,
+                        ext.start,
+                        &self.limits,
+                        &self.opts.plan,
+                        borrow(&contour).as_ref(),
+                        &mut evals,
+                    )
+                }
+            };
+            self.record(out);
+        }
+        self.stats.constraint_evaluations += evals;
+        let until = self.end_time() - self.opts.horizon;
+        let segs = self.commit_while(|t_end, _| t_end <= until);
+        Ok(segs)
+    }
+
+    fn record(&mut self, out: crate::plan::SweepOutcome) {
+        self.stats.sweeps += out.sweeps;
+        self.stats.knots_removed += out.removed;
+    }
+
+    /// The contour of the tolerance over the retained points (a copy of the point window, so
+    /// the state can be borrowed mutably beside it).
+    fn contour_owned(&self) -> Option<OwnedContour> {
+        self.opts.plan.tolerance.map(|tol| OwnedContour {
+            tol,
+            points: self.points.clone(),
+            d: self.dim,
+            speed: self.limits.speed_bound(),
+        })
+    }
+
+    /// Extends the plan by the `k` new points at point index `old_len..` (local). Returns the
+    /// local interval index from which the first sweep must start (or the sweep already done).
+    fn extend(&mut self, old_len: usize, k: usize) -> Result<Extended> {
+        let contour = self.contour_owned();
+        let d = self.dim;
+        let first_free = self.next_piece + 2 - self.base; // local
+        let st = self.state.as_mut().expect("a plan exists");
+        let n = st.big_n();
+        // Continuation needs x_{N-1}, x_N free (pieces >= N-1 uncommitted) and a feasible
+        // junction. Without a stretch it is taken as it is; with one (the motion was too fast
+        // for the turn at the frozen junction), both it and stop-and-go are swept and the
+        // sooner end wins. Stop-and-go always works.
+        let first = self.next_piece + 2 - self.base;
+        if self.next_piece < n + self.base {
+            let mut cont = st.clone();
+            if let Some((start, stretched)) = Self::try_continue(
+                &mut cont,
+                &self.points,
+                old_len,
+                k,
+                d,
+                first_free,
+                &self.limits,
+            ) {
+                if !stretched {
+                    *st = cont;
+                    self.stats.continuations += 1;
+                    return Ok(Extended { start, swept: None });
+                }
+                let c = borrow(&contour);
+                let mut evals = 0;
+                let out_c = sweep_to_fixpoint(
+                    &mut cont,
+                    first,
+                    start,
+                    &self.limits,
+                    &self.opts.plan,
+                    c.as_ref(),
+                    &mut evals,
+                );
+                let mut stop = st.clone();
+                let s_start =
+                    Self::stop_and_go(&mut stop, &self.points, old_len, k, d, &self.limits)?;
+                let out_s = sweep_to_fixpoint(
+                    &mut stop,
+                    first,
+                    s_start,
+                    &self.limits,
+                    &self.opts.plan,
+                    c.as_ref(),
+                    &mut evals,
+                );
+                self.stats.constraint_evaluations += evals;
+                if cont.duration() <= stop.duration() {
+                    *st = cont;
+                    self.stats.continuations += 1;
+                    return Ok(Extended {
+                        start,
+                        swept: Some(out_c),
+                    });
+                }
+                *st = stop;
+                self.stats.stop_and_go += 1;
+                return Ok(Extended {
+                    start: s_start,
+                    swept: Some(out_s),
+                });
+            }
+        }
+        self.stats.stop_and_go += 1;
+        let start = Self::stop_and_go(st, &self.points, old_len, k, d, &self.limits)?;
+        Ok(Extended { start, swept: None })
+    }
+
+    /// Continuation: replace the two extra copies of the last point by the new points (tripled
+    /// at the end), append intervals, stretch the junction until every changed constraint holds.
+    fn try_continue(
+        st: &mut KnotState,
+        points: &[f64],
+        old_len: usize,
+        k: usize,
+        d: usize,
+        first_free: usize,
+        limits: &Limits,
+    ) -> Option<(usize, bool)> {
+        let n = st.big_n();
+        let mut x = st.x[..(n - 1) * d].to_vec();
+        let mut origin = st.origin[..n - 1].to_vec();
+        for r in old_len..old_len + k {
+            x.extend_from_slice(&points[r * d..(r + 1) * d]);
+            origin.push(r);
+        }
+        let last = old_len + k - 1;
+        for _ in 0..2 {
+            x.extend_from_slice(&points[last * d..(last + 1) * d]);
+            origin.push(last);
+        }
+        let n_new = n + k;
+        let mut base_h = st.h[..=n].to_vec();
+        let seed = st.h[n].max(st.h[n - 1]);
+        base_h.extend(std::iter::repeat_n(seed, k));
+        base_h.extend([0.0; 3]);
+        let mut guarded = st.guarded[..=n].to_vec();
+        guarded.extend(std::iter::repeat_n(false, k + 3));
+        // Constraints changed: x^(1)_k and x^(2)_k for k >= N - 1 (and those the stretch
+        // touches). Stretch intervals zs..=n_new by a growing factor.
+        for zone in [3usize, 6, 10] {
+            let zs = n.saturating_sub(zone).max(first_free);
+            if zs > n + 1 {
+                continue;
+            }
+            let mut h = base_h.clone();
+            let mut factor = 1.0f64;
+            for _ in 0..STRETCH_STEPS {
+                for i in zs..=n_new {
+                    h[i] = base_h[i].max(seed * factor);
+                }
+                if constraints_hold(&x, &h, d, limits, zs.saturating_sub(3).max(1), n_new) {
+                    st.x = x;
+                    st.h = h;
+                    st.origin = origin;
+                    st.guarded = guarded;
+                    return Some((
+                        zs.min(n - 2).saturating_sub(SWEEP_REACH).max(first_free),
+                        factor > 1.0,
+                    ));
+                }
+                factor *= 1.5;
+            }
+        }
+        None
+    }
+
+    /// Stop-and-go: keep the last point tripled (rest there) and append the new points with
+    /// intervals stretched uniformly until every new constraint holds.
+    fn stop_and_go(
+        st: &mut KnotState,
+        points: &[f64],
+        old_len: usize,
+        k: usize,
+        d: usize,
+        limits: &Limits,
+    ) -> Result<usize> {
+        let n = st.big_n();
+        for r in old_len..old_len + k {
+            st.x.extend_from_slice(&points[r * d..(r + 1) * d]);
+            st.origin.push(r);
+        }
+        let last = old_len + k - 1;
+        for _ in 0..2 {
+            st.x.extend_from_slice(&points[last * d..(last + 1) * d]);
+            st.origin.push(last);
+        }
+        let n_new = n + k + 2;
+        st.h.truncate(n + 1);
+        st.h.extend(std::iter::repeat_n(1.0, k + 2));
+        st.h.extend([0.0; 3]);
+        st.guarded.truncate(n + 1);
+        st.guarded.extend(std::iter::repeat_n(false, k + 5));
+        // Uniform stretch of the new intervals, as the offline start (velocity ~ 1/lambda,
+        // acceleration ~ 1/lambda^2), then grow until feasible.
+        let (rv, ra) = ratios(&st.x, &st.h, d, limits, n + 1, n_new);
+        let mut lambda = rv.max(ra.sqrt()).max(f64::MIN_POSITIVE);
+        for _ in 0..64 {
+            for i in n + 1..=n_new {
+                st.h[i] = lambda;
+            }
+            if constraints_hold(&st.x, &st.h, d, limits, n + 1, n_new) {
+                return Ok(n + 1 - SWEEP_REACH.min(n + 1));
+            }
+            lambda *= 1.0 + 4.0 * f64::EPSILON;
+        }
+        Err(KnotshiftError::parameter(
+            "points",
+            "(scale)",
+            "no finite stretch makes the appended motion feasible; rescale the path or the bounds",
+        ))
+    }
+
+    /// Commits pieces from `next_piece` on while `keep(t_end_of_piece, t_start_of_piece)`.
+    fn commit_while(&mut self, keep: impl Fn(f64, f64) -> bool) -> Vec<Segment> {
+        let Some(st) = self.state.as_ref() else {
+            return Vec::new();
+        };
+        let n = st.big_n() + self.base;
+        let a = self.next_piece;
+        let mut b = a;
+        let mut t0 = self.knot_time(a);
+        let start = t0;
+        while b <= n {
+            let t1 = t0 + st.h[b - self.base];
+            if !keep(t1, t0) {
+                break;
+            }
+            t0 = t1;
+            b += 1;
+        }
+        if b == a {
+            return Vec::new();
+        }
+        let d = self.dim;
+        let la = a - self.base;
+        let lb = b - 1 - self.base;
+        let control_points = st.x[(la - 3) * d..(lb + 1) * d].to_vec();
+        // t_{a-3}..t_{b+3}, summed forward from the window's time base like every other time.
+        let mut tk = self.knot_time(a - 3);
+        let mut knots = Vec::with_capacity(lb - la + 8);
+        knots.push(tk);
+        for i in la - 3..lb + 4 {
+            tk += st.h[i];
+            knots.push(tk);
+        }
+        let seg = Segment {
+            first_piece: a,
+            t_start: start,
+            t_end: t0,
+            knots,
+            control_points,
+            dim: d,
+        };
+        self.next_piece = b;
+        self.stats.segments += 1;
+        self.drain();
+        vec![seg]
+    }
+
+    /// Moves what no free computation needs any more out of the window.
+    fn drain(&mut self) {
+        let keep_from = self.next_piece.saturating_sub(CONTEXT);
+        if keep_from < self.base + DRAIN_CHUNK {
+            return;
+        }
+        let cut = keep_from - self.base;
+        let d = self.dim;
+        let st = self.state.as_mut().expect("a plan exists");
+        if self.opts.keep_history {
+            self.history_x.extend_from_slice(&st.x[..cut * d]);
+            self.history_h.extend_from_slice(&st.h[..cut]);
+        }
+        for v in &st.h[..cut] {
+            self.time_base += v;
+        }
+        st.x.drain(..cut * d);
+        st.h.drain(..cut);
+        st.guarded.drain(..cut);
+        st.origin.drain(..cut);
+        self.base += cut;
+        // Points no control point (and no polyline window) refers to any more.
+        let pcut = st.origin[0].saturating_sub(1);
+        if pcut > DRAIN_CHUNK {
+            self.points.drain(..pcut * d);
+            self.point_base += pcut;
+            for o in &mut st.origin {
+                *o -= pcut;
+            }
+        }
+    }
+
+    /// Commits everything the machine may need before `t + lead` (the stopping tail too, if the
+    /// plan ends before that). Returns the segments committed.
+    pub fn advance(&mut self, t: f64) -> Result<Vec<Segment>> {
+        if !t.is_finite() {
+            return Err(KnotshiftError::parameter(
+                "t",
+                format!("{t:?}"),
+                "must be a finite time in seconds",
+            ));
+        }
+        let until = t + self.opts.lead;
+        Ok(self.commit_while(|_, t_start| t_start < until))
+    }
+
+    /// The path is complete: commits the rest (ending at rest at the last point).
+    pub fn finish(&mut self) -> Result<Vec<Segment>> {
+        self.check_open()?;
+        if self.state.is_none() {
+            let m = self.points.len() / self.dim;
+            return Err(KnotshiftError::shape(
+                "points",
+                format!(
+                    "{m} distinct point{} received; at least 2 are needed to finish a path",
+                    if m == 1 { "" } else { "s" }
+                ),
+            ));
+        }
+        let segs = self.commit_while(|_, _| true);
+        self.finished = true;
+        Ok(segs)
+    }
+
+    /// Interval `h_g` (global index), from the history or the window.
+    fn h_global(&self, g: usize) -> f64 {
+        if g < self.base {
+            self.history_h[g]
+        } else {
+            self.state.as_ref().expect("a plan exists").h[g - self.base]
+        }
+    }
+
+    /// First global piece whose data is still held (0 history dropped: the window's).
+    fn first_sampled_piece(&self) -> usize {
+        if self.opts.keep_history || self.base == 0 {
+            3
+        } else {
+            self.base + CONTEXT / 2
+        }
+    }
+
+    /// Samples the committed motion at time `t` without allocating: position, velocity and
+    /// acceleration into `out` (`3 d` entries: position, then velocity, then acceleration).
+    /// Times are those of the committed pieces that are held (all of them with the history);
+    /// the cursor makes a monotone sequence of calls O(1) each.
+    pub fn sample_into(&mut self, t: f64, out: &mut [f64]) -> Result<()> {
+        let d = self.dim;
+        let first = self.first_sampled_piece();
+        if self.state.is_none() || self.next_piece <= first {
+            return Err(KnotshiftError::Domain {
+                index: 0,
+                value: t,
+                rule: "nothing is committed yet".into(),
+            });
+        }
+        let t_lo = if first == 3 {
+            0.0
+        } else {
+            self.knot_time(first)
+        };
+        let t_hi = self.committed_until();
+        if !(t >= t_lo && t <= t_hi) {
+            return Err(KnotshiftError::Domain {
+                index: 0,
+                value: t,
+                rule: format!("outside the committed motion [{t_lo:?}, {t_hi:?}]"),
+            });
+        }
+        let (mut s, mut ts) = match self.cursor {
+            Some((s, ts)) if s >= first && ts <= t => (s, ts),
+            _ => (first, t_lo),
+        };
+        while s + 1 < self.next_piece && t >= ts + self.h_global(s) {
+            ts += self.h_global(s);
+            s += 1;
+        }
+        self.cursor = Some((s, ts));
+        // The piece's window: x_{s-3..=s}, knots t_{s-2..=s+3} relative to t_s.
+        let h = |g: usize| self.h_global(g);
+        let u = [
+            -(h(s - 2) + h(s - 1)),
+            -h(s - 1),
+            0.0,
+            h(s),
+            h(s) + h(s + 1),
+            h(s) + h(s + 1) + h(s + 2),
+        ];
+        let tau = t - ts;
+        let mut work = std::mem::take(&mut self.work);
+        for r in 0..4 {
+            let g = s - 3 + r;
+            let row = if g < self.base {
+                &self.history_x[g * d..(g + 1) * d]
+            } else {
+                let st = self.state.as_ref().expect("a plan exists");
+                &st.x[(g - self.base) * d..(g - self.base + 1) * d]
+            };
+            work[r * d..(r + 1) * d].copy_from_slice(row);
+        }
+        let (p, rest) = work.split_at_mut(4 * d);
+        let (q, rest) = rest.split_at_mut(3 * d);
+        let (r2, scratch) = rest.split_at_mut(2 * d);
+        // Derivative control points of the local window (standard scaling).
+        for j in 0..3 {
+            let f = 3.0 / (u[j + 3] - u[j]);
+            for c in 0..d {
+                q[j * d + c] = f * (p[(j + 1) * d + c] - p[j * d + c]);
+            }
+        }
+        for j in 0..2 {
+            let f = 2.0 / (u[j + 3] - u[j + 1]);
+            for c in 0..d {
+                r2[j * d + c] = f * (q[(j + 1) * d + c] - q[j * d + c]);
+            }
+        }
+        let w = tau / u[3];
+        for c in 0..d {
+            out[2 * d + c] = (1.0 - w) * r2[c] + w * r2[d + c];
+        }
+        de_boor_local(q, &u[1..5], 2, tau, d, scratch, &mut out[d..2 * d]);
+        de_boor_local(p, &u, 3, tau, d, scratch, &mut out[..d]);
+        self.work = work;
+        Ok(())
+    }
+
+    /// The whole spline (history + window) as knots and control points, if the history is kept.
+    fn full(&self) -> Option<(Vec<f64>, Vec<f64>)> {
+        let st = self.state.as_ref()?;
+        if !self.opts.keep_history && self.base > 0 {
+            return None;
+        }
+        let mut h = self.history_h.clone();
+        h.extend_from_slice(&st.h);
+        let mut x = self.history_x.clone();
+        x.extend_from_slice(&st.x);
+        let mut t = Vec::with_capacity(h.len() + 1);
+        let mut acc = 0.0;
+        t.push(0.0);
+        for v in &h {
+            acc += v;
+            t.push(acc);
+        }
+        Some((t, x))
+    }
+
+    /// The committed motion as a clamped spline on `[0, committed_until]` (needs the history;
+    /// `None` before anything is committed).
+    pub fn committed(&self) -> Result<Option<BSpline>> {
+        if self.state.is_none() || self.next_piece == 3 {
+            return Ok(None);
+        }
+        let (t, x) = self.full().ok_or_else(history_off)?;
+        let end = t[self.next_piece];
+        restrict(&t, &x, self.dim, 3, 0.0, end).map(Some)
+    }
+
+    /// The full current plan: committed part plus the planned rest that stops at the last point
+    /// received (needs the history).
+    pub fn provisional(&self) -> Result<Option<BSpline>> {
+        if self.state.is_none() {
+            return Ok(None);
+        }
+        let (t, x) = self.full().ok_or_else(history_off)?;
+        BSpline::new(3, t, x, self.dim).map(Some)
+    }
+}
+
+/// How [`OnlinePlanner::extend`] left the plan.
+struct Extended {
+    /// Local interval from which the first sweep must start.
+    start: usize,
+    /// The sweep's outcome if it already ran.
+    swept: Option<crate::plan::SweepOutcome>,
+}
+
+fn history_off() -> KnotshiftError {
+    KnotshiftError::parameter(
+        "keep_history",
+        "False",
+        "the committed history was not kept; use the segments returned by push/advance/finish",
+    )
+}
+
+/// A contour owning a copy of its points (see [`OnlinePlanner::contour_owned`]).
+struct OwnedContour {
+    tol: f64,
+    points: Vec<f64>,
+    d: usize,
+    speed: f64,
+}
+
+impl OwnedContour {
+    fn as_ref(&self) -> Contour<'_> {
+        Contour {
+            tol: self.tol,
+            poly: Polyline {
+                points: &self.points,
+                d: self.d,
+            },
+            speed: self.speed,
+            arm: None,
+        }
+    }
+}
+
+fn borrow(c: &Option<OwnedContour>) -> Option<Contour<'_>> {
+    c.as_ref().map(|c| c.as_ref())
+}
+
+/// Largest velocity and acceleration ratios of `x^(1)_k`, `x^(2)_k` for `k = lo..=hi`.
+fn ratios(x: &[f64], h: &[f64], d: usize, limits: &Limits, lo: usize, hi: usize) -> (f64, f64) {
+    let mut prev = vec![0.0; d];
+    let mut cur = vec![0.0; d];
+    let mut acc = vec![0.0; d];
+    let (mut rv, mut ra) = (0.0f64, 0.0f64);
+    first_derivative_point(x, h, d, lo - 1, &mut prev);
+    for k in lo..=hi {
+        first_derivative_point(x, h, d, k, &mut cur);
+        rv = rv.max(limits.velocity_ratio(&cur));
+        if k >= 2 {
+            second_derivative_point(&prev, &cur, h, k, &mut acc);
+            ra = ra.max(limits.acceleration_ratio(&acc));
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    (rv, ra)
+}
+
+fn constraints_hold(x: &[f64], h: &[f64], d: usize, limits: &Limits, lo: usize, hi: usize) -> bool {
+    let (rv, ra) = ratios(x, h, d, limits, lo.max(2), hi);
+    rv <= 1.0 && ra <= 1.0
+}
+
+/// De Boor on one span of a degree-`q` window: control points `pts` (`q + 1` rows), knots
+/// `knots` (`2 q` entries, the span is `[knots[q-1], knots[q]]`), at `t`; `scratch` needs
+/// `(q + 1) d` entries.
+fn de_boor_local(
+    pts: &[f64],
+    knots: &[f64],
+    q: usize,
+    t: f64,
+    d: usize,
+    scratch: &mut [f64],
+    out: &mut [f64],
+) {
+    scratch[..(q + 1) * d].copy_from_slice(&pts[..(q + 1) * d]);
+    for level in 1..=q {
+        for r in (level..=q).rev() {
+            let left = knots[r - 1];
+            let right = knots[r + q - level];
+            let den = right - left;
+            let alpha = if den > 0.0 { (t - left) / den } else { 0.0 };
+            for c in 0..d {
+                scratch[r * d + c] =
+                    (1.0 - alpha) * scratch[(r - 1) * d + c] + alpha * scratch[r * d + c];
+            }
+        }
+    }
+    out.copy_from_slice(&scratch[q * d..(q + 1) * d]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bspline::OutOfDomain;
+    use crate::constraints::all_ratios;
+    use crate::paths;
+    use crate::plan::plan;
+
+    fn opts(horizon: f64) -> OnlineOptions {
+        OnlineOptions {
+            plan: PlanOptions::default(),
+            horizon,
+            lead: 0.05,
+            keep_history: true,
+        }
+    }
+
+    fn feasible(s: &BSpline, limits: &Limits) -> bool {
+        let h: Vec<f64> = s.knots().windows(2).map(|w| w[1] - w[0]).collect();
+        let (rv, ra) = all_ratios(s.control_points(), &h, s.dim(), limits);
+        rv <= 1.0 + 1e-12 && ra <= 1.0 + 1e-12
+    }
+
+    #[test]
+    fn all_at_once_equals_offline() {
+        let pts = paths::random_smooth(60, 3, 1);
+        let off = plan(&pts, 3, &[1.0], &[2.0], Norm::Axis, &PlanOptions::default()).unwrap();
+        let mut on = OnlinePlanner::new(3, &[1.0], &[2.0], Norm::Axis, opts(1.0)).unwrap();
+        let mut segs = on.push(&pts).unwrap();
+        segs.extend(on.finish().unwrap());
+        let c = on.committed().unwrap().unwrap();
+        assert_eq!(c.knots(), off.spline.knots());
+        assert_eq!(c.control_points(), off.spline.control_points());
+        assert!(!segs.is_empty());
+    }
+
+    #[test]
+    fn streaming_keeps_committed_motion_and_feasibility() {
+        let pts = paths::figure_eight(120, 1.0);
+        let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, 2).unwrap();
+        for horizon in [0.25, 1.0, 4.0] {
+            let mut on = OnlinePlanner::new(2, &[1.0], &[2.0], Norm::Axis, opts(horizon)).unwrap();
+            let mut segs: Vec<Segment> = Vec::new();
+            for (k, row) in pts.chunks(2).enumerate() {
+                segs.extend(on.push(row).unwrap());
+                if k % 7 == 3 {
+                    // A controller clock somewhat behind the plan.
+                    let t = on.committed_until() * 0.9;
+                    segs.extend(on.advance(t).unwrap());
+                }
+                if let Some(p) = on.provisional().unwrap() {
+                    assert!(feasible(&p, &limits), "horizon {horizon} after point {k}");
+                    let (a, b) = p.domain();
+                    for nu in 1..=2 {
+                        let v = p.evaluate(&[a, b], nu, OutOfDomain::Error).unwrap();
+                        assert!(v.iter().all(|x| *x == 0.0), "rest at both ends, point {k}");
+                    }
+                }
+            }
+            segs.extend(on.finish().unwrap());
+            let c = on.committed().unwrap().unwrap();
+            assert!(feasible(&c, &limits));
+            // Every segment, evaluated from its own data, is the final motion.
+            let mut work = vec![0.0; 4 * 2];
+            let mut q = [0.0; 2];
+            for s in &segs {
+                let b = s.to_bspline().unwrap();
+                for k in 0..=20 {
+                    let t = s.t_start + (s.t_end - s.t_start) * k as f64 / 20.0;
+                    let a = b.evaluate(&[t], 0, OutOfDomain::Error).unwrap();
+                    let f = c.evaluate(&[t], 0, OutOfDomain::Error).unwrap();
+                    assert!(
+                        (a[0] - f[0]).abs() < 1e-9 && (a[1] - f[1]).abs() < 1e-9,
+                        "horizon {horizon}"
+                    );
+                }
+                let _ = (&mut work, &mut q);
+            }
+            // Segments tile [0, end] without gaps.
+            for w in segs.windows(2) {
+                assert_eq!(w[0].t_end, w[1].t_start);
+            }
+            assert_eq!(segs[0].t_start, 0.0);
+            assert_eq!(segs.last().unwrap().t_end, c.domain().1);
+            // The sampler agrees with the committed trajectory.
+            let mut out = vec![0.0; 6];
+            let end = c.domain().1;
+            for k in 0..=200 {
+                let t = end * k as f64 / 200.0;
+                on.sample_into(t, &mut out).unwrap();
+                for nu in 0..=2 {
+                    let f = c.evaluate(&[t], nu, OutOfDomain::Error).unwrap();
+                    for i in 0..2 {
+                        assert!((out[nu * 2 + i] - f[i]).abs() < 1e-9, "t={t} nu={nu}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn starvation_stops_at_the_last_point_and_resumes() {
+        let pts = paths::circle(40, 1.0);
+        let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, 2).unwrap();
+        let mut on = OnlinePlanner::new(2, &[1.0], &[2.0], Norm::Axis, opts(1.0)).unwrap();
+        on.push(&pts[..40]).unwrap();
+        // The clock runs past the plan: the stopping tail is committed.
+        on.advance(on.end_time() + 1.0).unwrap();
+        assert_eq!(on.committed_until(), on.end_time());
+        on.push(&pts[40..]).unwrap();
+        assert!(on.stats().stop_and_go >= 1);
+        on.finish().unwrap();
+        let c = on.committed().unwrap().unwrap();
+        assert!(feasible(&c, &limits));
+    }
+}

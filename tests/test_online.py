@@ -1,0 +1,204 @@
+"""The online look-ahead planner: its invariants, each a test (issue 3)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import knotshift
+from checks import check_trajectory
+from knotshift import examples as ex
+
+
+def stream(planner, points, chunks, advances=None):
+    """Push ``points`` in the given chunk sizes, optionally advancing the clock; returns the
+    committed segments and, after each push, (provisional, segments so far)."""
+    segs, history = [], []
+    i = 0
+    for k, size in enumerate(chunks):
+        segs += planner.push(points[i : i + size])
+        i += size
+        if advances is not None and advances[k] is not None:
+            segs += planner.advance(advances[k])
+        history.append((planner.provisional(), list(segs)))
+    assert i == len(points)
+    return segs, history
+
+
+def segment_matches(seg, traj, n=25):
+    t = np.linspace(seg.t_start, seg.t_end, n)
+    scale = max(1.0, float(np.max(np.abs(traj.control_points))))
+    for nu in range(3):
+        assert np.max(np.abs(seg(t, nu) - traj(t, nu))) <= 1e-9 * scale * (1 + 10 * nu)
+
+
+CASES = {
+    "triangle": (ex.triangle(30), 0.5, 2.0),
+    "circle": (ex.circle(60), 1.0, 2.0),
+    "random-6d": (ex.random_smooth(80, 6, 3), 1.0, 2.0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_all_at_once_equals_offline_plan(name):
+    points, v, a = CASES[name]
+    off = knotshift.plan(points, v, a)
+    on = knotshift.OnlinePlanner(v, a, dim=points.shape[1])
+    segs = on.push(points) + on.finish()
+    c = on.committed
+    assert c.duration == pytest.approx(off.duration, rel=1e-9)
+    assert np.max(np.abs(c.knots - off.knots)) <= 1e-9 * off.duration
+    assert np.array_equal(c.control_points, off.control_points)
+    for s in segs:
+        segment_matches(s, off)
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+@pytest.mark.parametrize("chunking", ["one", "random", "halves"])
+def test_invariants_under_chunking(name, chunking):
+    points, v, a = CASES[name]
+    m = len(points)
+    rng = np.random.default_rng(7)
+    if chunking == "one":
+        chunks = [1] * m
+    elif chunking == "halves":
+        chunks = [m // 2, m - m // 2]
+    else:
+        chunks = []
+        while sum(chunks) < m:
+            chunks.append(int(min(rng.integers(1, 9), m - sum(chunks))))
+    on = knotshift.OnlinePlanner(v, a, dim=points.shape[1])
+    segs, history = stream(on, points, chunks)
+    # Invariant 2: after every push, committed + provisional is one C2 rest-to-rest motion
+    # within the bounds, through the points received so far.
+    received = np.cumsum(chunks)
+    for (prov, _), upto in zip(history, received):
+        if prov is None:
+            continue
+        check_trajectory(prov, points[:upto], v, a, label=f"{name} after {upto} points")
+    segs += on.finish()
+    final = on.committed
+    # Invariant 3: the committed segments join into one trajectory with the offline checks.
+    check_trajectory(final, points, v, a, label=f"{name} final")
+    assert segs[0].t_start == 0.0 and segs[-1].t_end == final.duration
+    for s0, s1 in zip(segs, segs[1:]):
+        assert s0.t_end == s1.t_start
+        for nu in range(3):  # position, velocity, acceleration continuous at every joint
+            left, right = s0(s0.t_end, nu), s1(s1.t_start, nu)
+            assert np.allclose(left, right, rtol=0, atol=1e-9 * (1 + 10 * nu)), (nu, s0, s1)
+    # Invariant 1: committed segments never change afterwards.
+    for _, segs_then in history:
+        for s in segs_then:
+            segment_matches(s, final)
+
+
+def test_starvation_stops_at_the_last_point_and_resumes_from_rest():
+    points, v, a = CASES["circle"]
+    on = knotshift.OnlinePlanner(v, a, dim=2)
+    on.push(points[:30])
+    end = on.end_time
+    on.advance(end + 1.0)  # the clock ran past the plan: commit the stopping tail
+    assert on.committed_until == pytest.approx(end)
+    stopped = on.committed
+    assert np.allclose(stopped(end, 1), 0.0, atol=1e-12)
+    assert np.allclose(stopped(end), points[29], atol=1e-12)
+    on.push(points[30:])
+    on.finish()
+    final = on.committed
+    check_trajectory(final, points, v, a)
+    assert np.allclose(final(end, 1), 0.0, atol=1e-12)  # at rest at the starved point
+    assert on.stats["stop_and_go"] >= 1
+
+
+def test_sampler_matches_the_committed_motion():
+    points, v, a = CASES["random-6d"]
+    on = knotshift.OnlinePlanner(v, a, dim=6)
+    for row in points:
+        on.push(row)
+    on.finish()
+    c = on.committed
+    for t in np.linspace(0, c.duration, 97):
+        pos, vel, acc = on.sample(t)
+        assert np.allclose(pos, c(t), atol=1e-9)
+        assert np.allclose(vel, c(t, 1), atol=1e-9)
+        assert np.allclose(acc, c(t, 2), atol=1e-8)
+    with pytest.raises(knotshift.DomainError, match="outside the committed motion"):
+        on.sample(c.duration + 1.0)
+
+
+def test_bounded_memory_without_history():
+    on = knotshift.OnlinePlanner(100.0, 1000.0, dim=2, keep_history=False)
+    pts = ex.cam_like(3000)
+    n_segments = 0
+    for row in pts:
+        n_segments += len(on.push(row))
+    n_segments += len(on.finish())
+    assert n_segments > 10
+    with pytest.raises(knotshift.ParameterError, match="keep_history"):
+        _ = on.committed
+
+
+def test_errors():
+    with pytest.raises(knotshift.BoundError, match=r"vmax\[0\]"):
+        knotshift.OnlinePlanner(0.0, 1.0, dim=2)
+    with pytest.raises(knotshift.ParameterError, match="horizon"):
+        knotshift.OnlinePlanner(1.0, 1.0, dim=2, horizon=-1.0)
+    on = knotshift.OnlinePlanner(1.0, 1.0, dim=2)
+    with pytest.raises(knotshift.ShapeError, match=r"shape \(2,\)"):
+        on.push([1.0, 2.0, 3.0])
+    with pytest.raises(knotshift.NonFiniteError, match="NaN"):
+        on.push([[0.0, np.nan]])
+    on.push([0.0, 0.0])
+    with pytest.raises(knotshift.ShapeError, match="at least 2"):
+        on.finish()
+    on.push([1.0, 0.0])
+    on.finish()
+    with pytest.raises(knotshift.ParameterError, match="finished"):
+        on.push([2.0, 0.0])
+
+
+@settings(
+    max_examples=int(__import__("os").environ.get("KNOTSHIFT_HYPOTHESIS_EXAMPLES", "40")),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    seed=st.integers(0, 10_000),
+    m=st.integers(2, 40),
+    d=st.integers(1, 4),
+    horizon=st.sampled_from([None, 0.05, 0.3, 2.0]),
+    data=st.data(),
+)
+def test_random_streams_chunkings_and_clocks(seed, m, d, horizon, data):
+    rng = np.random.default_rng(seed)
+    points = np.cumsum(rng.normal(size=(m, d)) * 0.2, axis=0)
+    v, a = rng.uniform(0.5, 2.0, d), rng.uniform(1.0, 5.0, d)
+    on = knotshift.OnlinePlanner(v, a, dim=d, horizon=horizon)
+    chunks = []
+    while sum(chunks) < m:
+        chunks.append(data.draw(st.integers(1, m - sum(chunks))))
+    # A clock that sometimes runs ahead of the plan (starvation), sometimes not at all.
+    advances = [data.draw(st.one_of(st.none(), st.floats(0.0, 3.0))) for _ in chunks]
+    clock = 0.0
+    segs, history = [], []
+    i = 0
+    for size, adv in zip(chunks, advances):
+        segs += on.push(points[i : i + size])
+        i += size
+        if adv is not None:
+            clock += adv
+            segs += on.advance(clock)
+        history.append(list(segs))
+        prov = on.provisional()
+        if prov is not None:
+            check_trajectory(prov, points[:i], v, a, label=f"seed {seed} after {i}")
+    if np.all(points == points[0]):
+        return
+    segs += on.finish()
+    final = on.committed
+    check_trajectory(final, points, v, a, label=f"seed {seed} final")
+    for segs_then in history:
+        for s in segs_then:
+            segment_matches(s, final)
