@@ -8,8 +8,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import knotshift
-from checks import check_trajectory
 from knotshift import examples as ex
+
+from checks import check_trajectory
 
 
 def stream(planner, points, chunks, advances=None):

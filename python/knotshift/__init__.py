@@ -20,8 +20,8 @@ from ._core import (
     __version__,
 )
 from ._plan import plan, plan_quadratic
-from .online import OnlinePlanner, Segment
 from ._trajectory import PlanStats, Trajectory
+from .online import OnlinePlanner, Segment
 
 __all__ = [
     "BSpline",

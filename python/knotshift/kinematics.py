@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._inputs import as_count, as_float_array, as_flag, as_real
+from ._inputs import as_count, as_flag, as_float_array, as_real
 
 #: The seed robot's joint limits in degrees, ``((phi1_min, phi1_max), (phi2_min, phi2_max))``.
 SEED_JOINT_LIMITS_DEG = ((25.0, 106.0), (48.0, 150.0))
