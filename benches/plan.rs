@@ -15,8 +15,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use knotshift_core::lookahead::{default_horizon, OnlineOptions, OnlinePlanner};
 use knotshift_core::paths;
-use knotshift_core::{plan, BSpline, Norm, OutOfDomain, PlanOptions};
+use knotshift_core::{plan, BSpline, Limits, Norm, OutOfDomain, PlanOptions};
 
 /// Seed of the random smooth 6-D joint path (the default of `knotshift.examples.random_smooth`).
 const SEED: u64 = 0;
@@ -158,6 +159,64 @@ fn bench_bspline(c: &mut Criterion) {
     group.finish();
 }
 
+/// The online planner: one `push` of one 6-D point into a planner that has already streamed 500
+/// points (default horizon), and the controller-loop sampler of the committed motion.
+fn bench_online(c: &mut Criterion) {
+    let dim = 6;
+    let pts = paths::random_smooth(2000, dim, 0);
+    let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, dim).unwrap();
+    let opts = OnlineOptions {
+        plan: PlanOptions::default(),
+        horizon: default_horizon(&limits, 0.005),
+        lead: 0.05,
+        keep_history: false,
+    };
+    let mut warm = OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, opts.clone()).unwrap();
+    for row in pts[..500 * dim].chunks(dim) {
+        warm.push(row).unwrap();
+    }
+    let mut group = c.benchmark_group("online");
+    // Always the true next point (501st) onto a copy of the warmed planner.
+    let next = &pts[500 * dim..501 * dim];
+    group.bench_function("push_one_point_6d", |bch| {
+        bch.iter_batched_ref(
+            || warm.clone(),
+            |planner| black_box(planner.push(next).unwrap()),
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    // Sampler: a finished 6-D stream with its history, sampled at a 1 ms cycle.
+    let mut done = OnlinePlanner::new(
+        dim,
+        &[1.0],
+        &[2.0],
+        Norm::Axis,
+        OnlineOptions {
+            keep_history: true,
+            ..opts
+        },
+    )
+    .unwrap();
+    for row in pts[..1000 * dim].chunks(dim) {
+        done.push(row).unwrap();
+    }
+    done.finish().unwrap();
+    let end = done.committed_until();
+    let mut out = vec![0.0; 3 * dim];
+    let mut t = 0.0;
+    group.bench_function("sample_6d", |bch| {
+        bch.iter(|| {
+            t += 1e-3;
+            if t > end {
+                t = 0.0;
+            }
+            done.sample_into(black_box(t), &mut out).unwrap();
+            black_box(out[0])
+        })
+    });
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     // Short windows so the whole bench takes about a minute; a noisy shared machine gets a wider
@@ -166,6 +225,6 @@ criterion_group! {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3))
         .noise_threshold(0.05);
-    targets = bench_plan, bench_plan_one_sweep, bench_bspline
+    targets = bench_plan, bench_plan_one_sweep, bench_bspline, bench_online
 }
 criterion_main!(benches);

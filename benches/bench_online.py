@@ -1,0 +1,101 @@
+"""Online look-ahead planner: per-push latency, duration against the offline plan over
+horizons, and memory of a long stream. Prints tables (medians; a noisy machine).
+
+Run: ``python benches/bench_online.py [--quick]`` (with knotshift installed or
+``PYTHONPATH=python``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import numpy as np
+
+import knotshift
+from knotshift import examples as ex
+
+
+def rss_mib() -> float:
+    """Resident set size of this process in MiB (Linux)."""
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def push_latency(n: int) -> None:
+    pts = ex.random_smooth(n, 6, 0)
+    planner = knotshift.OnlinePlanner(1.0, 2.0, dim=6, keep_history=False)
+    times = np.empty(n)
+    for k, row in enumerate(pts):
+        t0 = time.perf_counter()
+        planner.push(row)
+        times[k] = time.perf_counter() - t0
+    times = times[50:] * 1e6  # skip the start-up
+    print(f"push of one 6-D point, default horizon {planner.horizon:.3g} s, {n} points")
+    med, p99 = np.median(times), np.percentile(times, 99)
+    print(f"  Python-level: median {med:.1f} us, p99 {p99:.1f} us, max {np.max(times):.1f} us")
+    print("  (criterion: cargo bench -p knotshift-core --bench plan -- online)")
+
+
+def horizons(paths: list[str]) -> None:
+    print()
+    print("duration online / offline (points pushed one at a time), by horizon")
+    factors = [0.25, 0.5, 1.0, 2.0, 4.0]
+    header = f"{'path':14s} {'points':>6s} {'H0 [s]':>7s} " + " ".join(
+        f"{f'{f:g} H0':>8s}" for f in factors
+    )
+    print(header)
+    print("-" * len(header))
+    for name in paths:
+        pts = getattr(ex, name)()
+        v, a = ex.DEFAULT_BOUNDS[name]
+        off = knotshift.plan(pts, v, a)
+        h0 = knotshift.OnlinePlanner(v, a, dim=pts.shape[1]).horizon
+        cells = []
+        for f in factors:
+            on = knotshift.OnlinePlanner(v, a, dim=pts.shape[1], horizon=f * h0)
+            for row in pts:
+                on.push(row)
+            on.finish()
+            cells.append(f"{on.committed.duration / off.duration:8.3f}")
+        print(f"{name:14s} {len(pts):6d} {h0:7.3g} " + " ".join(cells))
+    print("H0 = default horizon 2 max_i V_i / A_i (covers the stopping distance).")
+
+
+def memory(n: int) -> None:
+    print()
+    print(f"memory of a {n}-point stream (keep_history=False, cam_like path)")
+    pts = ex.cam_like(n)
+    v, a = ex.DEFAULT_BOUNDS["cam_like"]
+    planner = knotshift.OnlinePlanner(v, a, dim=2, keep_history=False)
+    marks = {n // 10, n // 4, n // 2, n - 1}
+    t0 = time.perf_counter()
+    base = rss_mib()
+    for k, row in enumerate(pts):
+        planner.push(row)
+        if k in marks:
+            print(f"  after {k + 1:8d} points: RSS {rss_mib():7.1f} MiB (+{rss_mib() - base:.1f})")
+    planner.finish()
+    dt = time.perf_counter() - t0
+    print(f"  {n / dt:,.0f} points/s; {planner.stats['segments']} segments committed")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    print(f"knotshift {knotshift.__version__}, Python {platform.python_version()}, "
+          f"{platform.machine()}")  # fmt: skip
+    push_latency(2000 if args.quick else 10_000)
+    horizons(
+        ["triangle", "circle", "figure_eight", "random_smooth"] + ([] if args.quick else ["zigzag"])
+    )
+    memory(20_000 if args.quick else 100_000)
+
+
+if __name__ == "__main__":
+    main()
