@@ -63,7 +63,7 @@ def horizons(paths: list[str]) -> None:
             on.finish()
             cells.append(f"{on.committed.duration / off.duration:8.3f}")
         print(f"{name:14s} {len(pts):6d} {h0:7.3g} " + " ".join(cells))
-    print("H0 = default horizon 2 max_i V_i / A_i (covers the stopping distance).")
+    print("H0 = default horizon 4 max_i V_i / A_i (covers the stopping distance).")
 
 
 def memory(n: int) -> None:

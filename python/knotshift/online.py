@@ -75,9 +75,9 @@ class OnlinePlanner:
     horizon : float, optional
         Seconds of motion before the plan's end that stay re-plannable; pieces ending earlier
         are committed when points arrive. Measured in time. The default,
-        :math:`2 \max_i V_i / A_i` (at least ``10 eta``), covers the stopping distance of every
-        axis from its speed limit with margin. A short horizon costs duration, never
-        feasibility.
+        :math:`4 \max_i V_i / A_i` (at least ``10 eta``), covers the stopping distance of every
+        axis from its speed limit with margin (a C2 stop is slower than a bang-bang one). A
+        short horizon costs duration, never feasibility.
     lead : float, optional
         :meth:`advance` commits everything starting before ``t + lead``; default ``10 eta``.
     eta, eps, norm, remove_knots, tolerance, max_sweeps

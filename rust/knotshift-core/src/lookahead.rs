@@ -53,15 +53,16 @@ pub struct OnlineOptions {
     pub keep_history: bool,
 }
 
-/// The default horizon: twice the longest time any axis needs to stop from its speed limit at
-/// its acceleration limit, `2 max_i V_i / A_i` (covers the stopping distance with margin), and
-/// at least `10 eta`.
+/// The default horizon: four times the longest time any axis needs to stop from its speed limit
+/// at its acceleration limit, `4 max_i V_i / A_i`, and at least `10 eta`. A C2 stop takes longer
+/// than a bang-bang one (the acceleration ramps); measured on the example paths, shorter
+/// horizons cost 5-30% of duration, longer ones gain nothing (benches/bench_online.py).
 pub fn default_horizon(limits: &Limits, eta: f64) -> f64 {
     let mut worst = 0.0f64;
     for (v, a) in limits.vlim.iter().zip(&limits.alim) {
         worst = worst.max((3.0 * v) / (6.0 * a));
     }
-    (2.0 * worst).max(10.0 * eta)
+    (4.0 * worst).max(10.0 * eta)
 }
 
 /// A run of committed pieces `first_piece..first_piece + pieces`, as an unclamped cubic B-spline
@@ -126,6 +127,9 @@ pub struct OnlinePlanner {
     history_h: Vec<f64>,
     finished: bool,
     stats: OnlineStats,
+    /// The running uniform stretch: the interval length the offline start would give the
+    /// points so far (the largest needed by any of them).
+    lambda: f64,
     /// Sampler cursor: a committed piece and its start time, and scratch space.
     cursor: Option<(usize, f64)>,
     work: Vec<f64>,
@@ -173,9 +177,20 @@ impl OnlinePlanner {
             history_h: Vec::new(),
             finished: false,
             stats: OnlineStats::default(),
+            lambda: 0.0,
             cursor: None,
             work: vec![0.0; 13 * dim],
         })
+    }
+
+    /// Local index of the first free interval: committed pieces `s < next_piece` freeze the
+    /// intervals `h_{<= next_piece + 1}`; with nothing committed, none is frozen.
+    fn first_free_local(&self) -> usize {
+        if self.next_piece == 3 {
+            3 - self.base
+        } else {
+            self.next_piece + 2 - self.base
+        }
     }
 
     /// Dimension of the points.
@@ -276,6 +291,7 @@ impl OnlinePlanner {
             // The first plan: exactly the offline planner on everything received.
             let (x, origin) = tripled_control_points(&self.points, d);
             let h = initial_intervals(&x, d, &self.limits, self.opts.plan.eta)?;
+            self.lambda = h[3];
             let mut st = KnotState::new(x, h, d, origin);
             let contour = self.contour_owned();
             let out = sweep_to_fixpoint(
@@ -294,7 +310,7 @@ impl OnlinePlanner {
             let out = match ext.swept {
                 Some(out) => out,
                 None => {
-                    let first = self.next_piece + 2 - self.base;
+                    let first = self.first_free_local();
                     let contour = self.contour_owned();
                     let st = self.state.as_mut().expect("a plan exists");
                     sweep_to_fixpoint(
@@ -337,14 +353,14 @@ impl OnlinePlanner {
     fn extend(&mut self, old_len: usize, k: usize) -> Result<Extended> {
         let contour = self.contour_owned();
         let d = self.dim;
-        let first_free = self.next_piece + 2 - self.base; // local
+        let first_free = self.first_free_local(); // local
         let st = self.state.as_mut().expect("a plan exists");
         let n = st.big_n();
         // Continuation needs x_{N-1}, x_N free (pieces >= N-1 uncommitted) and a feasible
         // junction. Without a stretch it is taken as it is; with one (the motion was too fast
         // for the turn at the frozen junction), both it and stop-and-go are swept and the
         // sooner end wins. Stop-and-go always works.
-        let first = self.next_piece + 2 - self.base;
+        let first = first_free;
         if self.next_piece < n + self.base {
             let mut cont = st.clone();
             if let Some((start, stretched)) = Self::try_continue(
@@ -355,6 +371,8 @@ impl OnlinePlanner {
                 d,
                 first_free,
                 &self.limits,
+                &mut self.lambda,
+                self.opts.plan.eta,
             ) {
                 if !stretched {
                     *st = cont;
@@ -408,6 +426,7 @@ impl OnlinePlanner {
 
     /// Continuation: replace the two extra copies of the last point by the new points (tripled
     /// at the end), append intervals, stretch the junction until every changed constraint holds.
+    #[allow(clippy::too_many_arguments)]
     fn try_continue(
         st: &mut KnotState,
         points: &[f64],
@@ -416,6 +435,8 @@ impl OnlinePlanner {
         d: usize,
         first_free: usize,
         limits: &Limits,
+        lambda: &mut f64,
+        eta: f64,
     ) -> Option<(usize, bool)> {
         let n = st.big_n();
         let mut x = st.x[..(n - 1) * d].to_vec();
@@ -436,9 +457,56 @@ impl OnlinePlanner {
         base_h.extend([0.0; 3]);
         let mut guarded = st.guarded[..=n].to_vec();
         guarded.extend(std::iter::repeat_n(false, k + 3));
+        // The uniform stretch the new constraints need (as the offline start computes it, from
+        // unit intervals): the running lambda is the largest so far.
+        let mut unit = base_h.clone();
+        for v in &mut unit[n - 2..=n_new] {
+            *v = 1.0;
+        }
+        let (rv, ra) = ratios(&x, &unit, d, limits, n - 1, n_new);
+        *lambda = lambda.max(rv.max(ra.sqrt())).max(eta);
+        // First choice, as the offline sweep sees it: the intervals next to the old stop (which
+        // were shrunk against a rest there) and the new ones start over at lambda; where the
+        // junction forbids it, start over from further back.
+        for back in [4usize, 8, 16, 32, usize::MAX] {
+            let zs = n.saturating_sub(back).max(first_free);
+            if zs > n + 1 {
+                break;
+            }
+            // The running lambda, else the one this zone alone needs (its inner constraints,
+            // from unit intervals): a smaller one eases the junction with the part left of it.
+            let mut h = base_h.clone();
+            for v in &mut h[zs..=n_new] {
+                *v = 1.0;
+            }
+            let (rv, ra) = ratios(&x, &h, d, limits, (zs + 1).max(2), n_new);
+            let local = rv.max(ra.sqrt()).max(eta);
+            // (Each with a few ulps of growth: uniform scaling hits the bound to rounding.)
+            for mu in [*lambda, local]
+                .into_iter()
+                .flat_map(|m| (0..4).map(move |r| m * (1.0 + 4.0 * f64::EPSILON).powi(r)))
+            {
+                for v in &mut h[zs..=n_new] {
+                    *v = mu;
+                }
+                if constraints_hold(&x, &h, d, limits, zs.saturating_sub(3).max(1), n_new) {
+                    st.x = x;
+                    st.h = h;
+                    st.origin = origin;
+                    st.guarded = guarded;
+                    return Some((
+                        zs.min(n - 2).saturating_sub(SWEEP_REACH).max(first_free),
+                        false,
+                    ));
+                }
+            }
+            if zs == first_free {
+                break;
+            }
+        }
         // Constraints changed: x^(1)_k and x^(2)_k for k >= N - 1 (and those the stretch
         // touches). Stretch intervals zs..=n_new by a growing factor.
-        for zone in [3usize, 6, 10] {
+        for zone in [3usize, 6, 10, 20, 40] {
             let zs = n.saturating_sub(zone).max(first_free);
             if zs > n + 1 {
                 continue;
