@@ -252,6 +252,40 @@ pub fn sweep_to_fixpoint(
     contour: Option<&Contour>,
     evals: &mut u64,
 ) -> SweepOutcome {
+    sweep_blocked(
+        state,
+        first,
+        start,
+        limits,
+        opts,
+        contour,
+        evals,
+        SWEEP_BLOCK,
+    )
+}
+
+/// Intervals one block of a long sweep works on (see [`sweep_blocked`]).
+pub const SWEEP_BLOCK: usize = 2048;
+/// Context copied on each side of a block: every read of a relaxation or removal at interval
+/// `i` stays within `i - 7 ..= i + 5`.
+const BLOCK_CONTEXT: usize = 8;
+
+/// [`sweep_to_fixpoint`] with a block size: on a long spline, each sweep runs block by block
+/// on a copy of `block` intervals plus [`BLOCK_CONTEXT`] on each side, and writes the block
+/// back with one splice. A removal then moves only the block, not the whole tail, so a sweep
+/// costs O(N) instead of O(N x removals). The steps and their order are unchanged, so the
+/// result is bit for bit that of `block = usize::MAX` (tested).
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_blocked(
+    state: &mut KnotState,
+    first: usize,
+    start: usize,
+    limits: &Limits,
+    opts: &PlanOptions,
+    contour: Option<&Contour>,
+    evals: &mut u64,
+    block: usize,
+) -> SweepOutcome {
     let mut out = SweepOutcome::default();
     let mut duration = state.duration();
     let mut start = start.max(first);
@@ -259,24 +293,61 @@ pub fn sweep_to_fixpoint(
         let mut removed_now = 0;
         let mut lowest_changed = usize::MAX;
         let mut i = start;
-        while i <= state.big_n() {
-            let before = state.h[i];
-            let outcome = relax_interval(state, i, limits, opts.eta, opts.eps, contour, evals);
-            if state.h[i] != before {
-                lowest_changed = lowest_changed.min(i);
+        loop {
+            let n = state.big_n();
+            if i > n {
+                break;
             }
-            let j = i + 1;
-            if outcome == Relaxed::AtFloor
-                && opts.remove_knots
-                && j > first
-                && removable(state, j)
-                && try_remove(state, j, limits, contour, evals)
-            {
-                removed_now += 1;
-                lowest_changed = lowest_changed.min(i);
-                continue; // the merged interval is now h_i: relax it again
+            if block == usize::MAX || n - i < 2 * block + 2 * BLOCK_CONTEXT || i < BLOCK_CONTEXT {
+                // The rest in place (short splines, the end, and the start).
+                let stop = if i < BLOCK_CONTEXT
+                    && block != usize::MAX
+                    && n - i >= 2 * block + 2 * BLOCK_CONTEXT
+                {
+                    Some(BLOCK_CONTEXT)
+                } else {
+                    None
+                };
+                let r = sweep_range(state, i, stop, first, 0, limits, opts, contour, evals);
+                removed_now += r.removed;
+                lowest_changed = lowest_changed.min(r.lowest_changed);
+                i = r.next;
+                if stop.is_none() {
+                    break;
+                }
+                continue;
             }
-            i += 1;
+            // Block [i, i + block) on a copy of rows a..c (intervals a..c+3).
+            let a = i - BLOCK_CONTEXT;
+            let c = i + block + BLOCK_CONTEXT;
+            let d = state.d;
+            let mut local = KnotState::new(
+                state.x[a * d..c * d].to_vec(),
+                state.h[a..c + 3].to_vec(),
+                d,
+                state.origin[a..c].to_vec(),
+            );
+            local.guarded.copy_from_slice(&state.guarded[a..c + 3]);
+            let r = sweep_range(
+                &mut local,
+                i - a,
+                Some(i - a + block),
+                first,
+                a,
+                limits,
+                opts,
+                contour,
+                evals,
+            );
+            removed_now += r.removed;
+            if r.lowest_changed != usize::MAX {
+                lowest_changed = lowest_changed.min(r.lowest_changed + a);
+            }
+            state.x.splice(a * d..c * d, local.x);
+            state.h.splice(a..c + 3, local.h);
+            state.origin.splice(a..c, local.origin);
+            state.guarded.splice(a..c + 3, local.guarded);
+            i = r.next + a;
         }
         out.sweeps = sweep;
         out.removed += removed_now;
@@ -289,6 +360,62 @@ pub fn sweep_to_fixpoint(
         }
         start = lowest_changed.saturating_sub(SWEEP_REACH).max(first);
     }
+    out
+}
+
+/// What [`sweep_range`] did (indices local to the state it ran on).
+struct RangeOutcome {
+    removed: usize,
+    lowest_changed: usize,
+    /// The first interval not processed.
+    next: usize,
+}
+
+/// One sweep's steps over intervals `from..` of `state`: up to (not including) `until` after
+/// removals shift it, or to the end. `offset` is the global index of the state's local 0 (for
+/// the frozen limit `first`, which is global).
+#[allow(clippy::too_many_arguments)]
+fn sweep_range(
+    state: &mut KnotState,
+    from: usize,
+    until: Option<usize>,
+    first: usize,
+    offset: usize,
+    limits: &Limits,
+    opts: &PlanOptions,
+    contour: Option<&Contour>,
+    evals: &mut u64,
+) -> RangeOutcome {
+    let mut out = RangeOutcome {
+        removed: 0,
+        lowest_changed: usize::MAX,
+        next: from,
+    };
+    let mut i = from;
+    let mut until = until;
+    while i <= state.big_n() && until.is_none_or(|u| i < u) {
+        let before = state.h[i];
+        let outcome = relax_interval(state, i, limits, opts.eta, opts.eps, contour, evals);
+        if state.h[i] != before {
+            out.lowest_changed = out.lowest_changed.min(i);
+        }
+        let j = i + 1;
+        if outcome == Relaxed::AtFloor
+            && opts.remove_knots
+            && j + offset > first
+            && removable(state, j)
+            && try_remove(state, j, limits, contour, evals)
+        {
+            out.removed += 1;
+            out.lowest_changed = out.lowest_changed.min(i);
+            if let Some(u) = until.as_mut() {
+                *u -= 1; // the block's end moved left with the removal
+            }
+            continue; // the merged interval is now h_i: relax it again
+        }
+        i += 1;
+    }
+    out.next = i;
     out
 }
 
@@ -437,6 +564,58 @@ mod tests {
             assert!(acc[c].abs() < 1e-12 && acc[acc.len() - 2 + c].abs() < 1e-12);
         }
         assert!((p.stats.duration - (b - a)).abs() < 1e-12 * b);
+    }
+
+    #[test]
+    fn blocked_sweeps_equal_full_sweeps() {
+        use crate::paths;
+        for (pts, d, v, a, tol) in [
+            (paths::cam_like(3000), 2, 100.0, 1000.0, None),
+            (paths::cam_like(1200), 2, 100.0, 1000.0, Some(0.05)),
+            (paths::random_smooth(800, 3, 4), 3, 1.0, 2.0, None),
+            (paths::zigzag(1500, 4, 1.0, 0.2), 2, 1.0, 2.0, None),
+        ] {
+            let opts = PlanOptions {
+                tolerance: tol,
+                ..Default::default()
+            };
+            let limits = Limits::new(&[v], &[a], Norm::Axis, d).unwrap();
+            let (kept, _, _) = dedupe_points(&pts, d).unwrap();
+            let (x, origin) = tripled_control_points(&kept, d);
+            let h = initial_intervals(&x, d, &limits, opts.eta).unwrap();
+            let contour = tol.map(|tol| Contour {
+                tol,
+                poly: Polyline { points: &kept, d },
+                speed: limits.speed_bound(),
+                arm: None,
+            });
+            let mut results = Vec::new();
+            for block in [37, 64, usize::MAX] {
+                let mut st = KnotState::new(x.clone(), h.clone(), d, origin.clone());
+                let mut evals = 0;
+                let out = sweep_blocked(
+                    &mut st,
+                    3,
+                    3,
+                    &limits,
+                    &opts,
+                    contour.as_ref(),
+                    &mut evals,
+                    block,
+                );
+                results.push((out, st.x, st.h, st.origin, evals));
+            }
+            if d == 2 && tol.is_none() && pts.len() == 6000 {
+                assert!(results[2].0.removed > 100, "the case must exercise removal");
+            }
+            for r in &results[..2] {
+                assert_eq!(r.0, results[2].0);
+                assert_eq!(r.1, results[2].1);
+                assert_eq!(r.2, results[2].2);
+                assert_eq!(r.3, results[2].3);
+                assert_eq!(r.4, results[2].4);
+            }
+        }
     }
 
     #[test]
