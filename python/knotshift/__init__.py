@@ -8,6 +8,7 @@ by bisection until the velocity and acceleration bounds hold with equality (Hoff
 
 from __future__ import annotations
 
+from ._batch import plan_many
 from ._bspline import BSpline
 from ._core import (
     BoundError,
@@ -16,27 +17,41 @@ from ._core import (
     KnotshiftError,
     NonFiniteError,
     ParameterError,
+    ReachError,
     ShapeError,
     __version__,
 )
 from ._plan import plan, plan_quadratic
-from ._trajectory import PlanStats, Trajectory
+from ._trajectory import PlanStats, Trajectory, VerifyReport
+from .contour import Arc, Contour, Line
+from .gcode import GCodeError, parse_gcode, read_gcode
+from .kinematics import TwoLinkArm
 from .online import OnlinePlanner, Segment
 
 __all__ = [
+    "Arc",
     "BSpline",
     "BoundError",
+    "Contour",
     "DomainError",
+    "GCodeError",
     "KnotError",
     "KnotshiftError",
+    "Line",
     "NonFiniteError",
     "OnlinePlanner",
     "ParameterError",
     "PlanStats",
+    "ReachError",
     "Segment",
     "ShapeError",
     "Trajectory",
+    "VerifyReport",
+    "TwoLinkArm",
     "__version__",
+    "parse_gcode",
     "plan",
+    "plan_many",
     "plan_quadratic",
+    "read_gcode",
 ]

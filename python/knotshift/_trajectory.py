@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
-from typing import Any
+from dataclasses import asdict, dataclass, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from . import _core
 from ._bspline import BSpline
 from ._inputs import as_norm, as_real
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .kinematics import TwoLinkArm
 
 
 @dataclass(frozen=True)
@@ -45,6 +48,35 @@ class PlanStats:
     wall_time: float
 
 
+@dataclass(frozen=True)
+class VerifyReport:
+    r"""What :meth:`Trajectory.verify` found.
+
+    Attributes
+    ----------
+    ok : bool
+        Every rule holds.
+    velocity_ratio, acceleration_ratio : float
+        Exact :math:`\max |\dot x| / V` and :math:`\max |\ddot x| / A` (worst axis).
+    rest_residual : float
+        Largest velocity or acceleration component at the two ends.
+    min_interval : float
+        Shortest interior knot interval.
+    finite : bool
+        All knots and control points finite.
+    problems : list of str
+        One line per broken rule (empty when ``ok``).
+    """
+
+    ok: bool
+    velocity_ratio: float
+    acceleration_ratio: float
+    rest_residual: float
+    min_interval: float
+    finite: bool
+    problems: list[str]
+
+
 class Trajectory(BSpline):
     r"""A planned rest-to-rest motion: a clamped spline :math:`x : [0, T] \to \mathbb{R}^d`.
 
@@ -67,9 +99,20 @@ class Trajectory(BSpline):
         Row indices of ``points`` whose control point knot removal took out.
     merged_points : tuple of int
         Row indices of ``points`` dropped because they repeat the row before them exactly.
+    arm : TwoLinkArm or None
+        The arm whose joint space the motion was planned in (``plan(..., arm=arm)``).
     """
 
-    __slots__ = ("stats", "points", "vmax", "amax", "norm", "removed_points", "merged_points")
+    __slots__ = (
+        "stats",
+        "points",
+        "vmax",
+        "amax",
+        "norm",
+        "removed_points",
+        "merged_points",
+        "arm",
+    )
     _hold = True
 
     @classmethod
@@ -84,6 +127,7 @@ class Trajectory(BSpline):
         norm: str,
         removed_points: Any = (),
         merged_points: Any = (),
+        arm: TwoLinkArm | None = None,
     ) -> Trajectory:
         obj = cls._wrap(inner)
         obj.stats = stats
@@ -93,6 +137,7 @@ class Trajectory(BSpline):
         obj.norm = norm
         obj.removed_points = tuple(int(i) for i in removed_points)
         obj.merged_points = tuple(int(i) for i in merged_points)
+        obj.arm = arm
         return obj
 
     @property
@@ -115,6 +160,22 @@ class Trajectory(BSpline):
             ``t = 0, dt, 2 dt, ...`` while below the duration, then the end time itself (the end
             point is always included); the other arrays have shape ``(len(t), d)``.
         """
+        t = self.times(dt)
+        return t, self(t, 0), self(t, 1), self(t, 2)
+
+    def times(self, dt: float) -> np.ndarray:
+        """The sample times of :meth:`sample`: ``0, dt, 2 dt, ...`` below the duration, then
+        the duration itself.
+
+        Parameters
+        ----------
+        dt : float
+            Cycle time, positive.
+
+        Returns
+        -------
+        numpy.ndarray
+        """
         dt = as_real(dt, "dt")
         if not (math.isfinite(dt) and dt > 0):
             raise _core.ParameterError(f"dt = {dt}: must be a positive finite number (seconds)")
@@ -126,8 +187,123 @@ class Trajectory(BSpline):
             )
         t = dt * np.arange(n + 1, dtype=np.float64)
         t = t[t < total * (1 - 1e-12)]
-        t = np.append(t, total)
-        return t, self(t, 0), self(t, 1), self(t, 2)
+        return np.append(t, total)
+
+    def _arm(self, arm: TwoLinkArm | None) -> TwoLinkArm | None:
+        from .kinematics import TwoLinkArm
+
+        arm = self.arm if arm is None else arm
+        if arm is not None and not isinstance(arm, TwoLinkArm):
+            raise _core.ParameterError(f"arm = {arm!r}: must be a knotshift.TwoLinkArm or None")
+        if arm is None and self.dim != 2:
+            raise _core.ShapeError(
+                f"trajectory: has {self.dim} axes; the working point needs a planar path (2 "
+                "axes) or the arm that maps the joints to the plane"
+            )
+        if arm is not None and self.dim != 2:
+            raise _core.ShapeError(f"trajectory: has {self.dim} axes; a two-joint arm needs 2")
+        return arm
+
+    def cartesian(
+        self, t: Any, arm: TwoLinkArm | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        r"""Position, velocity and acceleration of the working point at the times ``t``.
+
+        For a joint-space motion :math:`\varphi(t)`: :math:`p = f(\varphi)`,
+        :math:`\dot p = J(\varphi)\,\dot\varphi`,
+        :math:`\ddot p = J(\varphi)\,\ddot\varphi + \dot J\,\dot\varphi`
+        (:meth:`TwoLinkArm.motion`); for a planar Cartesian motion the motion itself.
+
+        Parameters
+        ----------
+        t : array_like, shape (n,)
+            Times (held at the end states outside ``[0, duration]``).
+        arm : TwoLinkArm, optional
+            Default :attr:`arm` (``None``: the motion is Cartesian already).
+
+        Returns
+        -------
+        position, velocity, acceleration : numpy.ndarray, shape (n, 2)
+        """
+        arm = self._arm(arm)
+        ts = np.ascontiguousarray(np.asarray(t, dtype=np.float64).reshape(-1))
+        pos, vel, acc = self(ts, 0), self(ts, 1), self(ts, 2)
+        if arm is None:
+            return pos, vel, acc
+        return arm.motion(pos, vel, acc)
+
+    def path_velocity(
+        self, arm: TwoLinkArm | None = None, t: Any = None, *, dt: float = 0.001
+    ) -> tuple[np.ndarray, np.ndarray]:
+        r"""The path velocity: the Cartesian speed :math:`|\dot p(t)| = |J(\varphi)
+        \dot\varphi|` of the working point over time (Fig. 2, bottom).
+
+        Parameters
+        ----------
+        arm : TwoLinkArm, optional
+            The arm of a joint-space motion; default :attr:`arm` (``None`` for a Cartesian
+            planar motion).
+        t : array_like, optional
+            Times; default :meth:`times` ``(dt)``.
+        dt : float, default 0.001
+            Sample spacing when ``t`` is not given.
+
+        Returns
+        -------
+        t, speed : numpy.ndarray, shape (n,)
+        """
+        ts = self.times(dt) if t is None else np.asarray(t, dtype=np.float64).reshape(-1)
+        _, vel, _ = self.cartesian(ts, arm)
+        return ts, np.hypot(vel[:, 0], vel[:, 1])
+
+    def path_acceleration(
+        self, arm: TwoLinkArm | None = None, t: Any = None, *, dt: float = 0.001
+    ) -> tuple[np.ndarray, np.ndarray]:
+        r"""The path acceleration: the rate of change of the path velocity,
+        :math:`\frac{d}{dt} |\dot p| = \dot p \cdot \ddot p / |\dot p|` (the tangential
+        part of :math:`\ddot p`; zero where the working point is at rest).
+
+        Parameters
+        ----------
+        arm, t, dt
+            As for :meth:`path_velocity`.
+
+        Returns
+        -------
+        t, acceleration : numpy.ndarray, shape (n,)
+        """
+        ts = self.times(dt) if t is None else np.asarray(t, dtype=np.float64).reshape(-1)
+        _, vel, acc = self.cartesian(ts, arm)
+        speed = np.hypot(vel[:, 0], vel[:, 1])
+        dot = vel[:, 0] * acc[:, 0] + vel[:, 1] * acc[:, 1]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            out = np.where(speed > 0, dot / speed, 0.0)
+        return ts, out
+
+    def contour_error(
+        self, contour: Any = None, arm: TwoLinkArm | None = None, *, atol: float | None = None
+    ) -> float:
+        r"""The contour error: the Hausdorff distance, in Cartesian units, between the executed
+        working-point path and the programmed contour (see :func:`knotshift.contour.deviation`
+        for the method and its certified accuracy ``atol``).
+
+        Parameters
+        ----------
+        contour : Contour or array_like of shape (M, 2), optional
+            The programmed contour (an array: the polyline through it). Default: the polyline
+            through :attr:`points` (mapped to the plane by the arm).
+        arm : TwoLinkArm, optional
+            Default :attr:`arm`.
+        atol : float, optional
+            Absolute accuracy, default ``1e-9`` of the contour's size.
+
+        Returns
+        -------
+        float
+        """
+        from .contour import deviation
+
+        return deviation(self, contour, self._arm(arm), atol=atol).hausdorff
 
     def _norm(self, norm: str | None) -> str:
         return self.norm if norm is None else as_norm(norm)
@@ -166,6 +342,33 @@ class Trajectory(BSpline):
         out = self._inner.max_derivative_norm(2, norm)
         return float(out[0]) if norm == "euclidean" else out
 
+    def verify(self, eta: float | None = None) -> VerifyReport:
+        r"""Re-check the motion from its coefficients, independently of how it was planned.
+
+        Checks that every knot and control point is finite, the interior knots strictly
+        increase (C2), every knot interval is at least ``eta`` (when given), the motion is at
+        rest at both ends, and :math:`\max_t |\dot x|` (exact: the velocity is a quadratic
+        spline) and :math:`\max_t |\ddot x|` (exact, (7)) are within the bounds to
+        ``1 + 1e-9``.
+
+        Returns
+        -------
+        VerifyReport
+            ``ok`` and the measured ratios; ``problems`` names every broken rule.
+        """
+        if self.amax is None or self.degree != 3:
+            raise _core.ParameterError(
+                "verify: needs a cubic motion planned with velocity and acceleration bounds"
+            )
+        r = _core.verify(
+            self._inner,
+            np.asarray(self.vmax, dtype=np.float64),
+            np.asarray(self.amax, dtype=np.float64),
+            self.norm,
+            None if eta is None else as_real(eta, "eta"),
+        )
+        return VerifyReport(**r)
+
     def to_scipy(self) -> Any:
         """The motion as a :class:`scipy.interpolate.BSpline` on ``[0, duration]``."""
         return super().to_scipy()
@@ -179,6 +382,7 @@ class Trajectory(BSpline):
             "norm": self.norm,
             "removed_points": self.removed_points,
             "merged_points": self.merged_points,
+            "arm": self.arm,
         }
 
     def __reduce__(self) -> tuple[Any, ...]:
@@ -189,7 +393,9 @@ class Trajectory(BSpline):
         if eq is NotImplemented or not eq:
             return eq
         assert isinstance(other, Trajectory)
-        return self.stats == other.stats and np.array_equal(self.points, other.points)
+        # Equal motions planned from equal inputs; the measured wall time is not compared.
+        same_stats = replace(self.stats, wall_time=0.0) == replace(other.stats, wall_time=0.0)
+        return same_stats and np.array_equal(self.points, other.points)
 
     __hash__ = None  # type: ignore[assignment]
 

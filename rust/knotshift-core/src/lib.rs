@@ -14,6 +14,7 @@
 //! - [`quadratic`]: the velocity-only quadratic spline in closed form (12).
 //! - [`extrema`]: exact maxima of velocity and acceleration of a planned spline.
 //! - [`kinematics`]: the paper's two-joint arm (forward, inverse within the joint limits, Jacobian).
+//! - [`verify`]: re-checks a planned motion from its coefficients.
 //! - [`paths`]: the named example paths shared by tests, benches and the demo.
 
 pub mod bspline;
@@ -28,10 +29,11 @@ pub mod plan;
 pub mod quadratic;
 pub mod removal;
 pub mod shift;
+pub mod verify;
 
 pub use bspline::{BSpline, OutOfDomain};
 pub use constraints::{Limits, Norm};
 pub use error::{KnotshiftError, Result};
 pub use kinematics::TwoLinkArm;
-pub use plan::{plan, plan_with_arm, Plan, PlanOptions, PlanStats};
+pub use plan::{plan, plan_many, plan_with_arm, Plan, PlanOptions, PlanStats};
 pub use quadratic::plan_quadratic;

@@ -419,6 +419,23 @@ fn sweep_range(
     out
 }
 
+/// [`plan`] for many paths at once, in parallel on all cores (rayon), with the same bounds and
+/// options. The result holds each path's plan or error, in input order: one bad path does not
+/// fail the others. Paths are `(row-major points, dim)`.
+pub fn plan_many(
+    paths: &[(Vec<f64>, usize)],
+    vmax: &[f64],
+    amax: &[f64],
+    norm: Norm,
+    opts: &PlanOptions,
+) -> Vec<Result<Plan>> {
+    use rayon::prelude::*;
+    paths
+        .par_iter()
+        .map(|(pts, dim)| plan(pts, *dim, vmax, amax, norm, opts))
+        .collect()
+}
+
 /// Plans a time-optimal (in the sense of the paper's sweep) rest-to-rest C2 motion through the
 /// programmed `points` (row-major `m x dim`) under `vmax`, `amax`.
 ///
@@ -520,6 +537,16 @@ pub fn plan_with_arm(
         ));
     }
     let spline = BSpline::new(3, knots, state.x, dim)?;
+    // Debug builds (the test suites) re-check every result from its coefficients.
+    #[cfg(debug_assertions)]
+    {
+        let report = crate::verify::verify(&spline, &limits, Some(opts.eta));
+        debug_assert!(
+            report.ok,
+            "plan failed its own verification: {:?}",
+            report.problems
+        );
+    }
     stats.wall_time = started.elapsed().as_secs_f64();
     Ok(Plan {
         spline,

@@ -1,6 +1,7 @@
 //! PyO3 binding of `knotshift-core`: converts NumPy arrays to plain vectors and core errors to
 //! Python exceptions, releases the GIL around core work, and does nothing else.
 
+mod batch;
 mod kinematics;
 mod online;
 
@@ -180,7 +181,7 @@ impl PyBSpline {
 }
 
 /// `(spline, stats, removed_points, merged_points)`.
-type PlanResult<'py> = (PyBSpline, Bound<'py, PyDict>, Vec<usize>, Vec<usize>);
+pub(crate) type PlanResult<'py> = (PyBSpline, Bound<'py, PyDict>, Vec<usize>, Vec<usize>);
 
 /// Runs the offline planner. Returns `(spline, stats, removed_points, merged_points)`.
 #[pyfunction]
@@ -213,6 +214,11 @@ fn plan<'py>(
     let result = py
         .detach(|| core::plan_with_arm(&pts, d, &vmax, &amax, norm, &opts, arm.as_ref()))
         .map_err(to_py)?;
+    plan_result(py, result)
+}
+
+/// A core plan as the tuple `_core.plan` returns.
+pub(crate) fn plan_result(py: Python<'_>, result: core::Plan) -> PyResult<PlanResult<'_>> {
     let s = &result.stats;
     let stats = PyDict::new(py);
     stats.set_item("initial_duration", s.initial_duration)?;
@@ -303,6 +309,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan_quadratic, m)?)?;
     m.add_function(wrap_pyfunction!(example_path, m)?)?;
     online::register(m)?;
+    batch::register(m)?;
     kinematics::register(m)?;
     Ok(())
 }
