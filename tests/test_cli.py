@@ -400,3 +400,156 @@ def test_subprocess_errors_without_traceback(tmp_path: Path) -> None:
     proc = _run("plan", str(bad), "--vmax", "1")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert proc.stderr.splitlines()[-1].startswith("knotshift: error: ")
+
+
+# ------------------------------------------------------------------------------------------
+# plan: G-code, the arm, plots, progress
+
+GCODE = Path(__file__).parent / "fixtures" / "gcode" / "part_mm.nc"
+
+
+def test_plan_gcode(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out.csv"
+    argv = ["plan", "--gcode", str(GCODE), "--vmax", "200", "--amax", "1000", "-o", str(out)]
+    assert main([*argv, "--chord", "0.05", "--spacing", "5"]) == 0
+    err = capsys.readouterr().err
+    assert "contour error" in err
+    assert out.read_text().splitlines()[0] == "t,x,y,v_x,v_y,a_x,a_y"
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    contour = knotshift.read_gcode(GCODE).contour
+    pts = contour.sample(tolerance=0.05, max_spacing=5.0)
+    traj = knotshift.plan(pts, 200.0, 1000.0)
+    assert data[-1, 0] == pytest.approx(traj.duration, rel=1e-12)
+    np.testing.assert_allclose(data[[0, -1], 1:3], [contour.start, contour.end], atol=1e-9)
+    assert np.all(np.abs(data[:, 3:5]) <= 200 * (1 + 1e-9))
+    assert f"contour error {traj.contour_error(contour):.6g}" in err
+
+
+def test_plan_gcode_in_joint_space(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out.csv"
+    argv = ["plan", "--gcode", str(GCODE), "--arm", "1000", "800", "--vmax", "2"]
+    argv += ["--amax", "8", "--tolerance", "0.05", "--spacing", "5", "-o", str(out)]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "joint space of TwoLinkArm(l1=1000, l2=800" in err
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[:3] == ["t", "phi1", "phi2"] and header[-3:] == ["x", "y", "path_velocity"]
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    arm = knotshift.TwoLinkArm(1000.0, 800.0)
+    contour = knotshift.read_gcode(GCODE).contour
+    pts = contour.sample(tolerance=0.01, max_spacing=5.0)
+    traj = knotshift.plan(arm.inverse(pts), 2.0, 8.0, tolerance=0.05, arm=arm)
+    assert data[-1, 0] == pytest.approx(traj.duration, rel=1e-12)
+    np.testing.assert_array_equal(data[:, 1:3], traj(data[:, 0]))
+    np.testing.assert_allclose(data[:, 7:9], arm.forward(data[:, 1:3]), atol=1e-9)
+    np.testing.assert_allclose(data[[0, -1], 7:9], [contour.start] * 2, atol=1e-9)
+    assert np.all(np.abs(data[:, 5:7]) <= 8 * (1 + 1e-9))
+    assert f"contour error {traj.contour_error(contour):.6g}" in err
+
+
+def test_plan_csv_with_arm_and_joint_limits(tmp_path: Path, capsys: pytest.CaptureFixture[str]):
+    src = tmp_path / "tri.csv"
+    pts = knotshift.Contour.polygon([(-0.7, 0.7), (-0.1, 0.8), (-0.5, 1.3)]).sample(30)
+    src.write_text("x,y\n" + "".join(f"{float(p[0])!r},{float(p[1])!r}\n" for p in pts))
+    out = tmp_path / "out.csv"
+    argv = ["plan", str(src), "--arm", "1", "0.8", "--vmax", "3", "--amax", "10", "-o", str(out)]
+    assert main(argv) == 0
+    assert "contour error" in capsys.readouterr().err
+    assert out.read_text().splitlines()[0].startswith("t,phi1,phi2,v_phi1")
+    # Tighter joint limits (degrees) put the first corner (phi1 = 87.6 deg) out of range.
+    assert main([*argv, "--joint-limits", "25", "80", "48", "150"]) == 1
+    err = capsys.readouterr().err
+    _assert_clean_error(err)
+    assert f"{src}:2: point (-0.7, 0.7) is outside the working area of the arm" in err
+    assert "above the joint limit phi1 <= " in err
+
+
+def test_plan_gcode_errors_name_the_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]):
+    bad = tmp_path / "bad.nc"
+    bad.write_text("G21 G90\nG0 X0 Y0\nG1 X10 Z-1\n")
+    argv = ["plan", "--gcode", str(bad), "--vmax", "1", "--amax", "1", "-o", "-"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    _assert_clean_error(err)
+    assert f"{bad}:3: word 'Z-1'" in err
+    # A contour point outside the arm's working area: the G-code line of its element.
+    far = tmp_path / "far.nc"
+    far.write_text("G21 G90\nG0 X-600 Y750\nG1 X-300\nG1 X3000\n")
+    assert main(["plan", "--gcode", str(far), "--arm", "1000", "800", *argv[3:]]) == 1
+    err = capsys.readouterr().err
+    assert f"{far}:4: point (" in err and "is outside the working area of the arm" in err
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [
+        ["--gcode", str(GCODE), "in.csv"],  # both inputs
+        [],  # neither
+        ["in.csv", "--joint-limits", "25", "106", "48", "150"],  # limits without an arm
+    ],
+)
+def test_plan_input_usage_errors(extra: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plan", *extra, "--vmax", "1", "--amax", "1", "-o", "-"]) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines()[-1].startswith("knotshift: error: plan: ")
+
+
+def test_plan_plot(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    image = pytest.importorskip("matplotlib.image")
+    png = tmp_path / "plot.png"
+    argv = ["plan", "--gcode", str(GCODE), "--arm", "1000", "800", "--vmax", "2", "--amax", "8"]
+    assert main([*argv, "--spacing", "10", "-o", str(tmp_path / "o.csv"), "--plot", str(png)]) == 0
+    assert f"plot -> {png}" in capsys.readouterr().err
+    pixels = image.imread(png)
+    assert pixels.ndim == 3 and pixels.shape[0] > 500
+    assert len(np.unique(pixels.reshape(-1, pixels.shape[-1])[:, :3].round(2), axis=0)) > 20
+
+
+def test_plan_plot_without_matplotlib(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    monkeypatch.setitem(sys.modules, "matplotlib.figure", None)
+    src = tmp_path / "in.csv"
+    _write_circle(src, header=False)
+    out = tmp_path / "out.csv"
+    argv = ["plan", str(src), "--vmax", "1", "--amax", "2", "-o", str(out), "--plot", "p.png"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    _assert_clean_error(err)
+    assert "--plot p.png: plotting needs matplotlib: pip install 'knotshift[plot]'" in err
+    assert not out.exists()  # checked before any work
+
+
+def test_progress_bar_on_stderr(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from knotshift import cli
+
+    src = tmp_path / "in.csv"
+    _write_circle(src, header=False)
+    out = tmp_path / "out.csv"
+    argv = ["plan", str(src), "--vmax", "1", "--amax", "2", "-o", str(out)]
+    # Not a terminal: no bar, one summary line.
+    assert main(argv) == 0
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    # Forced, and with no delay: the bar is drawn and finished.
+    monkeypatch.setenv("KNOTSHIFT_PROGRESS", "always")
+    monkeypatch.setattr(cli, "PROGRESS_DELAY", 0.0)
+    slow = cli.plan
+
+    def plan_slowly(*args, **kwargs):
+        import time
+
+        time.sleep(0.3)
+        return slow(*args, **kwargs)
+
+    monkeypatch.setattr(cli, "plan", plan_slowly)
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "\rknotshift: [" in err and "planning" in err
+    assert "[########################] 3/3 done" in err
+    assert err.strip().splitlines()[-1].startswith("knotshift: 40 points")
+    monkeypatch.setenv("KNOTSHIFT_PROGRESS", "never")
+    assert main(argv) == 0
+    assert "\r" not in capsys.readouterr().err

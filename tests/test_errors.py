@@ -357,7 +357,7 @@ def test_remove_knots_falsy_values_mean_false(flag):
 def test_valid_extreme_options_are_accepted():
     knotshift.plan(P, 1.0, 2.0, eps=1e-15)
     knotshift.plan(P, 1.0, 2.0, eps=1 - 1e-12)
-    knotshift.plan(P, 1.0, 2.0, eta=1e-12)
+    knotshift.plan(P, 1.0, 2.0, eta=1e-9)
     knotshift.plan(P, 1.0, 2.0, tolerance=1e-9)
     knotshift.plan(P, 1.0, 2.0, tolerance=None)
     knotshift.plan(P, 1.0, 2.0, max_sweeps=1)
@@ -365,11 +365,21 @@ def test_valid_extreme_options_are_accepted():
     knotshift.plan(P, np.array([1.0]), 2.0, norm="euclidean")
 
 
+def test_eta_too_small_for_the_motion_in_double_precision():
+    # 1e-12 s intervals in a motion of seconds: the knot times would round by 2% of an
+    # interval, so the bounds could not be guaranteed on the returned knots.
+    check(ParameterError, knotshift.plan, P, 1.0, 2.0, eta=1e-12, match=r"eta = 1e-12: .*double")
+
+
+def test_bounds_outside_the_representable_range_are_refused():
+    for bad in (1e-320, 1e-300, 1e300):
+        check(BoundError, knotshift.plan, P, bad, 1.0, match=r"vmax\[0\] = .*between 1e-290")
+        check(BoundError, knotshift.plan, P, 1.0, bad, match=r"amax\[0\] = .*between 1e-290")
+
+
 def test_unscalable_problem_names_points():
-    # vmax so small that no finite stretch satisfies it: named, typed, no inf or NaN returned.
-    check(
-        ParameterError, knotshift.plan, P, 1e-320, 1.0, match=r"points.*no finite uniform stretch"
-    )
+    # A vmax so small that the motion would last 1e280 s: named, typed, no inf or NaN returned.
+    check(ParameterError, knotshift.plan, P, 1e-280, 1.0, match=r"eta = .*too long for intervals")
     check(
         ParameterError,
         knotshift.plan,

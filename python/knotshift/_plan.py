@@ -9,6 +9,7 @@ import numpy as np
 from . import _core
 from ._inputs import as_bound, as_count, as_flag, as_norm, as_points, as_real
 from ._trajectory import PlanStats, Trajectory
+from .kinematics import TwoLinkArm
 
 
 def plan(
@@ -22,6 +23,7 @@ def plan(
     tolerance: float | None = None,
     norm: str = "axis",
     max_sweeps: int = 1000,
+    arm: TwoLinkArm | None = None,
 ) -> Trajectory:
     r"""Plan a rest-to-rest C2 motion through the programmed points (Hoffmann & Sauer 2006).
 
@@ -64,6 +66,16 @@ def plan(
         How the bounds measure a vector.
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
+    arm : TwoLinkArm, optional
+        Plan in the joint space of this arm: ``points`` are joint angles in radians (shape
+        (M, 2), e.g. ``arm.inverse(cartesian_points)``), ``vmax``, ``amax`` joint bounds in
+        rad/s and rad/s^2, and ``tolerance`` is in Cartesian units: the working point
+        :math:`f(x(t))` must stay within it of the polyline through the working points
+        :math:`f(p_j)` of the programmed points (``f`` = ``arm.forward``; for points from
+        ``arm.inverse`` these are the Cartesian points to rounding). Between samples the
+        check bounds the working point's speed by :math:`(l_1 + l_2) V_1 + l_2 V_2`. The arm
+        is kept as ``Trajectory.arm`` (for :meth:`Trajectory.path_velocity` and
+        :meth:`Trajectory.contour_error`).
 
     Returns
     -------
@@ -92,8 +104,19 @@ def plan(
     eps_f = as_real(eps, "eps")
     tol = None if tolerance is None else as_real(tolerance, "tolerance")
     sweeps = as_count(max_sweeps, "max_sweeps", 1)
+    if arm is not None and not isinstance(arm, TwoLinkArm):
+        raise _core.ParameterError(f"arm = {arm!r}: must be a knotshift.TwoLinkArm or None")
     inner, stats, removed, merged = _core.plan(
-        pts, v, a, eta_f, eps_f, as_flag(remove_knots, "remove_knots"), tol, norm, sweeps
+        pts,
+        v,
+        a,
+        eta_f,
+        eps_f,
+        as_flag(remove_knots, "remove_knots"),
+        tol,
+        norm,
+        sweeps,
+        None if arm is None else arm._inner,
     )
     return Trajectory._make(
         inner,
@@ -104,6 +127,7 @@ def plan(
         norm=norm,
         removed_points=removed,
         merged_points=merged,
+        arm=arm,
     )
 
 

@@ -1,9 +1,12 @@
 """Command line interface: ``knotshift demo`` and ``knotshift plan``.
 
 ``knotshift demo`` plans the built-in example paths (the paper's Fig. 2 triangle, a circle and a
-random smooth 6-axis joint path) and prints a summary table. ``knotshift plan`` reads programmed
-points from a CSV file, plans a time-optimal rest-to-rest motion through them and writes the
-trajectory sampled on a fixed controller cycle as CSV.
+random smooth 6-axis joint path) and prints a summary table, then runs the paper's Fig. 2 end to
+end for the two-joint arm (and draws it with ``--out``). ``knotshift plan`` reads programmed
+points from a CSV file or a contour from G-code, plans a time-optimal rest-to-rest motion
+through them (in the joint space of a two-joint arm with ``--arm``) and writes the trajectory
+sampled on a fixed controller cycle as CSV (and a plot with ``--plot``). Runs that take over a
+second show a progress bar on stderr (on a terminal; ``KNOTSHIFT_PROGRESS=always|never``).
 
 Exit status: 0 on success, 1 for bad input (a file that cannot be read or parsed, or values the
 planner rejects), 2 for a usage error (unknown option, missing argument). Every error is one line
@@ -14,6 +17,8 @@ Examples
 .. code-block:: console
 
     $ knotshift demo --out results/
+    $ knotshift plan --gcode part.nc --arm 1000 800 --vmax 2 --amax 8 --tolerance 0.05 \\
+          -o part.csv --plot part.png
     $ knotshift plan path.csv --vmax 0.5 --amax 2 --dt 0.004 -o trajectory.csv
     $ python -m knotshift plan joints.csv --vmax 1 1 2 2 3 3 --amax 5 -o - > trajectory.csv
 """
@@ -24,10 +29,14 @@ import argparse
 import math
 import os
 import sys
+import textwrap
+import threading
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO, NoReturn
+from types import TracebackType
+from typing import IO, Any, NoReturn
 
 import numpy as np
 
@@ -35,6 +44,9 @@ from . import __version__, examples
 from ._core import KnotshiftError
 from ._plan import plan
 from ._trajectory import Trajectory
+from .contour import Contour, Deviation, deviation
+from .gcode import parse_gcode, read_gcode
+from .kinematics import SEED_JOINT_LIMITS_DEG, TwoLinkArm
 
 PROG = "knotshift"
 
@@ -256,12 +268,13 @@ def write_samples(
     vel: np.ndarray,
     acc: np.ndarray,
     names: Sequence[str] | None = None,
+    extra: dict[str, np.ndarray] | None = None,
 ) -> None:
     """Write a sampled trajectory as CSV.
 
     The header is ``t,x0,..,x{d-1},v0,..,a0,..``, or ``t,name,..,v_name,..,a_name,..`` with
-    axis ``names``. Values are written with Python's shortest round-trip representation, so
-    reading the file back gives exactly the sampled floats.
+    axis ``names``, followed by the ``extra`` columns. Values are written with Python's shortest
+    round-trip representation, so reading the file back gives exactly the sampled floats.
 
     Parameters
     ----------
@@ -273,6 +286,8 @@ def write_samples(
         Position, velocity and acceleration at ``t``.
     names : sequence of str, optional
         Axis names; default ``x0, x1, ...`` for position and ``v0, ...``, ``a0, ...``.
+    extra : dict of str to numpy.ndarray, optional
+        More columns (name to values, one per sample), e.g. the working point of an arm.
     """
     d = pos.shape[1]
     if names is None:
@@ -280,24 +295,38 @@ def write_samples(
         header += [f"a{i}" for i in range(d)]
     else:
         header = _output_header(names)
+    extra = extra or {}
+    header += list(extra)
     out.write(",".join(header) + "\n")
-    table = np.column_stack([t, pos, vel, acc])
+    table = np.column_stack([t, pos, vel, acc, *extra.values()])
     chunk = 4096
     for start in range(0, table.shape[0], chunk):
         rows = table[start : start + chunk].tolist()
         out.write("".join(",".join(map(repr, row)) + "\n" for row in rows))
 
 
-def _write_output(path: str, traj: Trajectory, dt: float, names: Sequence[str] | None) -> int:
-    """Sample ``traj`` at ``dt`` and write it to ``path`` (``"-"``: stdout); the row count."""
+def _write_output(
+    path: str,
+    traj: Trajectory,
+    dt: float,
+    names: Sequence[str] | None,
+    arm: TwoLinkArm | None = None,
+) -> int:
+    """Sample ``traj`` at ``dt`` and write it to ``path`` (``"-"``: stdout); the row count.
+
+    With ``arm``, the working point ``x, y`` and the path velocity are appended."""
     t, pos, vel, acc = traj.sample(dt)
+    extra = None
+    if arm is not None:
+        xy, v_xy, _ = arm.motion(pos, vel, acc)
+        extra = {"x": xy[:, 0], "y": xy[:, 1], "path_velocity": np.hypot(v_xy[:, 0], v_xy[:, 1])}
     if path == "-":
-        write_samples(sys.stdout, t, pos, vel, acc, names)
+        write_samples(sys.stdout, t, pos, vel, acc, names, extra)
         sys.stdout.flush()
         return t.size
     try:
         with open(path, "w", encoding="utf-8", newline="\n") as fh:
-            write_samples(fh, t, pos, vel, acc, names)
+            write_samples(fh, t, pos, vel, acc, names, extra)
     except OSError as exc:
         raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None
     return t.size
@@ -344,6 +373,262 @@ def format_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
 
     rule = "  ".join("-" * w for w in widths)
     return "\n".join([line(header), rule, *(line(r) for r in rows)])
+
+
+# --------------------------------------------------------------------------------------------
+# The paper's Fig. 2: a triangle planned for the two-joint arm
+
+#: Link lengths (m) of the arm assumed for Fig. 2 (the paper does not give them).
+FIG2_ARM = (1.0, 0.8)
+#: The triangle's corners (m): the example triangle (``knotshift.examples.triangle``) moved by
+#: (-1.25, 0.25) m into the working area of that arm with the seed robot's joint limits.
+FIG2_CORNERS = ((-0.70, 0.70), (-0.10, 0.80), (-0.50, 1.30))
+#: Programmed points, as in the paper.
+FIG2_POINTS = 30
+#: Joint bounds: velocity (rad/s) and acceleration (rad/s^2), per joint.
+FIG2_BOUNDS = (3.0, 10.0)
+#: Contour tolerance of knot removal (m).
+FIG2_TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class Fig2:
+    """The Fig. 2 example, planned (see :func:`fig2_example`).
+
+    Attributes
+    ----------
+    arm : TwoLinkArm
+    contour : Contour
+        The triangle (metres).
+    points : numpy.ndarray, shape (30, 2)
+        The programmed Cartesian points.
+    joints : numpy.ndarray, shape (30, 2)
+        Their joint angles (radians), the planner's input.
+    trajectory : Trajectory
+        The joint-space motion.
+    deviation : Deviation
+        Its contour error against the triangle.
+    corner_times : tuple of float
+        When the working point passes the second and the third corner (nearest approach).
+    """
+
+    arm: TwoLinkArm
+    contour: Contour
+    points: np.ndarray
+    joints: np.ndarray
+    trajectory: Trajectory
+    deviation: Deviation
+    corner_times: tuple[float, ...]
+
+
+def corner_times(traj: Trajectory, corners: np.ndarray, arm: TwoLinkArm | None) -> list[float]:
+    """The time at which the working point of ``traj`` comes nearest to each corner.
+
+    Dense samples (20,000 over the motion) refined by a parabola through the nearest three.
+    """
+    t = np.linspace(0.0, traj.duration, 20_001)
+    pos, _, _ = traj.cartesian(t, arm)
+    out = []
+    for c in np.asarray(corners, dtype=np.float64):
+        d = np.hypot(pos[:, 0] - c[0], pos[:, 1] - c[1])
+        i = int(np.clip(np.argmin(d), 1, t.size - 2))
+        den = d[i - 1] - 2 * d[i] + d[i + 1]
+        shift = 0.5 * (d[i - 1] - d[i + 1]) / den if den > 0 else 0.0
+        out.append(float(t[i] + float(np.clip(shift, -1, 1)) * (t[1] - t[0])))
+    return out
+
+
+def fig2_example() -> Fig2:
+    """Plan the paper's Fig. 2: the triangle :data:`FIG2_CORNERS` programmed with 30 points
+    (equidistant, corners included), transformed to the joint space of the arm
+    :data:`FIG2_ARM` with the seed robot's joint limits, planned under :data:`FIG2_BOUNDS` per
+    joint with the contour tolerance :data:`FIG2_TOLERANCE` measured in Cartesian units.
+
+    Returns
+    -------
+    Fig2
+    """
+    arm = TwoLinkArm(*FIG2_ARM)
+    contour = Contour.polygon(FIG2_CORNERS)
+    points = contour.sample(FIG2_POINTS)
+    joints = arm.inverse(points)
+    vmax, amax = FIG2_BOUNDS
+    traj = plan(joints, vmax, amax, tolerance=FIG2_TOLERANCE, arm=arm)
+    dev = deviation(traj, contour, arm)
+    times = corner_times(traj, np.array(FIG2_CORNERS[1:]), arm)
+    return Fig2(arm, contour, points, joints, traj, dev, tuple(times))
+
+
+def fig2_table(ex: Fig2) -> str:
+    """The summary table of the Fig. 2 example."""
+    traj, s = ex.trajectory, ex.trajectory.stats
+    worst_a = traj.max_acceleration() / traj.amax
+    header = [
+        "case", "T uniform [s]", "T planned [s]", "ratio", "sweeps", "removed",
+        "max|a1|/A1", "max|a2|/A2", "max|v|/V", "contour dev [mm]",
+    ]  # fmt: skip
+    row = [
+        "fig2_arm",
+        f"{s.initial_duration:.4f}",
+        f"{s.duration:.4f}",
+        f"{s.duration / s.initial_duration:.3f}",
+        str(s.sweeps) + ("" if s.converged else "*"),
+        str(s.knots_removed),
+        f"{worst_a[0]:.6f}",
+        f"{worst_a[1]:.6f}",
+        f"{_worst(traj.max_velocity() / traj.vmax):.6f}",
+        f"{ex.deviation.hausdorff * 1e3:.3f}",
+    ]
+    return format_table(header, [row])
+
+
+def write_fig2_png(ex: Fig2, path: Path) -> Path:
+    """Draw the three panels of Fig. 2 into ``path`` (needs matplotlib)."""
+    from . import plotting
+
+    traj = ex.trajectory
+    t = traj.times(traj.duration / 2000.0)
+    phi = traj(t)
+    xy, vel, _ = ex.arm.motion(phi, traj(t, 1), traj(t, 2))
+    fig = plotting.fig2_figure(
+        programmed_xy=ex.points,
+        executed_xy=xy,
+        programmed_phi=ex.joints,
+        executed_phi=phi,
+        t=t,
+        speed=np.hypot(vel[:, 0], vel[:, 1]),
+        corner_times=ex.corner_times,
+        arm=ex.arm,
+        contour_xy=ex.contour.point(np.linspace(0.0, ex.contour.length, 400)),
+        corners=np.array(FIG2_CORNERS),
+        title=(
+            f"Fig. 2: triangle with {FIG2_POINTS} programmed points, two-joint arm "
+            f"l1 = {FIG2_ARM[0]:g} m, l2 = {FIG2_ARM[1]:g} m; duration {traj.duration:.3f} s, "
+            f"contour error {ex.deviation.hausdorff * 1e3:.3f} mm"
+        ),
+    )
+    return plotting.save(fig, path)
+
+
+def _say(text: str) -> None:
+    """Print a paragraph wrapped to 100 columns."""
+    print(textwrap.fill(text, width=100))
+
+
+def _print_fig2(ex: Fig2) -> None:
+    vmax, amax = FIG2_BOUNDS
+    (a1, b1), (a2, b2) = SEED_JOINT_LIMITS_DEG
+    corners = ", ".join(f"({x:g}, {y:g})" for x, y in FIG2_CORNERS)
+    _say(
+        f"Fig. 2 (section 3): the triangle {corners} m programmed with {FIG2_POINTS} points, "
+        f"transformed to the joint space of the two-joint arm l1 = {FIG2_ARM[0]:g} m, "
+        f"l2 = {FIG2_ARM[1]:g} m (joint limits {a1:g}..{b1:g} deg, {a2:g}..{b2:g} deg) and "
+        f"planned there: V = {vmax:g} rad/s, A = {amax:g} rad/s^2 per joint, eta = 5 ms, "
+        f"contour tolerance {FIG2_TOLERANCE * 1e3:g} mm."
+    )
+    print()
+    print(fig2_table(ex))
+    print()
+    dev = ex.deviation
+    _, speed = ex.trajectory.path_velocity(ex.arm)
+    times = " and ".join(f"{tc:.3f} s" for tc in ex.corner_times)
+    _say(
+        f"path velocity: peak {float(np.max(speed)):.3f} m/s; the corners are passed at "
+        f"t = {times} (of {ex.trajectory.duration:.3f} s)."
+    )
+    _say(
+        f"contour dev = Hausdorff distance between the executed and the programmed triangle: "
+        f"{dev.hausdorff * 1e3:.3f} mm (a corner cut; the farthest executed point is "
+        f"{dev.path_to_contour * 1e3:.3f} mm from the triangle), certified to "
+        f"{dev.atol * 1e6:.1e} um."
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# Progress on stderr
+
+#: Seconds before the progress bar appears (inputs that take longer get one).
+PROGRESS_DELAY = 1.0
+
+
+class Progress:
+    """A progress bar of stages on stderr, drawn only once the work has taken
+    :data:`PROGRESS_DELAY` seconds, and only on a terminal (environment variable
+    ``KNOTSHIFT_PROGRESS``: ``always``, ``never`` or ``auto``, the default).
+
+    Parameters
+    ----------
+    stages : sequence of str
+        The stages' names, in order; :meth:`advance` moves to the next.
+    stream : text file, optional
+        Default ``sys.stderr``.
+    """
+
+    WIDTH = 24
+
+    def __init__(self, stages: Sequence[str], stream: IO[str] | None = None) -> None:
+        self.stream = sys.stderr if stream is None else stream
+        mode = os.environ.get("KNOTSHIFT_PROGRESS", "auto").strip().lower()
+        tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.enabled = mode == "always" or (mode == "auto" and tty)
+        self.stages = list(stages)
+        self.index = 0
+        self.started = time.monotonic()
+        self.drawn = False
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        if self.enabled:
+            self._thread = threading.Thread(target=self._run, daemon=True)
+            self._thread.start()
+
+    def advance(self) -> None:
+        """The current stage is done; start the next."""
+        with self._lock:
+            self.index = min(self.index + 1, len(self.stages))
+        if self.drawn:
+            self._draw()
+
+    def _run(self) -> None:
+        while not self._stop.wait(0.1):
+            if time.monotonic() - self.started >= PROGRESS_DELAY:
+                self._draw()
+
+    def _draw(self, final: bool = False) -> None:
+        with self._lock:
+            n = len(self.stages)
+            done = n if final else self.index
+            filled = round(self.WIDTH * done / max(n, 1))
+            name = "done" if done >= n else self.stages[done]
+            elapsed = time.monotonic() - self.started
+            line = (
+                f"\r{PROG}: [{'#' * filled}{'.' * (self.WIDTH - filled)}] "
+                f"{min(done + 1, n)}/{n} {name} {elapsed:.1f} s"
+            )
+            self.stream.write(line.ljust(72))
+            self.stream.flush()
+            self.drawn = True
+
+    def close(self) -> None:
+        """Stop drawing; finish the bar's line if one was drawn."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join()
+        if self.drawn:
+            self._draw(final=True)
+            self.stream.write("\n")
+            self.stream.flush()
+
+    def __enter__(self) -> Progress:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -408,11 +693,56 @@ def cmd_demo(args: argparse.Namespace) -> int:
         path = out_dir / "demo_triangle.csv"
         n = _write_output(str(path), triangle, 0.005, None)
         print(f"wrote {path} ({n} samples of the triangle at dt = 0.005 s)")
+    print()
+    ex = fig2_example()
+    _print_fig2(ex)
+    if args.out is not None:
+        csv_path = out_dir / "demo_fig2.csv"
+        n = _write_output(str(csv_path), ex.trajectory, 0.005, ("phi1", "phi2"), ex.arm)
+        print(f"wrote {csv_path} ({n} samples of the arm's motion at dt = 0.005 s)")
+        png_path = out_dir / "demo_fig2.png"
+        try:
+            write_fig2_png(ex, png_path)
+        except ImportError as exc:
+            print(f"not drawn: {png_path} ({exc})")
+        else:
+            print(f"wrote {png_path} (the three panels of Fig. 2)")
     return 0
 
 
+def _read_input(args: argparse.Namespace) -> tuple[np.ndarray, tuple[str, ...] | None, Any]:
+    """The programmed points, their names and where each came from (a CSV table, or the
+    G-code program and the arc lengths of the samples)."""
+    if args.gcode is not None:
+        if args.gcode == "-":
+            prog = parse_gcode(sys.stdin.read(), "<stdin>")
+        else:
+            prog = read_gcode(args.gcode)
+        s = prog.contour.sample_s(
+            tolerance=args.chord, adaptive=args.adaptive, max_spacing=args.spacing
+        )
+        points = prog.contour.sample(
+            tolerance=args.chord, adaptive=args.adaptive, max_spacing=args.spacing
+        )
+        return points, ("x", "y"), (prog, s)
+    table = read_points(args.input)
+    return table.points, table.names, table
+
+
+def _where(args: argparse.Namespace, origin: Any, index: int) -> str:
+    """``file:line`` of programmed point ``index``."""
+    if args.gcode is not None:
+        prog, s = origin
+        contour = prog.contour
+        k = int(np.clip(np.searchsorted(contour.breaks, s[index], side="right") - 1, 0, None))
+        el = contour.elements[min(k, len(contour.elements) - 1)]
+        return f"{prog.source}:{el.source}"
+    return f"{args.input if args.input != '-' else '<stdin>'}:{origin.lines[index]}"
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
-    """``knotshift plan``: plan through the points of a CSV file, write the samples as CSV.
+    """``knotshift plan``: plan through the points of a CSV or G-code file, write the samples as
+    CSV (and a plot).
 
     Parameters
     ----------
@@ -429,31 +759,96 @@ def cmd_plan(args: argparse.Namespace) -> int:
     InputError, KnotshiftError
         For an unreadable or malformed file, or values the planner rejects.
     """
-    table = read_points(args.input)
-    vmax = args.vmax[0] if len(args.vmax) == 1 else args.vmax
-    amax = args.amax[0] if len(args.amax) == 1 else args.amax
-    traj = plan(
-        table.points,
-        vmax,
-        amax,
-        eta=args.eta,
-        eps=args.eps,
-        remove_knots=args.remove_knots,
-        tolerance=args.tolerance,
-        norm=args.norm,
-        max_sweeps=args.max_sweeps,
-    )
-    n = _write_output(args.output, traj, args.dt, table.names)
+    if (args.input is None) == (args.gcode is None):
+        raise _UsageError("plan: give the points either as IN (CSV) or with --gcode FILE")
+    if args.joint_limits is not None and args.arm is None:
+        raise _UsageError("plan: --joint-limits needs --arm L1 L2")
+    if args.plot is not None:
+        from . import plotting
+
+        try:
+            plotting.require_matplotlib()
+        except ImportError as exc:
+            raise InputError(f"--plot {args.plot}: {exc}") from None
+    arm = None
+    if args.arm is not None:
+        limits = SEED_JOINT_LIMITS_DEG
+        if args.joint_limits is not None:
+            lim = args.joint_limits
+            limits = ((lim[0], lim[1]), (lim[2], lim[3]))
+        arm = TwoLinkArm(args.arm[0], args.arm[1], limits, degrees=True)
+    stages = ["reading"] + (["inverse kinematics"] if arm else []) + ["planning", "writing"]
+    with_contour = args.gcode is not None or arm is not None
+    stages += (["contour error"] if with_contour else []) + (["plotting"] if args.plot else [])
+    with Progress(stages) as progress:
+        points, names, origin = _read_input(args)
+        progress.advance()
+        plan_points = points
+        if arm is not None:
+            if points.shape[1] != 2:
+                raise InputError(
+                    f"--arm: the points must be Cartesian (x, y), 2 columns; got {points.shape[1]}"
+                )
+            inside = arm.contains(points)
+            if not np.all(inside):
+                bad = int(np.argmin(inside))
+                try:
+                    arm.inverse(points[bad])
+                except KnotshiftError as exc:
+                    reason = str(exc).split(": ", 1)[-1]
+                    raise InputError(
+                        f"{_where(args, origin, bad)}: point ({float(points[bad, 0])!r}, "
+                        f"{float(points[bad, 1])!r}) is outside the working area of the arm: "
+                        f"{reason}"
+                    ) from None
+            plan_points = arm.inverse(points)
+            names = ("phi1", "phi2")
+            progress.advance()
+        vmax = args.vmax[0] if len(args.vmax) == 1 else args.vmax
+        amax = args.amax[0] if len(args.amax) == 1 else args.amax
+        traj = plan(
+            plan_points,
+            vmax,
+            amax,
+            eta=args.eta,
+            eps=args.eps,
+            remove_knots=args.remove_knots,
+            tolerance=args.tolerance,
+            norm=args.norm,
+            max_sweeps=args.max_sweeps,
+            arm=arm,
+        )
+        progress.advance()
+        n = _write_output(args.output, traj, args.dt, names, arm)
+        progress.advance()
+        error = None
+        if with_contour:
+            contour = origin[0].contour if args.gcode is not None else Contour.polyline(points)
+            error = deviation(traj, contour, arm).hausdorff
+            progress.advance()
+        if args.plot is not None:
+            from . import plotting
+
+            try:
+                plotting.save(plotting.trajectory_figure(traj, arm), args.plot)
+            except OSError as exc:
+                raise InputError(f"{args.plot}: cannot write: {exc.strerror or exc}") from None
+            progress.advance()
     s = traj.stats
-    m, d = table.points.shape
+    m, d = points.shape
     notes = ""
     if traj.merged_points:
         notes += f", {len(traj.merged_points)} repeated points merged"
     if not s.converged:
         notes += f", NOT converged (max_sweeps = {args.max_sweeps} reached)"
+    if error is not None:
+        notes += f", contour error {error:.6g}"
+    if args.plot is not None:
+        notes += f", plot -> {args.plot}"
     dest = "stdout" if args.output == "-" else args.output
+    what = f"{m} points, {d} axes" if arm is None else f"{m} points, joint space of {arm!r}"
     print(
-        f"{PROG}: {m} points, {d} axes: duration {s.duration:.6g} s (uniform start "
+        f"{PROG}: {what}: duration {s.duration:.6g} s (uniform start "
         f"{s.initial_duration:.6g} s, ratio {s.duration / s.initial_duration:.3f}), "
         f"{s.sweeps} sweeps, {s.knots_removed} knots removed{notes}; "
         f"{n} samples at dt = {args.dt:g} s -> {dest}",
@@ -497,14 +892,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser(
         "demo",
-        help="plan the built-in examples and print a summary table",
+        help="plan the built-in examples and the paper's Fig. 2, print summary tables",
         description="Plan the paper's Fig. 2 triangle (30 points, V = 0.5 m/s, A = 2 m/s^2 "
-        "per axis), a circle and a random smooth 6-axis joint path, and print a summary.",
+        "per axis), a circle and a random smooth 6-axis joint path, and print a summary; then "
+        "the Fig. 2 example end to end: a triangle in the working area of the two-joint arm "
+        "(l1 = 1 m, l2 = 0.8 m, the seed robot's joint limits), transformed to joint angles, "
+        "planned under joint bounds, with its contour error.",
     )
     demo.add_argument(
         "--out",
         metavar="DIR",
-        help="also write DIR/demo_triangle.csv, the triangle's trajectory sampled at 5 ms",
+        help="also write DIR/demo_triangle.csv (the triangle's trajectory sampled at 5 ms), "
+        "DIR/demo_fig2.csv (the arm's motion: joints, working point, path velocity) and "
+        "DIR/demo_fig2.png (the three panels of Fig. 2; needs matplotlib)",
     )
     demo.set_defaults(func=cmd_demo)
 
@@ -517,7 +917,66 @@ def build_parser() -> argparse.ArgumentParser:
         "t, positions, velocities, accelerations. A one-line summary goes to stderr.",
         epilog="example: knotshift plan path.csv --vmax 0.5 --amax 2 -o trajectory.csv",
     )
-    p.add_argument("input", metavar="IN", help="CSV file of programmed points ('-': stdin)")
+    p.add_argument(
+        "input",
+        metavar="IN",
+        nargs="?",
+        default=None,
+        help="CSV file of programmed points ('-': stdin); or use --gcode",
+    )
+    p.add_argument(
+        "--gcode",
+        metavar="FILE",
+        default=None,
+        help="read the contour from a G-code file instead (XY plane: G0-G3, G17, G20/G21, "
+        "G90/G91; millimetres) and sample it (--chord, --spacing, --adaptive)",
+    )
+    p.add_argument(
+        "--arm",
+        metavar=("L1", "L2"),
+        type=float,
+        nargs=2,
+        default=None,
+        help="plan in the joint space of a two-joint arm with these link lengths (units of "
+        "the points: millimetres for G-code): the points are Cartesian, --vmax/--amax are joint "
+        "bounds in rad/s and rad/s^2, --tolerance stays Cartesian; the output has the joint "
+        "angles phi1, phi2 and the working point x, y and its path velocity",
+    )
+    p.add_argument(
+        "--joint-limits",
+        metavar=("LO1", "HI1", "LO2", "HI2"),
+        type=float,
+        nargs=4,
+        default=None,
+        help="joint limits of --arm in degrees (default: the seed robot's 25 106 48 150)",
+    )
+    p.add_argument(
+        "--chord",
+        metavar="TOL",
+        type=float,
+        default=0.01,
+        help="G-code sampling: chord tolerance on arcs by bound (4), units of the contour "
+        "(default 0.01)",
+    )
+    p.add_argument(
+        "--spacing",
+        metavar="H",
+        type=float,
+        default=1.0,
+        help="G-code sampling: largest spacing of the programmed points (default 1.0)",
+    )
+    p.add_argument(
+        "--adaptive",
+        action="store_true",
+        help="G-code sampling: curvature-adaptive (denser on tight arcs) instead of equidistant",
+    )
+    p.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        default=None,
+        help="also draw velocity and acceleration per axis against their bounds and the path "
+        "velocity (needs matplotlib: pip install 'knotshift[plot]')",
+    )
     p.add_argument(
         "-o",
         "--output",
@@ -617,6 +1076,9 @@ def main(argv: list[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else 0
     try:
         return int(args.func(args))
+    except _UsageError as exc:
+        _error(str(exc))
+        return 2
     except (InputError, KnotshiftError) as exc:
         _error(str(exc))
         return 1

@@ -30,13 +30,12 @@ SEED_JOINT_LIMITS_DEG = ((25.0, 106.0), (48.0, 150.0))
 def _rows(value: Any, name: str) -> tuple[np.ndarray, bool]:
     """A C-contiguous ``(n, 2)`` array and whether the input was a single row ``(2,)``."""
     arr = as_float_array(value, name)
+    shape = arr.shape
     single = arr.ndim == 1
     if single:
         arr = arr.reshape(1, -1)
     if arr.ndim != 2 or arr.shape[1] != 2:
-        raise _core.ShapeError(
-            f"{name}: must have shape (2,) or (n, 2), got shape {as_float_array(value, name).shape}"
-        )
+        raise _core.ShapeError(f"{name}: must have shape (2,) or (n, 2), got shape {shape}")
     return np.ascontiguousarray(arr), single
 
 

@@ -163,14 +163,29 @@ Limits.speed_bound = _speed_bound  # type: ignore[attr-defined]
 
 
 def norm_ratio(v: np.ndarray, lim: np.ndarray, norm: str) -> float:
-    """``|v| / lim``: per axis the largest ``|v_i| / lim_i``; Euclidean ``sqrt(sum v_i^2) / lim``
-    with the squares summed left to right."""
+    """``|v| / lim``: per axis the largest ``|v_i| / lim_i``; Euclidean
+    ``m sqrt(sum (v_i / m)^2) / lim`` with ``m = max |v_i|`` (no underflow or overflow; squares
+    summed left to right). A NaN ratio (an overflowed difference) counts as infinite."""
     if norm == "axis":
-        return float(np.max(np.abs(v) / lim))
-    s = 0.0
-    for c in v.tolist():
-        s += c * c
-    return math.sqrt(s) / float(lim[0])
+        with np.errstate(invalid="ignore", over="ignore"):
+            r = np.abs(v) / lim
+        out = float(np.nan if np.any(np.isnan(r)) else np.max(r))
+    else:
+        vals = v.tolist()
+        m = max((abs(c) for c in vals), default=0.0)
+        if any(math.isnan(c) for c in vals):
+            m = math.nan
+        if m == 0.0:
+            out = 0.0
+        elif not math.isfinite(m):
+            out = m
+        else:
+            s = 0.0
+            for c in vals:
+                y = c / m
+                s += y * y
+            out = m * math.sqrt(s) / float(lim[0])
+    return math.inf if math.isnan(out) else out
 
 
 def span(h: list[float], a: int, b: int) -> float:
@@ -252,6 +267,18 @@ def tripled_control_points(points: np.ndarray) -> tuple[list[np.ndarray], list[i
     x += [points[m - 1].copy(), points[m - 1].copy()]
     origin = [0, 0, *range(m), m - 1, m - 1]
     return x, origin
+
+
+def rounding_margin(h: list[float], eta: float) -> float:
+    """``16 eps T0 / eta`` for the initial intervals (duration ``T0``): more than three times
+    the relative rounding a returned interval can suffer; refused beyond ``1e-4``."""
+    t0 = 0.0
+    for v in h:
+        t0 += v
+    margin = 16.0 * float(np.finfo(np.float64).eps) * t0 / eta
+    if not margin <= 1e-4:
+        raise ValueError(f"the motion is too long for intervals of {eta} s in double precision")
+    return margin
 
 
 def initial_intervals(x: list[np.ndarray], limits: Limits, eta: float) -> list[float]:
@@ -418,11 +445,16 @@ REFINE_STEPS = 40
 @dataclass(frozen=True)
 class Contour:
     """The contour tolerance: pieces changed by a removal must stay within ``tol`` of the
-    polyline through ``points``. ``speed`` bounds the Euclidean speed of a feasible motion."""
+    polyline through ``points``. ``speed`` bounds the Euclidean speed of a feasible motion.
+
+    With ``arm = (l1, l2)`` the curve is in the joint space of a two-joint arm: each sample is
+    mapped to the working point (:func:`forward_kinematics`) before its distance to the
+    Cartesian polyline ``points`` is measured, and ``speed`` bounds the working point's speed."""
 
     tol: float
     points: np.ndarray
     speed: float
+    arm: tuple[float, float] | None = None
 
     def piece_within(self, x: list[np.ndarray], h: list[float], origin: list[int], s: int) -> bool:
         """Piece ``s`` within tolerance of the polyline through the programmed points of
@@ -436,7 +468,10 @@ class Contour:
         dtau = hs / SAMPLES_PER_PIECE
 
         def dist(tau: float) -> float:
-            return distance_to_polyline(eval_piece(x, h, s, tau), self.points, lo, hi)
+            q = eval_piece(x, h, s, tau)
+            if self.arm is not None:
+                q = forward_kinematics(self.arm, q)
+            return distance_to_polyline(q, self.points, lo, hi)
 
         prev = 0.0
         for step in range(SAMPLES_PER_PIECE + 1):
@@ -464,6 +499,27 @@ class Contour:
                     return False
             prev = cur
         return True
+
+
+def forward_kinematics(arm: tuple[float, float], phi: np.ndarray) -> np.ndarray:
+    """The paper's kinematic transformation (section 1): ``x = l1 cos(phi1) + l2 cos(phi1 +
+    phi2)``, ``y = l1 sin(phi1) + l2 sin(phi1 + phi2)`` (scalar libm calls, as in Rust)."""
+    l1, l2 = arm
+    p1, p2 = float(phi[0]), float(phi[1])
+    p12 = p1 + p2
+    return np.array(
+        [l1 * math.cos(p1) + l2 * math.cos(p12), l1 * math.sin(p1) + l2 * math.sin(p12)]
+    )
+
+
+def arm_speed_bound(arm: tuple[float, float], limits: Limits) -> float:
+    """Upper bound on the working point's speed for joint speeds within ``limits``: ``|p'| <=
+    l1 |w1| + l2 |w1 + w2|``, so ``(l1 + l2) V1 + l2 V2`` per axis and ``sqrt((l1 + l2)^2 +
+    l2^2) V`` for a Euclidean bound."""
+    l1, l2 = arm
+    if limits.norm == "axis":
+        return (l1 + l2) * (3.0 * float(limits.vlim[0])) + l2 * (3.0 * float(limits.vlim[1]))
+    return math.sqrt((l1 + l2) * (l1 + l2) + l2 * l2) * (3.0 * float(limits.vlim[0]))
 
 
 def removable(state: State, j: int) -> bool:
@@ -543,8 +599,13 @@ def plan(
     tolerance: float | None = None,
     norm: str = "axis",
     max_sweeps: int = 1000,
+    arm: Any = None,
 ) -> ReferencePlan:
     """The same algorithm and signature as :func:`knotshift.plan`, in NumPy.
+
+    ``arm`` (a :class:`knotshift.TwoLinkArm` or a pair ``(l1, l2)``): ``points`` are joint
+    angles and the contour tolerance is measured between the working point of the curve and the
+    polyline through the working points of the programmed points (:class:`Contour`).
 
     1. Merge repeated points, triple the ends (NOTES 1).
     2. Uniform knots stretched until feasible (NOTES 2).
@@ -562,8 +623,23 @@ def plan(
     limits = Limits.make(vmax, amax, norm, pts.shape[1])
     kept, index, merged = dedupe_points(pts)
     x, origin = tripled_control_points(kept)
+    # The result's absolute knots round each interval by up to 2 eps T / eta relative: plan
+    # against bounds shrunk by 16 eps T0 / eta so that they hold on the returned knots.
+    margin = rounding_margin(initial_intervals(x, limits, eta), eta)
+    limits = Limits(limits.norm, limits.vlim * (1.0 - margin), limits.alim * (1.0 - margin))
     state = State(x, initial_intervals(x, limits, eta), origin)
-    contour = None if tolerance is None else Contour(float(tolerance), kept, limits.speed_bound())
+    lengths = None
+    if arm is not None:
+        lengths = (float(arm.l1), float(arm.l2)) if hasattr(arm, "l1") else tuple(map(float, arm))
+        if pts.shape[1] != 2:
+            raise ValueError("planning for a two-joint arm needs points of shape (M, 2)")
+    if tolerance is None:
+        contour = None
+    elif lengths is None:
+        contour = Contour(float(tolerance), kept, limits.speed_bound())
+    else:
+        cart = np.array([forward_kinematics(lengths, p) for p in kept])
+        contour = Contour(float(tolerance), cart, arm_speed_bound(lengths, limits), lengths)
     initial = duration = state.duration()
     sweeps = removed_total = 0
     converged = False
@@ -639,6 +715,7 @@ __all__ = [
     "derivative_control_points",
     "evaluate",
     "first_derivative_point",
+    "forward_kinematics",
     "greville",
     "initial_intervals",
     "plan",

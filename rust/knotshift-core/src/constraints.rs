@@ -46,28 +46,52 @@ impl Norm {
     }
 }
 
-/// `|v| / lim` in the given norm: per axis the largest `|v_i| / lim_i`, Euclidean
-/// `sqrt(sum v_i^2) / lim_0` (sum left to right).
+/// `|v| / lim` in the given norm: per axis the largest `|v_i| / lim_i`; Euclidean
+/// `m sqrt(sum (v_i / m)^2) / lim_0` with `m = max |v_i|` (scaled so that tiny or huge
+/// components neither underflow nor overflow; squares summed left to right). A NaN ratio
+/// (from an overflowed difference) is returned as infinity: never feasible.
 #[inline]
 pub fn norm_ratio(v: &[f64], lim: &[f64], norm: Norm) -> f64 {
-    match norm {
+    let r = match norm {
         Norm::Axis => {
             let mut m = 0.0;
             for (x, l) in v.iter().zip(lim) {
                 let r = x.abs() / l;
-                if r > m {
+                if r > m || r.is_nan() {
                     m = r;
+                    if r.is_nan() {
+                        break;
+                    }
                 }
             }
             m
         }
         Norm::Euclidean => {
-            let mut s = 0.0;
+            let mut m = 0.0f64;
             for x in v {
-                s += x * x;
+                let a = x.abs();
+                if a > m || a.is_nan() {
+                    m = a;
+                }
             }
-            s.sqrt() / lim[0]
+            if m == 0.0 {
+                0.0
+            } else if !m.is_finite() {
+                m
+            } else {
+                let mut s = 0.0;
+                for x in v {
+                    let y = x / m;
+                    s += y * y;
+                }
+                m * s.sqrt() / lim[0]
+            }
         }
+    };
+    if r.is_nan() {
+        f64::INFINITY
+    } else {
+        r
     }
 }
 
@@ -80,6 +104,12 @@ pub struct Limits {
     /// `A_i / 6`.
     pub alim: Vec<f64>,
 }
+
+/// Smallest and largest bound accepted: `V / 3`, `A / 6` and their products with knot
+/// intervals must stay normal doubles.
+pub const MIN_BOUND: f64 = 1e-290;
+/// See [`MIN_BOUND`].
+pub const MAX_BOUND: f64 = 1e290;
 
 pub(crate) fn check_bound(
     arg: &'static str,
@@ -120,6 +150,14 @@ pub(crate) fn check_bound(
                 rule: "bounds must be positive finite numbers",
             });
         }
+        if !(MIN_BOUND..=MAX_BOUND).contains(&value) {
+            return Err(KnotshiftError::Bound {
+                arg,
+                index,
+                value,
+                rule: "bounds must lie between 1e-290 and 1e290 (beyond, double precision cannot hold the constraints exactly; rescale the units)",
+            });
+        }
     }
     Ok(if norm == Norm::Axis && values.len() == 1 {
         vec![values[0]; dim]
@@ -138,6 +176,15 @@ impl Limits {
             vlim: v.iter().map(|x| x / 3.0).collect(),
             alim: a.iter().map(|x| x / 6.0).collect(),
         })
+    }
+
+    /// The same limits times `factor` (elementwise).
+    pub fn scaled(&self, factor: f64) -> Self {
+        Limits {
+            norm: self.norm,
+            vlim: self.vlim.iter().map(|v| v * factor).collect(),
+            alim: self.alim.iter().map(|a| a * factor).collect(),
+        }
     }
 
     /// An upper bound on the Euclidean speed `|x'(t)|` of any motion within the limits:

@@ -4,7 +4,7 @@
 //! root of a cubic (Euclidean norm of a quadratic vector polynomial).
 
 use crate::bspline::BSpline;
-use crate::constraints::Norm;
+use crate::constraints::{norm_ratio, Norm};
 use crate::error::{KnotshiftError, Result};
 use nalgebra::DVector;
 
@@ -71,7 +71,11 @@ pub fn max_derivative_norm(spline: &BSpline, nu: usize, norm: Norm) -> Result<Ve
             }
             Norm::Euclidean => {
                 if q == 2 {
-                    stationary_points(&a, &b, &c, &mut candidates);
+                    // Roots are scale-invariant: scale so the dot products cannot overflow.
+                    let m = a.amax().max(b.amax()).max(c.amax());
+                    if m > 0.0 && m.is_finite() {
+                        stationary_points(&(&a / m), &(&b / m), &(&c / m), &mut candidates);
+                    }
                 }
             }
         }
@@ -84,8 +88,8 @@ pub fn max_derivative_norm(spline: &BSpline, nu: usize, norm: Norm) -> Result<Ve
                     }
                 }
                 Norm::Euclidean => {
-                    let v = DVector::from_column_slice(&val);
-                    best[0] = best[0].max(v.norm());
+                    // Scaled Euclidean norm (no overflow or underflow of the squares).
+                    best[0] = best[0].max(norm_ratio(&val, &[1.0], Norm::Euclidean));
                 }
             }
         }

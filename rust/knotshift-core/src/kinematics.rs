@@ -498,6 +498,47 @@ mod tests {
     }
 
     #[test]
+    fn plan_with_arm_measures_the_tolerance_in_cartesian_units() {
+        use crate::plan::{plan, plan_with_arm, PlanOptions};
+        // 100 points on a straight 608 mm line, an arm in millimetres: a tolerance of 0.01 is
+        // 0.01 mm with the arm, 0.01 rad (about 10 mm here) without it.
+        let a = TwoLinkArm::seed(1000.0, 800.0).unwrap();
+        let xy: Vec<f64> = (0..100)
+            .flat_map(|k| {
+                let u = k as f64 / 99.0;
+                [-700.0 + 600.0 * u, 700.0 + 100.0 * u]
+            })
+            .collect();
+        let phi = a.inverse(&xy).unwrap();
+        let opts = PlanOptions {
+            tolerance: Some(0.01),
+            ..Default::default()
+        };
+        let (v, acc) = ([3.0], [10.0]);
+        let mapped = plan_with_arm(&phi, 2, &v, &acc, Norm::Axis, &opts, Some(&a)).unwrap();
+        let joint = plan(&phi, 2, &v, &acc, Norm::Axis, &opts).unwrap();
+        assert!(
+            joint.stats.knots_removed > mapped.stats.knots_removed,
+            "{:?} {:?}",
+            joint.stats,
+            mapped.stats
+        );
+        // Without a tolerance the arm changes nothing.
+        let free = PlanOptions::default();
+        let (p1, p2) = (
+            plan_with_arm(&phi, 2, &v, &acc, Norm::Axis, &free, Some(&a)).unwrap(),
+            plan(&phi, 2, &v, &acc, Norm::Axis, &free).unwrap(),
+        );
+        assert_eq!(p1.spline, p2.spline);
+        assert_eq!(p1.removed_points, p2.removed_points);
+        let three = [0.0, 1.0, 2.0, 1.0, 2.0, 3.0];
+        assert!(matches!(
+            plan_with_arm(&three, 3, &v, &acc, Norm::Axis, &opts, Some(&a)),
+            Err(KnotshiftError::Shape { arg: "points", .. })
+        ));
+    }
+
+    #[test]
     fn speed_bound_bounds_the_cartesian_speed() {
         let a = arm();
         let limits = Limits::new(&[1.0, 2.0], &[1.0], Norm::Axis, 2).unwrap();

@@ -27,7 +27,8 @@ use crate::constraints::{first_derivative_point, second_derivative_point, Limits
 use crate::contour::{Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::plan::{
-    initial_intervals, sweep_to_fixpoint, tripled_control_points, PlanOptions, SWEEP_REACH,
+    initial_intervals, rounding_margin, sweep_to_fixpoint, tripled_control_points, PlanOptions,
+    MAX_ROUNDING_MARGIN, SWEEP_REACH,
 };
 use crate::shift::KnotState;
 
@@ -111,7 +112,10 @@ pub struct OnlineStats {
 #[derive(Debug, Clone)]
 pub struct OnlinePlanner {
     dim: usize,
+    /// The bounds as given, and as planned against (shrunk by `margin` for knot rounding).
+    base_limits: Limits,
     limits: Limits,
+    margin: f64,
     opts: OnlineOptions,
     /// Distinct points received, from global point index `point_base` on.
     points: Vec<f64>,
@@ -165,7 +169,9 @@ impl OnlinePlanner {
         }
         Ok(OnlinePlanner {
             dim,
+            base_limits: limits.clone(),
             limits,
+            margin: 0.0,
             opts,
             points: Vec::new(),
             point_base: 0,
@@ -290,6 +296,10 @@ impl OnlinePlanner {
             }
             // The first plan: exactly the offline planner on everything received.
             let (x, origin) = tripled_control_points(&self.points, d);
+            let h = initial_intervals(&x, d, &self.base_limits, self.opts.plan.eta)?;
+            // As offline: bounds shrunk so that they hold on rounded absolute knots.
+            self.margin = rounding_margin(&h, self.opts.plan.eta)?;
+            self.limits = self.base_limits.scaled(1.0 - self.margin);
             let h = initial_intervals(&x, d, &self.limits, self.opts.plan.eta)?;
             self.lambda = h[3];
             let mut st = KnotState::new(x, h, d, origin);
@@ -327,6 +337,23 @@ impl OnlinePlanner {
             self.record(out);
         }
         self.stats.constraint_evaluations += evals;
+        // Knot times grow with the stream: the margin for the next extension covers up to
+        // twice the present end time (16 eps T / eta, as offline).
+        let m = 32.0 * f64::EPSILON * self.end_time() / self.opts.plan.eta;
+        if m > self.margin {
+            if m > MAX_ROUNDING_MARGIN {
+                return Err(KnotshiftError::parameter(
+                    "eta",
+                    format!("{:?}", self.opts.plan.eta),
+                    format!(
+                        "the stream has lasted {:e} s, too long for intervals of this size in double precision; start a new planner (at rest) or raise eta",
+                        self.end_time()
+                    ),
+                ));
+            }
+            self.margin = m;
+            self.limits = self.base_limits.scaled(1.0 - m);
+        }
         let until = self.end_time() - self.opts.horizon;
         let segs = self.commit_while(|t_end, _| t_end <= until);
         Ok(segs)
@@ -1015,8 +1042,9 @@ mod tests {
             // The sampler agrees with the committed trajectory.
             let mut out = vec![0.0; 6];
             let end = c.domain().1;
+            assert_eq!(end, on.committed_until(), "horizon {horizon}");
             for k in 0..=200 {
-                let t = end * k as f64 / 200.0;
+                let t = end * (k as f64 / 200.0);
                 on.sample_into(t, &mut out).unwrap();
                 for nu in 0..=2 {
                     let f = c.evaluate(&[t], nu, OutOfDomain::Error).unwrap();

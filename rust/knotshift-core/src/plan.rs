@@ -24,6 +24,32 @@ use crate::removal::{removable, try_remove};
 use crate::shift::{relax_interval, KnotState, Relaxed};
 use std::time::Instant;
 
+/// Largest bound margin [`rounding_margin`] accepts: beyond it the motion is too long for its
+/// knot intervals in double precision.
+pub const MAX_ROUNDING_MARGIN: f64 = 1e-4;
+
+/// `16 eps T0 / eta` for the initial intervals `h` (duration `T0`, every interval `>= eta`):
+/// more than three times the relative rounding a returned interval can suffer (`2 eps T / eta`),
+/// so bounds shrunk by it hold on the returned absolute knots. Errors beyond
+/// [`MAX_ROUNDING_MARGIN`].
+pub fn rounding_margin(h: &[f64], eta: f64) -> Result<f64> {
+    let mut t0 = 0.0;
+    for v in h {
+        t0 += v;
+    }
+    let margin = 16.0 * f64::EPSILON * t0 / eta;
+    if margin.is_nan() || margin > MAX_ROUNDING_MARGIN {
+        return Err(KnotshiftError::parameter(
+            "eta",
+            format!("{eta:?}"),
+            format!(
+                "the motion would last up to {t0:e} s, too long for intervals of {eta:e} s in double precision (knot times would round by {margin:e} of an interval); raise eta or rescale the path"
+            ),
+        ));
+    }
+    Ok(margin)
+}
+
 /// Relative decrease of the duration below which the sweeps stop.
 pub const CONVERGENCE_TOL: f64 = 1e-9;
 
@@ -486,6 +512,11 @@ pub fn plan_with_arm(
     };
     let (x, origin) = tripled_control_points(&kept, dim);
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
+    // The result's absolute knots round each interval by up to 2 eps T / eta relative; plan
+    // against bounds shrunk by more than that, so the bounds hold on the knots as returned.
+    let margin = rounding_margin(&h, opts.eta)?;
+    let limits = limits.scaled(1.0 - margin);
+    let h = initial_intervals(&x, dim, &limits, opts.eta)?;
     let mut state = KnotState::new(x, h, dim, origin);
     let mut stats = PlanStats {
         initial_duration: state.duration(),
@@ -520,14 +551,20 @@ pub fn plan_with_arm(
             .collect()
     };
     let knots = state.knots();
-    // Every interval is >= eta > 0, but at absolute times far above eta the cumulative sums can
-    // round two knots together, which would break C2: refuse rather than return that.
-    if let Some(i) = (3..=state.big_n()).find(|&i| knots[i + 1] <= knots[i]) {
+    // Every interval is >= eta > 0, but at absolute times far above eta the cumulative sums
+    // round the knots: beyond a relative error of KNOT_ROUNDING in an interval the bounds could
+    // no longer be guaranteed to 1e-9 on the absolute knots (and two knots could even merge,
+    // breaking C2): refuse rather than return that.
+    let bad = (3..=state.big_n()).find(|&i| {
+        let dt = knots[i + 1] - knots[i];
+        !(dt > 0.0 && (dt - state.h[i]).abs() <= margin * state.h[i])
+    });
+    if let Some(i) = bad {
         return Err(KnotshiftError::parameter(
             "eta",
             format!("{:?}", opts.eta),
             format!(
-                "the motion lasts {:e} s, too long for intervals of {:e} s in double precision (knots {} and {} round to the same time {:e}); raise eta or rescale the path",
+                "the motion lasts {:e} s, too long for intervals of {:e} s in double precision (knots {} and {} at {:e} s lose their interval to rounding); raise eta or rescale the path",
                 duration,
                 state.h[i],
                 i,

@@ -1,0 +1,3 @@
+; expect: 3 X10 no motion mode
+G21 G90
+X10 Y10

@@ -1,0 +1,3 @@
+; expect: 0 - no moves
+G21 G90
+G0 X1 Y1

@@ -1,0 +1,6 @@
+; G1: straight lines
+G21 G90
+G0 X0 Y0
+G1 X10 Y0
+G1 X10 Y5
+G1 X0 Y5

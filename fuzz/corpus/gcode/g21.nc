@@ -1,0 +1,5 @@
+; G21: millimetres
+G21 G90
+G0 X0 Y0
+G1 X25.4 Y0
+G1 X25.4 Y12.7
