@@ -59,6 +59,10 @@ def check_trajectory(traj, points, vmax, amax, norm="axis", label=""):
         f"{label}: acceleration jumps at a knot by {np.max(jump)}"
     )
     assert traj.duration <= traj.stats.initial_duration * (1 + 1e-12), label
+    # The library's own exact re-check must agree.
+    if traj.amax is not None and traj.degree == 3:
+        report = traj.verify()
+        assert report.ok, f"{label}: verify() reports {report.problems}"
     assert np.all(np.isfinite(cps)) and np.all(np.isfinite(knots)), label
     return t, x, v, a
 
