@@ -256,13 +256,27 @@ pub fn second_derivative_point(
 /// Largest velocity ratio over `k = 1..=N` and acceleration ratio over `k = 2..=N` of the whole
 /// spline (`n = N + 1` rows in `x`). Returns `(velocity, acceleration)`.
 pub fn all_ratios(x: &[f64], h: &[f64], d: usize, limits: &Limits) -> (f64, f64) {
-    let n_rows = x.len() / d;
-    let big_n = n_rows - 1;
+    ratios_between(x, h, d, limits, 1, x.len() / d - 1)
+}
+
+/// Largest velocity ratio of `x^(1)_k` and acceleration ratio of `x^(2)_k` for
+/// `k = lo..=hi` (acceleration from `k = 2`). Returns `(velocity, acceleration)`.
+pub fn ratios_between(
+    x: &[f64],
+    h: &[f64],
+    d: usize,
+    limits: &Limits,
+    lo: usize,
+    hi: usize,
+) -> (f64, f64) {
     let mut prev = vec![0.0; d];
     let mut cur = vec![0.0; d];
     let mut acc = vec![0.0; d];
     let (mut rv, mut ra) = (0.0f64, 0.0f64);
-    for k in 1..=big_n {
+    if lo >= 2 {
+        first_derivative_point(x, h, d, lo - 1, &mut prev);
+    }
+    for k in lo..=hi {
         first_derivative_point(x, h, d, k, &mut cur);
         rv = rv.max(limits.velocity_ratio(&cur));
         if k >= 2 {

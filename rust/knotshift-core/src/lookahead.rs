@@ -23,7 +23,7 @@
 //! `t + lead`, the stopping tail included when input starves.
 
 use crate::bspline::{restrict, BSpline};
-use crate::constraints::{first_derivative_point, second_derivative_point, Limits, Norm};
+use crate::constraints::{ratios_between, Limits, Norm};
 use crate::contour::{Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::plan::{
@@ -490,7 +490,7 @@ impl OnlinePlanner {
         for v in &mut unit[n - 2..=n_new] {
             *v = 1.0;
         }
-        let (rv, ra) = ratios(&x, &unit, d, limits, n - 1, n_new);
+        let (rv, ra) = ratios_between(&x, &unit, d, limits, n - 1, n_new);
         *lambda = lambda.max(rv.max(ra.sqrt())).max(eta);
         // First choice, as the offline sweep sees it: the intervals next to the old stop (which
         // were shrunk against a rest there) and the new ones start over at lambda; where the
@@ -506,7 +506,7 @@ impl OnlinePlanner {
             for v in &mut h[zs..=n_new] {
                 *v = 1.0;
             }
-            let (rv, ra) = ratios(&x, &h, d, limits, (zs + 1).max(2), n_new);
+            let (rv, ra) = ratios_between(&x, &h, d, limits, (zs + 1).max(2), n_new);
             let local = rv.max(ra.sqrt()).max(eta);
             // (Each with a few ulps of growth: uniform scaling hits the bound to rounding.)
             for mu in [*lambda, local]
@@ -588,7 +588,7 @@ impl OnlinePlanner {
         st.guarded.extend(std::iter::repeat_n(false, k + 5));
         // Uniform stretch of the new intervals, as the offline start (velocity ~ 1/lambda,
         // acceleration ~ 1/lambda^2), then grow until feasible.
-        let (rv, ra) = ratios(&st.x, &st.h, d, limits, n + 1, n_new);
+        let (rv, ra) = ratios_between(&st.x, &st.h, d, limits, n + 1, n_new);
         let mut lambda = rv.max(ra.sqrt()).max(f64::MIN_POSITIVE);
         for _ in 0..64 {
             for i in n + 1..=n_new {
@@ -903,27 +903,8 @@ fn borrow(c: &Option<OwnedContour>) -> Option<Contour<'_>> {
     c.as_ref().map(|c| c.as_ref())
 }
 
-/// Largest velocity and acceleration ratios of `x^(1)_k`, `x^(2)_k` for `k = lo..=hi`.
-fn ratios(x: &[f64], h: &[f64], d: usize, limits: &Limits, lo: usize, hi: usize) -> (f64, f64) {
-    let mut prev = vec![0.0; d];
-    let mut cur = vec![0.0; d];
-    let mut acc = vec![0.0; d];
-    let (mut rv, mut ra) = (0.0f64, 0.0f64);
-    first_derivative_point(x, h, d, lo - 1, &mut prev);
-    for k in lo..=hi {
-        first_derivative_point(x, h, d, k, &mut cur);
-        rv = rv.max(limits.velocity_ratio(&cur));
-        if k >= 2 {
-            second_derivative_point(&prev, &cur, h, k, &mut acc);
-            ra = ra.max(limits.acceleration_ratio(&acc));
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    (rv, ra)
-}
-
 fn constraints_hold(x: &[f64], h: &[f64], d: usize, limits: &Limits, lo: usize, hi: usize) -> bool {
-    let (rv, ra) = ratios(x, h, d, limits, lo.max(2), hi);
+    let (rv, ra) = ratios_between(x, h, d, limits, lo.max(2), hi);
     rv <= 1.0 && ra <= 1.0
 }
 
