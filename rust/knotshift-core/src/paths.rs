@@ -33,8 +33,9 @@ pub fn closed_polygon(corners: &[[f64; 2]], m: usize) -> Vec<f64> {
     out
 }
 
-/// The paper's Fig. 2 example: a triangle programmed with `m` (30 in the paper) points, in metres,
-/// placed in the working area of the two-joint arm (see `knotshift demo`).
+/// The paper's Fig. 2 example: a triangle programmed with `m` (30 in the paper) points, in metres.
+/// `knotshift demo` moves it into the working area of its two-joint arm (with the seed robot's
+/// joint limits no arm reaches it where it stands: its corner (1.15, 0.55) needs phi1 < 25 deg).
 pub fn triangle(m: usize) -> Vec<f64> {
     closed_polygon(&[[0.55, 0.45], [1.15, 0.55], [0.75, 1.05]], m)
 }
