@@ -23,7 +23,10 @@ fn intervals(knots: &[f64]) -> Vec<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(128))]
+    // 128 cases each; PROPTEST_CASES=N for a longer local run.
+    #![proptest_config(ProptestConfig::with_cases(
+        std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(128)
+    ))]
 
     #[test]
     fn partition_of_unity(gaps in prop::collection::vec(0.05f64..2.0, 1..12), u in 0.0f64..1.0) {
@@ -54,6 +57,68 @@ proptest! {
         let fd = (f(t + h) - f(t - h)) / (2.0 * h);
         let d = s.evaluate(&[t], nu, OutOfDomain::Error).unwrap()[0];
         prop_assert!((fd - d).abs() < 1e-4 * (1.0 + d.abs()), "nu={nu} t={t} fd={fd} d={d}");
+    }
+
+    #[test]
+    fn nasty_paths_plan_feasibly_or_refuse_with_typed_errors(
+        dim in 1usize..=7,
+        raw in prop::collection::vec(-5.0f64..5.0, 14..200),
+        scale_exp in -6i32..=6,
+        spread_exp in 0i32..=6,
+        kind in 0u8..4,
+        eta in prop::sample::select(vec![1e-6, 1e-4, 5e-3]),
+        remove in any::<bool>(),
+    ) {
+        let m = raw.len() / dim;
+        prop_assume!(m >= 2);
+        let scale = 10f64.powi(scale_exp);
+        let mut pts: Vec<f64> = raw[..m * dim].iter().map(|v| v * scale).collect();
+        match kind {
+            // Near-duplicates: every other point 1e-12 (relative) from its predecessor.
+            0 => {
+                for r in (1..m).step_by(2) {
+                    for c in 0..dim {
+                        pts[r * dim + c] = pts[(r - 1) * dim + c] * (1.0 + 1e-12) + 1e-12 * scale;
+                    }
+                }
+            }
+            // A collinear run through the middle.
+            1 => {
+                let (a, b) = (m / 4, 3 * m / 4);
+                for r in a..=b {
+                    let u = (r - a) as f64 / (b - a).max(1) as f64;
+                    for c in 0..dim {
+                        pts[r * dim + c] = pts[a * dim + c] + u * scale * (c as f64 + 1.0);
+                    }
+                }
+            }
+            // Sharp reversals: a point and straight back.
+            2 => {
+                for r in (2..m).step_by(3) {
+                    for c in 0..dim {
+                        pts[r * dim + c] = pts[(r - 2) * dim + c];
+                    }
+                }
+            }
+            _ => {}
+        }
+        // Bounds differing by up to 1e6 between axes.
+        let spread = 10f64.powi(spread_exp);
+        let f = |c: usize| if dim == 1 { 1.0 } else { spread.powf(c as f64 / (dim - 1) as f64) };
+        let vmax: Vec<f64> = (0..dim).map(|c| scale * f(c)).collect();
+        let amax: Vec<f64> = (0..dim).map(|c| 3.0 * scale * f(c)).collect();
+        let opts = PlanOptions { eta, remove_knots: remove, max_sweeps: 200, ..Default::default() };
+        match plan(&pts, dim, &vmax, &amax, Norm::Axis, &opts) {
+            Ok(p) => {
+                let limits = Limits::new(&vmax, &amax, Norm::Axis, dim).unwrap();
+                let r = knotshift_core::verify::verify(&p.spline, &limits, Some(eta));
+                prop_assert!(r.ok, "verify: {:?}", r.problems);
+                prop_assert!(p.stats.sweeps <= 200);
+            }
+            Err(KnotshiftError::Shape { rule, .. }) if rule.contains("identical") => {}
+            Err(KnotshiftError::Parameter { rule, .. }) if rule.contains("double precision") => {}
+            Err(e) => return Err(TestCaseError::fail(format!("unexpected error {e}"))),
+        }
     }
 
     #[test]
