@@ -32,6 +32,25 @@ pub(crate) struct PyTwoLinkArm {
     pub(crate) inner: core::TwoLinkArm,
 }
 
+impl PyTwoLinkArm {
+    /// Applies `f` to the validated `n x 2` points of `arr` with the GIL released; the result
+    /// has `out_cols` columns.
+    fn map_points<'py>(
+        &self,
+        py: Python<'py>,
+        arr: &PyReadonlyArray2<'_, f64>,
+        name: &'static str,
+        out_cols: usize,
+        f: impl FnOnce(&core::TwoLinkArm, &[f64]) -> core::Result<Vec<f64>> + Send,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (p, cols) = matrix(arr);
+        two_columns(name, cols)?;
+        let arm = &self.inner;
+        let out = py.detach(|| f(arm, &p)).map_err(to_py)?;
+        Ok(rows(py, out, out_cols))
+    }
+}
+
 #[pymethods]
 impl PyTwoLinkArm {
     #[new]
@@ -56,11 +75,7 @@ impl PyTwoLinkArm {
         py: Python<'py>,
         phi: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (p, cols) = matrix(&phi);
-        two_columns("phi", cols)?;
-        let arm = &self.inner;
-        let out = py.detach(|| arm.forward(&p)).map_err(to_py)?;
-        Ok(rows(py, out, 2))
+        self.map_points(py, &phi, "phi", 2, |arm, p| arm.forward(p))
     }
 
     /// Joint angles of the working points `xy` (n x 2), inside the limits.
@@ -69,11 +84,7 @@ impl PyTwoLinkArm {
         py: Python<'py>,
         xy: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (p, cols) = matrix(&xy);
-        two_columns("xy", cols)?;
-        let arm = &self.inner;
-        let out = py.detach(|| arm.inverse(&p)).map_err(to_py)?;
-        Ok(rows(py, out, 2))
+        self.map_points(py, &xy, "xy", 2, |arm, p| arm.inverse(p))
     }
 
     /// Jacobians at `phi` (n x 2), row-major n x 4.
@@ -82,11 +93,7 @@ impl PyTwoLinkArm {
         py: Python<'py>,
         phi: PyReadonlyArray2<'_, f64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let (p, cols) = matrix(&phi);
-        two_columns("phi", cols)?;
-        let arm = &self.inner;
-        let out = py.detach(|| arm.jacobian(&p)).map_err(to_py)?;
-        Ok(rows(py, out, 4))
+        self.map_points(py, &phi, "phi", 4, |arm, p| arm.jacobian(p))
     }
 
     /// Whether each working point of `xy` (n x 2) is in the working area.
