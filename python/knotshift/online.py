@@ -92,10 +92,12 @@ class OnlinePlanner:
     Invariants: committed segments never change; after every call, committed plus provisional
     is one C2 rest-to-rest motion through the points received (as control points) within the
     bounds; pushing everything at once and finishing gives exactly :func:`knotshift.plan`.
-    When points arrive, the plan is continued through the old end point (its tripled copies give
-    way to the new points, junction intervals stretched until feasible); where that cannot work
-    (the stopping tail is already committed) the motion comes to rest at the old end point and
-    starts again from rest (stop-and-go). Then the free part is swept as in the offline planner.
+    When points arrive, the plan is continued through the old end point: its tripled copies give
+    way to the new points, and the intervals next to the old stop and the new ones start over at
+    the running uniform stretch (as the offline sweep sees them), or, where the junction forbids
+    that, are stretched until feasible. Where that cannot work (the stopping tail is already
+    committed) the motion comes to rest at the old end point and starts again from rest
+    (stop-and-go). Then the free part is swept as in the offline planner.
 
     An instance is not thread-safe: use it from one thread (calls release the GIL, so other
     threads run meanwhile).
