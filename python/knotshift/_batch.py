@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from . import _core
-from ._inputs import as_bound, as_count, as_flag, as_norm, as_points, as_real
+from ._inputs import as_bound, as_count, as_flag, as_method, as_norm, as_points, as_real
 from ._plan import _broadcast
 from ._trajectory import PlanStats, Trajectory
 
@@ -21,6 +21,7 @@ def plan_many(
     tolerance: float | None = None,
     norm: str = "axis",
     max_sweeps: int = 1000,
+    method: str = "interior-point",
 ) -> list[Trajectory | _core.KnotshiftError]:
     """Plan many paths in parallel on all cores, with the same bounds and options.
 
@@ -32,7 +33,7 @@ def plan_many(
     ----------
     paths : iterable of array_like, each of shape (M_k, d_k)
         The programmed points of each path (dimensions may differ if the bounds are scalars).
-    vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps
+    vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method
         As for :func:`knotshift.plan`.
 
     Returns
@@ -68,6 +69,7 @@ def plan_many(
         None if tolerance is None else as_real(tolerance, "tolerance"),
         norm,
         as_count(max_sweeps, "max_sweeps", 1),
+        as_method(method),
     )
     out: list[Trajectory | _core.KnotshiftError] = []
     it = iter(raw)

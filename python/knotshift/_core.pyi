@@ -41,6 +41,7 @@ def plan(
     tolerance: float | None,
     norm: str,
     max_sweeps: int,
+    method: str,
     arm: TwoLinkArm | None = None,
 ) -> tuple[BSpline, dict[str, float | int | bool], list[int], list[int]]: ...
 def plan_quadratic(points: _F2, vmax: _F1, norm: str) -> BSpline: ...

@@ -79,6 +79,16 @@ def as_flag(value: Any, name: str) -> bool:
         raise ParameterError(f"{name} = {value!r}: must be True or False") from None
 
 
+METHODS = ("interior-point", "sweep")
+
+
+def as_method(value: Any) -> str:
+    """The method's name; the core rejects unknown names."""
+    if not isinstance(value, str):
+        raise ParameterError(f"method = {value!r}: must be 'interior-point' or 'sweep'")
+    return value
+
+
 def as_norm(value: Any) -> str:
     """The norm's name; the core rejects unknown names."""
     if not isinstance(value, str):

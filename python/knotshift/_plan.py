@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from ._inputs import as_bound, as_count, as_flag, as_norm, as_points, as_real
+from ._inputs import as_bound, as_count, as_flag, as_method, as_norm, as_points, as_real
 from ._trajectory import PlanStats, Trajectory
 from .kinematics import TwoLinkArm
 
@@ -24,6 +24,7 @@ def plan(
     norm: str = "axis",
     max_sweeps: int = 1000,
     arm: TwoLinkArm | None = None,
+    method: str = "interior-point",
 ) -> Trajectory:
     r"""Plan a rest-to-rest C2 motion through the programmed points (Hoffmann & Sauer 2006).
 
@@ -116,6 +117,7 @@ def plan(
         tol,
         norm,
         sweeps,
+        as_method(method),
         None if arm is None else arm._inner,
     )
     return Trajectory._make(

@@ -37,6 +37,8 @@ class PlanStats:
         ``1e-9`` relative (``False``: ``max_sweeps`` was reached first).
     wall_time : float
         Planning wall time in seconds.
+    newton_steps : int
+        Newton steps of the interior-point method (0 with ``method="sweep"``).
     """
 
     initial_duration: float
@@ -46,6 +48,7 @@ class PlanStats:
     constraint_evaluations: int
     converged: bool
     wall_time: float
+    newton_steps: int = 0
 
 
 @dataclass(frozen=True)

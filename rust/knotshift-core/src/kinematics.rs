@@ -512,6 +512,7 @@ mod tests {
         let phi = a.inverse(&xy).unwrap();
         let opts = PlanOptions {
             tolerance: Some(0.01),
+            method: crate::plan::Method::Sweep,
             ..Default::default()
         };
         let (v, acc) = ([3.0], [10.0]);

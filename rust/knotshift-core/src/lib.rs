@@ -9,6 +9,8 @@
 //! - [`shift`]: the one-sided bisection knot shift of section 3 (13).
 //! - [`removal`]: knot removal where an interval reaches the floor `eta`.
 //! - [`contour`]: the curve's distance from the programmed polyline (the removal tolerance).
+//! - [`optimize`]: problem (8) in all intervals jointly (barrier method, banded Newton steps).
+//! - [`banded`]: banded symmetric Cholesky for those Newton steps.
 //! - [`plan`]: the offline planner that strings them together.
 //! - [`lookahead`]: the online look-ahead planner (points stream in, C2 segments out).
 //! - [`quadratic`]: the velocity-only quadratic spline in closed form (12).
@@ -17,6 +19,7 @@
 //! - [`verify`]: re-checks a planned motion from its coefficients.
 //! - [`paths`]: the named example paths shared by tests, benches and the demo.
 
+pub mod banded;
 pub mod bspline;
 pub mod constraints;
 pub mod contour;
@@ -24,6 +27,7 @@ pub mod error;
 pub mod extrema;
 pub mod kinematics;
 pub mod lookahead;
+pub mod optimize;
 pub mod paths;
 pub mod plan;
 pub mod quadratic;
@@ -35,5 +39,5 @@ pub use bspline::{BSpline, OutOfDomain};
 pub use constraints::{Limits, Norm};
 pub use error::{KnotshiftError, Result};
 pub use kinematics::TwoLinkArm;
-pub use plan::{plan, plan_many, plan_with_arm, Plan, PlanOptions, PlanStats};
+pub use plan::{plan, plan_many, plan_with_arm, Method, Plan, PlanOptions, PlanStats};
 pub use quadratic::plan_quadratic;

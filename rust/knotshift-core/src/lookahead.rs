@@ -42,7 +42,9 @@ const STRETCH_STEPS: usize = 48;
 /// Options of the online planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OnlineOptions {
-    /// The offline planner's options (eta, eps, removal, tolerance, max_sweeps).
+    /// The offline planner's options (eta, eps, removal, tolerance, max_sweeps). `plan.method` is
+    /// not used: the online planner always continues its plan by sweeps (a barrier solve per push
+    /// would cost milliseconds, against a push budget of 20 us).
     pub plan: PlanOptions,
     /// Seconds of plan before its end that stay free (re-plannable); earlier pieces are
     /// committed when points arrive.
@@ -962,7 +964,11 @@ mod tests {
     #[test]
     fn all_at_once_equals_offline() {
         let pts = paths::random_smooth(60, 3, 1);
-        let off = plan(&pts, 3, &[1.0], &[2.0], Norm::Axis, &PlanOptions::default()).unwrap();
+        let sweep = PlanOptions {
+            method: crate::plan::Method::Sweep,
+            ..Default::default()
+        };
+        let off = plan(&pts, 3, &[1.0], &[2.0], Norm::Axis, &sweep).unwrap();
         let mut on = OnlinePlanner::new(3, &[1.0], &[2.0], Norm::Axis, opts(1.0)).unwrap();
         let mut segs = on.push(&pts).unwrap();
         segs.extend(on.finish().unwrap());

@@ -20,6 +20,7 @@ use crate::constraints::{all_ratios, Limits, Norm};
 use crate::contour::{Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::kinematics::TwoLinkArm;
+use crate::optimize::{optimize_intervals, BarrierOptions};
 use crate::removal::{removable, try_remove};
 use crate::shift::{relax_interval, KnotState, Relaxed};
 use std::time::Instant;
@@ -66,6 +67,44 @@ pub struct PlanOptions {
     pub tolerance: Option<f64>,
     /// Cap on the number of sweeps.
     pub max_sweeps: usize,
+    /// The algorithm (see [`Method`]).
+    pub method: Method,
+}
+
+/// How [`plan`] shortens the motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// The paper's sweeps of one-sided bisection (section 3), exactly as the reference has them.
+    Sweep,
+    /// The sweeps, then all intervals jointly by the barrier method of [`crate::optimize`]
+    /// (problem (8)), then sweeps again to make the bounds hold with equality.
+    #[default]
+    InteriorPoint,
+}
+
+impl std::str::FromStr for Method {
+    type Err = KnotshiftError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "sweep" => Ok(Method::Sweep),
+            "interior-point" => Ok(Method::InteriorPoint),
+            other => Err(KnotshiftError::parameter(
+                "method",
+                format!("'{other}'"),
+                "unknown method; expected 'interior-point' (problem (8) in all intervals jointly) or 'sweep' (the paper's one-interval bisection)",
+            )),
+        }
+    }
+}
+
+impl Method {
+    /// The name accepted by `from_str`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Sweep => "sweep",
+            Method::InteriorPoint => "interior-point",
+        }
+    }
 }
 
 impl Default for PlanOptions {
@@ -76,6 +115,7 @@ impl Default for PlanOptions {
             remove_knots: true,
             tolerance: None,
             max_sweeps: 1000,
+            method: Method::default(),
         }
     }
 }
@@ -134,6 +174,8 @@ pub struct PlanStats {
     pub converged: bool,
     /// Wall time of the planning, seconds.
     pub wall_time: f64,
+    /// Newton steps of the interior-point method (0 for the sweep).
+    pub newton_steps: usize,
 }
 
 /// The result of [`plan`].
@@ -445,6 +487,84 @@ fn sweep_range(
     out
 }
 
+/// What [`improve_jointly`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct JointOutcome {
+    pub newton_steps: usize,
+    /// Polishing sweeps run after the barrier method.
+    pub sweeps: usize,
+    /// Knots the polishing sweeps removed.
+    pub removed: usize,
+    /// Whether the barrier method met its gap and the polishing sweeps converged.
+    pub converged: bool,
+}
+
+/// Most rounds of barrier solve and knot removal in [`improve_jointly`].
+pub const MAX_JOINT_ROUNDS: usize = 4;
+
+/// The interior-point stage of [`Method::InteriorPoint`] on a feasible state: rounds of
+///
+/// 1. [`optimize_intervals`] over every interval not within two of a guarded piece (the contour
+///    error of a guarded piece depends on `h_{s-2..=s+2}`);
+/// 2. sweeps from the result, which push the constraints the barrier left strictly inside to
+///    equality (`eps`) and may remove knots;
+/// 3. with `remove_knots`, a removal pass over every interval at the floor `eta` (the barrier
+///    optimum often has a bound active there too, where the sweep would not try removal);
+///
+/// repeated while knots go, at most [`MAX_JOINT_ROUNDS`] times. Never lengthens the motion.
+pub fn improve_jointly(
+    state: &mut KnotState,
+    limits: &Limits,
+    opts: &PlanOptions,
+    contour: Option<&Contour>,
+    evals: &mut u64,
+) -> JointOutcome {
+    let mut out = JointOutcome {
+        converged: true,
+        ..Default::default()
+    };
+    for _ in 0..MAX_JOINT_ROUNDS {
+        let n = state.h.len();
+        let mut frozen = vec![false; n];
+        for (s, &g) in state.guarded.iter().enumerate() {
+            if g {
+                for f in frozen
+                    .iter_mut()
+                    .take((s + 3).min(n))
+                    .skip(s.saturating_sub(2))
+                {
+                    *f = true;
+                }
+            }
+        }
+        let bo = optimize_intervals(state, limits, opts.eta, &frozen, &BarrierOptions::default());
+        *evals += bo.evaluations;
+        out.newton_steps += bo.newton_steps;
+        let polish = sweep_to_fixpoint(state, 3, 3, limits, opts, contour, evals);
+        out.sweeps += polish.sweeps;
+        out.removed += polish.removed;
+        out.converged = bo.converged && polish.converged;
+        let mut removed = polish.removed;
+        if opts.remove_knots {
+            let mut i = 3;
+            while i <= state.big_n() {
+                if state.h[i] <= opts.eta
+                    && removable(state, i + 1)
+                    && try_remove(state, i + 1, limits, contour, evals)
+                {
+                    removed += 1;
+                    out.removed += 1;
+                }
+                i += 1;
+            }
+        }
+        if removed == 0 {
+            break;
+        }
+    }
+    out
+}
+
 /// [`plan`] for many paths at once, in parallel on all cores (rayon), with the same bounds and
 /// options. The result holds each path's plan or error, in input order: one bad path does not
 /// fail the others. Paths are `(row-major points, dim)`.
@@ -464,6 +584,9 @@ pub fn plan_many(
 
 /// Plans a time-optimal (in the sense of the paper's sweep) rest-to-rest C2 motion through the
 /// programmed `points` (row-major `m x dim`) under `vmax`, `amax`.
+///
+/// With [`Method::InteriorPoint`] (the default) the duration is also at most that of
+/// [`Method::Sweep`].
 ///
 /// Guarantee: the returned spline satisfies `3 |x^(1)_k| <= V` and `6 |x^(2)_k| <= A` for every
 /// `k` (so the velocity, by the convex hull property, and the acceleration, exactly by (7), hold
@@ -533,10 +656,41 @@ pub fn plan_with_arm(
     });
     let contour = contour.as_ref();
     let mut evals = 0u64;
-    let outcome = sweep_to_fixpoint(&mut state, 3, 3, &limits, opts, contour, &mut evals);
+    // The sweep method sweeps from the uniform start. The interior-point method starts from it
+    // too (fewer Newton steps than from a sweep fixpoint, measured), and sweeps after; it keeps
+    // the sweep's own result where that is shorter (the problem is not convex), so it is never
+    // worse than `Method::Sweep`.
+    let mut swept = None;
+    let outcome = match opts.method {
+        Method::Sweep => sweep_to_fixpoint(&mut state, 3, 3, &limits, opts, contour, &mut evals),
+        Method::InteriorPoint => {
+            let mut copy = state.clone();
+            let out = sweep_to_fixpoint(&mut copy, 3, 3, &limits, opts, contour, &mut evals);
+            swept = Some((copy, out));
+            SweepOutcome {
+                converged: true,
+                ..Default::default()
+            }
+        }
+    };
     stats.sweeps = outcome.sweeps;
     stats.knots_removed = outcome.removed;
     stats.converged = outcome.converged;
+    if opts.method == Method::InteriorPoint {
+        let ip = improve_jointly(&mut state, &limits, opts, contour, &mut evals);
+        stats.newton_steps = ip.newton_steps;
+        stats.sweeps += ip.sweeps;
+        stats.knots_removed += ip.removed;
+        stats.converged &= ip.converged;
+        if let Some((copy, out)) = swept {
+            if copy.duration() < state.duration() {
+                state = copy;
+                stats.sweeps = out.sweeps;
+                stats.knots_removed = out.removed;
+                stats.converged = out.converged;
+            }
+        }
+    }
     let duration = state.duration();
     stats.duration = duration;
     stats.constraint_evaluations = evals;
@@ -615,7 +769,7 @@ mod tests {
         assert!(p.stats.converged);
         let (a, b) = p.spline.domain();
         let ts: Vec<f64> = (0..=5000)
-            .map(|k| a + (b - a) * k as f64 / 5000.0)
+            .map(|k| (a + (b - a) * k as f64 / 5000.0).min(b))
             .collect();
         let v = p.spline.evaluate(&ts, 1, OutOfDomain::Error).unwrap();
         let acc = p.spline.evaluate(&ts, 2, OutOfDomain::Error).unwrap();

@@ -1,6 +1,6 @@
 //! Binding of batch planning (`plan_many`, rayon) and of output verification.
 
-use crate::{matrix, parse_norm, plan_result, to_py, vector, PyBSpline};
+use crate::{matrix, parse_method, parse_norm, plan_result, to_py, vector, PyBSpline};
 use knotshift_core as core;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 /// Plans every path in parallel; returns, in input order, each path's `_core.plan` tuple or the
 /// exception its path raised.
 #[pyfunction]
-#[pyo3(signature = (paths, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps))]
+#[pyo3(signature = (paths, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method))]
 #[allow(clippy::too_many_arguments)]
 fn plan_many(
     py: Python<'_>,
@@ -22,8 +22,10 @@ fn plan_many(
     tolerance: Option<f64>,
     norm: &str,
     max_sweeps: usize,
+    method: &str,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let norm = parse_norm(norm)?;
+    let method = parse_method(method)?;
     let owned: Vec<(Vec<f64>, usize)> = paths.iter().map(matrix).collect();
     let (vmax, amax) = (vector(&vmax), vector(&amax));
     let opts = core::PlanOptions {
@@ -32,6 +34,7 @@ fn plan_many(
         remove_knots,
         tolerance,
         max_sweeps,
+        method,
     };
     // Options shared by every path are checked once, up front.
     opts.validate().map_err(to_py)?;

@@ -89,6 +89,10 @@ pub(crate) fn parse_norm(norm: &str) -> PyResult<core::Norm> {
     norm.parse::<core::Norm>().map_err(to_py)
 }
 
+pub(crate) fn parse_method(method: &str) -> PyResult<core::Method> {
+    method.parse::<core::Method>().map_err(to_py)
+}
+
 /// A validated clamped B-spline owned by Rust.
 #[pyclass(module = "knotshift._core", name = "BSpline", frozen)]
 pub(crate) struct PyBSpline {
@@ -185,7 +189,7 @@ pub(crate) type PlanResult<'py> = (PyBSpline, Bound<'py, PyDict>, Vec<usize>, Ve
 
 /// Runs the offline planner. Returns `(spline, stats, removed_points, merged_points)`.
 #[pyfunction]
-#[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, arm = None))]
+#[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, arm = None))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -198,9 +202,11 @@ fn plan<'py>(
     tolerance: Option<f64>,
     norm: &str,
     max_sweeps: usize,
+    method: &str,
     arm: Option<PyRef<'_, kinematics::PyTwoLinkArm>>,
 ) -> PyResult<PlanResult<'py>> {
     let norm = parse_norm(norm)?;
+    let method = parse_method(method)?;
     let arm = arm.map(|a| a.inner);
     let (pts, d) = matrix(&points);
     let (vmax, amax) = (vector(&vmax), vector(&amax));
@@ -210,6 +216,7 @@ fn plan<'py>(
         remove_knots,
         tolerance,
         max_sweeps,
+        method,
     };
     let result = py
         .detach(|| core::plan_with_arm(&pts, d, &vmax, &amax, norm, &opts, arm.as_ref()))
@@ -228,6 +235,7 @@ pub(crate) fn plan_result(py: Python<'_>, result: core::Plan) -> PyResult<PlanRe
     stats.set_item("constraint_evaluations", s.constraint_evaluations)?;
     stats.set_item("converged", s.converged)?;
     stats.set_item("wall_time", s.wall_time)?;
+    stats.set_item("newton_steps", s.newton_steps)?;
     Ok((
         PyBSpline {
             inner: result.spline,

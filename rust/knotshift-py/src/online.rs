@@ -64,6 +64,8 @@ impl PyOnline {
             remove_knots,
             tolerance,
             max_sweeps,
+            // The online planner continues its plan by sweeps (see its docs).
+            method: core::Method::Sweep,
         };
         plan.validate().map_err(to_py)?;
         let limits = core::Limits::new(&v, &a, norm, dim.max(1)).map_err(to_py)?;

@@ -1,0 +1,159 @@
+//! Symmetric banded matrices and their Cholesky factorisation, for the Newton steps of
+//! [`crate::optimize`].
+//!
+//! Every constraint of problem (8) touches at most four consecutive knot intervals (a jerk
+//! bound five), so the Hessian of the barrier is banded with half-bandwidth 3 (or 4): an
+//! `n x n` system costs `O(n bw^2)` to factor and `O(n bw)` to solve. nalgebra's Cholesky is
+//! dense (`O(n^3)`), so this small band solver stands in for it here.
+
+// Numerical loops over band indices read clearer with ranges; `!(x > 0.0)` is deliberate
+// (it also rejects NaN).
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
+/// A symmetric `n x n` matrix with half-bandwidth `bw`, lower band stored row by row:
+/// entry `(i, i - b)` for `b = 0..=bw` at `data[i * (bw + 1) + b]`.
+#[derive(Debug, Clone)]
+pub struct SymBanded {
+    pub n: usize,
+    pub bw: usize,
+    pub data: Vec<f64>,
+}
+
+impl SymBanded {
+    /// The zero matrix.
+    pub fn zeros(n: usize, bw: usize) -> Self {
+        SymBanded {
+            n,
+            bw,
+            data: vec![0.0; n * (bw + 1)],
+        }
+    }
+
+    /// Sets every entry to zero (keeps the allocation).
+    pub fn clear(&mut self) {
+        self.data.iter_mut().for_each(|v| *v = 0.0);
+    }
+
+    /// Adds `v` to entry `(i, j)` (and so to `(j, i)`); precondition `|i - j| <= bw`.
+    #[inline]
+    pub fn add(&mut self, i: usize, j: usize, v: f64) {
+        let (r, c) = if i >= j { (i, j) } else { (j, i) };
+        debug_assert!(r - c <= self.bw);
+        self.data[r * (self.bw + 1) + (r - c)] += v;
+    }
+
+    /// Entry `(i, j)` (zero outside the band).
+    #[inline]
+    pub fn get(&self, i: usize, j: usize) -> f64 {
+        let (r, c) = if i >= j { (i, j) } else { (j, i) };
+        if r - c > self.bw {
+            0.0
+        } else {
+            self.data[r * (self.bw + 1) + (r - c)]
+        }
+    }
+
+    /// Cholesky factor `L` (lower, same band) of `self + shift * I` into `out`. Returns `false`
+    /// if the shifted matrix is not (numerically) positive definite.
+    pub fn cholesky_into(&self, shift: f64, out: &mut SymBanded) -> bool {
+        self.cholesky_scaled_into(shift, 0.0, out)
+    }
+
+    /// Cholesky factor of `self + shift * I + rel * diag(|self|)` into `out` (see
+    /// [`SymBanded::cholesky_into`]).
+    pub fn cholesky_scaled_into(&self, shift: f64, rel: f64, out: &mut SymBanded) -> bool {
+        let (n, bw) = (self.n, self.bw);
+        let w = bw + 1;
+        out.n = n;
+        out.bw = bw;
+        out.data.resize(self.data.len(), 0.0);
+        for i in 0..n {
+            let j0 = i.saturating_sub(bw);
+            for j in j0..=i {
+                // L[i][j] = (A[i][j] - sum_{k < j} L[i][k] L[j][k]) / L[j][j]
+                let mut s = self.data[i * w + (i - j)];
+                if i == j {
+                    s += shift + rel * s.abs();
+                }
+                let k0 = j0.max(j.saturating_sub(bw));
+                for k in k0..j {
+                    s -= out.data[i * w + (i - k)] * out.data[j * w + (j - k)];
+                }
+                if i == j {
+                    if !(s > 0.0 && s.is_finite()) {
+                        return false;
+                    }
+                    out.data[i * w] = s.sqrt();
+                } else {
+                    out.data[i * w + (i - j)] = s / out.data[j * w];
+                }
+            }
+        }
+        true
+    }
+
+    /// Solves `L L^T z = rhs` in place, `self` being a factor from [`SymBanded::cholesky_into`].
+    pub fn solve_factored(&self, rhs: &mut [f64]) {
+        let (n, bw) = (self.n, self.bw);
+        let w = bw + 1;
+        for i in 0..n {
+            let mut s = rhs[i];
+            for k in i.saturating_sub(bw)..i {
+                s -= self.data[i * w + (i - k)] * rhs[k];
+            }
+            rhs[i] = s / self.data[i * w];
+        }
+        for i in (0..n).rev() {
+            let mut s = rhs[i];
+            for k in i + 1..(i + bw + 1).min(n) {
+                s -= self.data[k * w + (k - i)] * rhs[k];
+            }
+            rhs[i] = s / self.data[i * w];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn banded_cholesky_matches_dense_solve() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for &(n, bw) in &[(1usize, 3usize), (5, 3), (40, 3), (33, 4), (7, 1)] {
+            let mut a = SymBanded::zeros(n, bw);
+            let mut dense = DMatrix::<f64>::zeros(n, n);
+            for i in 0..n {
+                for j in i.saturating_sub(bw)..=i {
+                    let v = if i == j { 4.0 + bw as f64 } else { rnd() };
+                    a.add(i, j, v);
+                    dense[(i, j)] += v;
+                    if i != j {
+                        dense[(j, i)] += v;
+                    }
+                }
+            }
+            let b: Vec<f64> = (0..n).map(|_| rnd()).collect();
+            let mut l = SymBanded::zeros(0, bw);
+            assert!(a.cholesky_into(0.0, &mut l));
+            let mut z = b.clone();
+            l.solve_factored(&mut z);
+            let want = dense.clone().lu().solve(&DVector::from_vec(b)).unwrap();
+            for i in 0..n {
+                assert!((z[i] - want[i]).abs() < 1e-12, "n={n} bw={bw} i={i}");
+            }
+            // An indefinite matrix is refused, and a shift repairs it.
+            let mut bad = a.clone();
+            bad.add(n / 2, n / 2, -100.0);
+            assert!(!bad.cholesky_into(0.0, &mut l));
+            assert!(bad.cholesky_into(200.0, &mut l));
+        }
+    }
+}

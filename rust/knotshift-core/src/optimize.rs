@@ -1,0 +1,593 @@
+//! Problem (8) solved jointly in all knot intervals: a primal log-barrier interior-point method
+//! with Newton steps on the banded Hessian (`method = "interior-point"`).
+//!
+//! The sweep of section 3 shrinks one interval at a time and stops where no single interval can
+//! shrink (NOTES 10). Here the intervals `h_3..h_N` (the variables; the duration is their sum,
+//! NOTES 5) move together. With `D_k = x_k - x_{k-1}` the constraints of (8) are
+//!
+//! - velocity (5): `S_k = h_k + h_{k+1} + h_{k+2} >= c_k = |D_k| / (V/3)` for `k = 1..=N`
+//!   (linear in `h`);
+//! - acceleration (6): `r_k = ((D_k / S_k - D_{k-1} / S_{k-1}) / P_k) / (A/6)`, `P_k = h_k +
+//!   h_{k+1}`, with `|r_k| <= 1` (per axis, both signs) or `|r_k|_2 <= 1` (Euclidean), for
+//!   `k = 2..=N`; it depends on `h_{k-1}..h_{k+2}` only through the three sums `P_k`,
+//!   `S_{k-1}`, `S_k`;
+//! - the floor `h_i >= eta`.
+//!
+//! For a barrier weight `tau` the method minimises
+//! `phi(h) = tau sum h_i - sum log(g(h))` over the constraint functions `g >= 0` above
+//! (`S - c`, `1 - r`, `1 + r` per axis or `1 - |r|^2`, `h - eta`). Each `g` touches at most four
+//! consecutive intervals, so the Hessian of `phi` is banded (half-bandwidth 3) and a Newton step
+//! costs `O(N)` ([`crate::banded`]). The derivatives are exact: those of `r` with respect to
+//! `(P, S_{k-1}, S_k)` in closed form, mapped to the four intervals by the 0/1 sums. The
+//! constraints are not convex in `h`, so an indefinite Hessian is shifted until its Cholesky
+//! factor exists; a backtracking (Armijo) line search keeps every iterate strictly feasible.
+//! `tau` grows tenfold after each centring until the barrier's gap `m / tau` (`m` terms) is below
+//! `gap * T`.
+//!
+//! Guarantee of [`optimize_intervals`]: the state's intervals change only if the new ones pass
+//! the same exact check as the sweep's ([`crate::constraints::all_ratios`]` <= 1`, every
+//! interval `>= eta`) and the duration is shorter. Frozen intervals never change. The start is
+//! the given feasible intervals times `1 + START_SLACK` (every constraint strictly inside).
+
+// Numerical loops over band indices read clearer with ranges; `!(x > 0.0)` is deliberate
+// (it also rejects NaN).
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::banded::SymBanded;
+use crate::constraints::{all_ratios, norm_ratio, Limits, Norm};
+use crate::shift::KnotState;
+
+/// Relative slack of the starting point: the given intervals times `1 + START_SLACK`.
+pub const START_SLACK: f64 = 0.05;
+/// Growth of the barrier weight `tau` per centring.
+pub const TAU_GROWTH: f64 = 30.0;
+/// The first weight puts the barrier's gap `m / tau` at this fraction of the start's duration.
+pub const INITIAL_GAP: f64 = 0.1;
+/// When rounding stops the Newton steps early, the result still counts as converged if the gap
+/// `m / tau` is below this fraction of the duration.
+pub const STALLED_GAP: f64 = 1e-6;
+/// Most Newton steps of one centring.
+pub const MAX_CENTRING: usize = 30;
+/// A centring stops when the Newton decrement `g^T H^-1 g` is below this.
+pub const CENTRED: f64 = 1e-3;
+/// Armijo constant of the line search.
+const ARMIJO: f64 = 1e-4;
+
+/// Options of [`optimize_intervals`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BarrierOptions {
+    /// Stop when the barrier's gap `m / tau` is below `gap` times the duration.
+    pub gap: f64,
+    /// Cap on Newton steps in all.
+    pub max_newton: usize,
+}
+
+impl Default for BarrierOptions {
+    fn default() -> Self {
+        BarrierOptions {
+            gap: 1e-8,
+            max_newton: 500,
+        }
+    }
+}
+
+/// What [`optimize_intervals`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BarrierOutcome {
+    /// Newton steps taken.
+    pub newton_steps: usize,
+    /// Barrier (and derivative) evaluations, line search included.
+    pub evaluations: u64,
+    /// Whether the gap target was reached (rather than `max_newton` or a stalled line search).
+    pub converged: bool,
+    /// Whether the intervals were replaced (shorter and exactly feasible).
+    pub improved: bool,
+}
+
+/// The barrier problem over one state's control points.
+struct Barrier<'a> {
+    x: &'a [f64],
+    d: usize,
+    big_n: usize,
+    limits: &'a Limits,
+    eta: f64,
+    /// `c_k` of the velocity constraint, indexed by `k` (0 where `D_k = 0`: no constraint).
+    vel: Vec<f64>,
+    /// Per interval index (like `h`): a variable (not a clamped end, not frozen).
+    free: Vec<bool>,
+    /// Number of barrier terms `m`.
+    terms: usize,
+}
+
+/// First and second derivatives of one `r` with respect to the forms `(P, S_{k-1}, S_k)`.
+#[derive(Clone, Copy)]
+struct FormDerivs {
+    r: f64,
+    g: [f64; 3],
+    /// `[PP, PS0, PS1, S0S0, S1S1]` (`S0S1` is zero).
+    h: [f64; 5],
+}
+
+#[inline]
+fn accel_derivs(d0: f64, d1: f64, p: f64, s0: f64, s1: f64, lim: f64) -> FormDerivs {
+    let u0 = d0 / s0 / lim;
+    let u1 = d1 / s1 / lim;
+    let r = (u1 - u0) / p;
+    let rp = -r / p;
+    let rs0 = u0 / (s0 * p);
+    let rs1 = -u1 / (s1 * p);
+    FormDerivs {
+        r,
+        g: [rp, rs0, rs1],
+        h: [
+            -2.0 * rp / p,
+            -rs0 / p,
+            -rs1 / p,
+            -2.0 * rs0 / s0,
+            -2.0 * rs1 / s1,
+        ],
+    }
+}
+
+impl FormDerivs {
+    /// The full symmetric 3x3 second derivative.
+    #[inline]
+    fn hess(&self) -> [[f64; 3]; 3] {
+        let h = &self.h;
+        [[h[0], h[1], h[2]], [h[1], h[3], 0.0], [h[2], 0.0, h[4]]]
+    }
+}
+
+impl<'a> Barrier<'a> {
+    fn new(state: &'a KnotState, limits: &'a Limits, eta: f64, frozen: &[bool]) -> Self {
+        let d = state.d;
+        let big_n = state.big_n();
+        let x = &state.x[..];
+        let mut vel = vec![0.0; big_n + 1];
+        let mut diff = vec![0.0; d];
+        let mut terms = 0;
+        for (k, c) in vel.iter_mut().enumerate().skip(1) {
+            for a in 0..d {
+                diff[a] = x[k * d + a] - x[(k - 1) * d + a];
+            }
+            *c = norm_ratio(&diff, &limits.vlim, limits.norm);
+            if *c > 0.0 {
+                terms += 1;
+            }
+        }
+        let free: Vec<bool> = (0..big_n + 4)
+            .map(|i| (3..=big_n).contains(&i) && !frozen.get(i).copied().unwrap_or(false))
+            .collect();
+        terms += free.iter().filter(|&&f| f).count();
+        for k in 2..=big_n {
+            let active = (0..d).any(|a| {
+                x[k * d + a] != x[(k - 1) * d + a] || x[(k - 1) * d + a] != x[(k - 2) * d + a]
+            });
+            if active {
+                terms += match limits.norm {
+                    Norm::Axis => 2 * d,
+                    Norm::Euclidean => 1,
+                };
+            }
+        }
+        Barrier {
+            x,
+            d,
+            big_n,
+            limits,
+            eta,
+            vel,
+            free,
+            terms,
+        }
+    }
+
+    /// Adds a form-space gradient `g` and Hessian `hm` of the acceleration term at `k` to the
+    /// window `h_{k-1}..h_{k+2}` (`P = {k, k+1}`, `S_{k-1} = {k-1, k, k+1}`,
+    /// `S_k = {k, k+1, k+2}`).
+    #[inline]
+    fn add_accel_window(
+        &self,
+        k: usize,
+        g: [f64; 3],
+        hm: [[f64; 3]; 3],
+        grad: &mut [f64],
+        hess: &mut SymBanded,
+    ) {
+        let gsum = g[0] + g[1] + g[2];
+        let gw = [g[1], gsum, gsum, g[2]];
+        let rs = [
+            hm[0][0] + hm[0][1] + hm[0][2],
+            hm[1][0] + hm[1][1] + hm[1][2],
+            hm[2][0] + hm[2][1] + hm[2][2],
+        ];
+        let tot = rs[0] + rs[1] + rs[2];
+        let hw = [
+            [hm[1][1], rs[1], rs[1], hm[1][2]],
+            [rs[1], tot, tot, rs[2]],
+            [rs[1], tot, tot, rs[2]],
+            [hm[1][2], rs[2], rs[2], hm[2][2]],
+        ];
+        for w in 0..4 {
+            let iw = k - 1 + w;
+            if !self.free[iw] {
+                continue;
+            }
+            grad[iw] += gw[w];
+            for (v, hv) in hw[w].iter().enumerate().take(w + 1) {
+                let iv = k - 1 + v;
+                if self.free[iv] {
+                    hess.add(iw, iv, *hv);
+                }
+            }
+        }
+    }
+
+    /// The barrier part `-sum log g(h)` of `phi` (`+inf` outside the strict interior); with
+    /// `deriv` instead the gradient and Hessian of `phi = tau sum h + barrier` (rows of fixed
+    /// intervals left zero), and the value returned is 0 (or `+inf`). Keeping `tau sum h` out of
+    /// the value lets the line search difference it exactly at any `tau`.
+    fn eval(&self, h: &[f64], tau: f64, mut deriv: Option<(&mut [f64], &mut SymBanded)>) -> f64 {
+        let (d, big_n, x) = (self.d, self.big_n, self.x);
+        if let Some((grad, hess)) = deriv.as_mut() {
+            grad.iter_mut().for_each(|v| *v = 0.0);
+            hess.clear();
+        }
+        let mut value = 0.0;
+        for i in 3..=big_n {
+            if !self.free[i] {
+                continue;
+            }
+            let g = h[i] - self.eta;
+            if !(g > 0.0) {
+                return f64::INFINITY;
+            }
+            if let Some((grad, hess)) = deriv.as_mut() {
+                grad[i] += tau - 1.0 / g;
+                hess.add(i, i, 1.0 / (g * g));
+            } else {
+                value -= g.ln();
+            }
+        }
+        for k in 1..=big_n {
+            let c = self.vel[k];
+            if c == 0.0 {
+                continue;
+            }
+            let g = h[k] + h[k + 1] + h[k + 2] - c;
+            if !(g > 0.0) {
+                return f64::INFINITY;
+            }
+            if deriv.is_none() {
+                value -= g.ln();
+            }
+            if let Some((grad, hess)) = deriv.as_mut() {
+                let (g1, g2) = (-1.0 / g, 1.0 / (g * g));
+                for a in k..k + 3 {
+                    if !self.free[a] {
+                        continue;
+                    }
+                    grad[a] += g1;
+                    for b in k..=a {
+                        if self.free[b] {
+                            hess.add(a, b, g2);
+                        }
+                    }
+                }
+            }
+        }
+        for k in 2..=big_n {
+            let p = h[k] + h[k + 1];
+            let s0 = h[k - 1] + h[k] + h[k + 1];
+            let s1 = h[k] + h[k + 1] + h[k + 2];
+            let (x0, x1, x2) = (
+                &x[(k - 2) * d..(k - 1) * d],
+                &x[(k - 1) * d..k * d],
+                &x[k * d..(k + 1) * d],
+            );
+            let mut g = [0.0; 3];
+            let mut hm = [[0.0; 3]; 3];
+            let mut any = false;
+            match self.limits.norm {
+                Norm::Axis => {
+                    // -sum ln(1 - r_a^2) as one logarithm of the product (value pass only).
+                    let mut prod = 1.0;
+                    for a in 0..d {
+                        let (d0, d1) = (x1[a] - x0[a], x2[a] - x1[a]);
+                        if d0 == 0.0 && d1 == 0.0 {
+                            continue;
+                        }
+                        any = true;
+                        let f = accel_derivs(d0, d1, p, s0, s1, self.limits.alim[a]);
+                        let (lo, hi) = (1.0 + f.r, 1.0 - f.r);
+                        if !(lo > 0.0 && hi > 0.0) {
+                            return f64::INFINITY;
+                        }
+                        prod *= lo * hi;
+                        if deriv.is_some() {
+                            let d1p = 1.0 / hi - 1.0 / lo;
+                            let d2p = 1.0 / (hi * hi) + 1.0 / (lo * lo);
+                            let fh = f.hess();
+                            for u in 0..3 {
+                                g[u] += d1p * f.g[u];
+                                for v in 0..3 {
+                                    hm[u][v] += d2p * f.g[u] * f.g[v] + d1p * fh[u][v];
+                                }
+                            }
+                        }
+                    }
+                    if deriv.is_none() && any {
+                        value -= prod.ln();
+                    }
+                }
+                Norm::Euclidean => {
+                    // q = 1 - sum r_a^2; psi = -ln q.
+                    let mut sum_sq = 0.0;
+                    let mut rg = [0.0; 3]; // sum r grad r
+                    let mut rh = [[0.0; 3]; 3]; // sum (grad r grad r^T + r hess r)
+                    for a in 0..d {
+                        let (d0, d1) = (x1[a] - x0[a], x2[a] - x1[a]);
+                        if d0 == 0.0 && d1 == 0.0 {
+                            continue;
+                        }
+                        any = true;
+                        let f = accel_derivs(d0, d1, p, s0, s1, self.limits.alim[0]);
+                        sum_sq += f.r * f.r;
+                        if deriv.is_some() {
+                            let fh = f.hess();
+                            for u in 0..3 {
+                                rg[u] += f.r * f.g[u];
+                                for v in 0..3 {
+                                    rh[u][v] += f.g[u] * f.g[v] + f.r * fh[u][v];
+                                }
+                            }
+                        }
+                    }
+                    if any {
+                        let q = 1.0 - sum_sq;
+                        if !(q > 0.0) {
+                            return f64::INFINITY;
+                        }
+                        if deriv.is_none() {
+                            value -= q.ln();
+                        } else {
+                            for u in 0..3 {
+                                g[u] = 2.0 * rg[u] / q;
+                                for v in 0..3 {
+                                    hm[u][v] = 2.0 * rh[u][v] / q + 4.0 * rg[u] * rg[v] / (q * q);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            if any {
+                if let Some((grad, hess)) = deriv.as_mut() {
+                    self.add_accel_window(k, g, hm, grad, hess);
+                }
+            }
+        }
+        if value.is_nan() {
+            f64::INFINITY
+        } else {
+            value
+        }
+    }
+}
+
+/// Minimises the duration over the intervals `h_3..=h_N` of `state` jointly (problem (8)) by the
+/// barrier method described in the module docs. `frozen[i]` (indexed like `h`) keeps interval
+/// `i` fixed.
+///
+/// Precondition: the state is feasible (every ratio `<= 1`, every interval `>= eta`).
+/// Guarantee: `state.h` is replaced only by intervals that are exactly feasible by
+/// [`all_ratios`] and at least `eta`, with a shorter duration; otherwise it is unchanged.
+pub fn optimize_intervals(
+    state: &mut KnotState,
+    limits: &Limits,
+    eta: f64,
+    frozen: &[bool],
+    opts: &BarrierOptions,
+) -> BarrierOutcome {
+    let mut out = BarrierOutcome::default();
+    let big_n = state.big_n();
+    let n = big_n + 4;
+    let duration0 = state.duration();
+    let mut h: Vec<f64> = state.h.iter().map(|v| v * (1.0 + START_SLACK)).collect();
+    let best = {
+        let bar = Barrier::new(state, limits, eta, frozen);
+        if !bar.free.iter().any(|&f| f) {
+            return out;
+        }
+        for i in 0..n {
+            if !bar.free[i] {
+                h[i] = state.h[i];
+            }
+        }
+        let m = bar.terms as f64;
+        let mut grad = vec![0.0; n];
+        let mut hess = SymBanded::zeros(n, 3);
+        let mut factor = SymBanded::zeros(n, 3);
+        let mut dir = vec![0.0; n];
+        let mut trial = h.clone();
+        // The first weight puts the barrier's gap at INITIAL_GAP of the duration.
+        let mut tau = m / (duration0 * INITIAL_GAP);
+        let mut value = bar.eval(&h, 0.0, None);
+        out.evaluations += 1;
+        if !value.is_finite() {
+            return out;
+        }
+        let mut stalled = false;
+        let mut last_delta = 0.0;
+        'outer: loop {
+            // Centring: Newton steps on phi_tau until the decrement is small (or, inexactly, after
+            // MAX_CENTRING steps: a nearly flat direction can make Newton's progress linear).
+            for _ in 0..MAX_CENTRING {
+                if out.newton_steps >= opts.max_newton {
+                    break 'outer;
+                }
+                if !bar.eval(&h, tau, Some((&mut grad, &mut hess))).is_finite() {
+                    break 'outer;
+                }
+                out.evaluations += 1;
+                for i in 0..n {
+                    if !bar.free[i] {
+                        hess.add(i, i, 1.0);
+                        grad[i] = 0.0;
+                    }
+                }
+                if !newton_direction(&hess, &mut factor, &grad, &mut dir, &mut last_delta) {
+                    break 'outer;
+                }
+                out.newton_steps += 1;
+                let slope: f64 = grad.iter().zip(&dir).map(|(g, p)| g * p).sum();
+                if !(slope < 0.0) {
+                    break;
+                }
+                let dir_sum: f64 = (0..n).filter(|&i| bar.free[i]).map(|i| dir[i]).sum();
+                let mut alpha = 1.0;
+                let mut accepted = false;
+                for _ in 0..60 {
+                    for i in 0..n {
+                        trial[i] = h[i] + alpha * dir[i];
+                    }
+                    let v = bar.eval(&trial, tau, None);
+                    out.evaluations += 1;
+                    if tau * alpha * dir_sum + (v - value) <= ARMIJO * alpha * slope {
+                        std::mem::swap(&mut h, &mut trial);
+                        value = v;
+                        accepted = true;
+                        break;
+                    }
+                    alpha *= 0.5;
+                }
+                if !accepted || alpha < 1e-12 {
+                    // No representable progress (the value is rounded at this weight).
+                    stalled = true;
+                    break;
+                }
+                if -slope < CENTRED {
+                    break;
+                }
+            }
+            let duration: f64 = h.iter().sum();
+            if m / tau <= opts.gap * duration {
+                out.converged = true;
+                break;
+            }
+            if stalled {
+                // Rounding ended the path; still converged if the gap is small.
+                out.converged = m / tau <= STALLED_GAP * duration;
+                break;
+            }
+            tau *= TAU_GROWTH;
+        }
+        h
+    };
+    // Accept only an exactly feasible, shorter result.
+    let duration: f64 = best.iter().sum();
+    let floor_ok = (3..=big_n).all(|i| best[i] >= eta);
+    if floor_ok && duration < duration0 {
+        let (rv, ra) = all_ratios(&state.x, &best, state.d, limits);
+        if rv <= 1.0 && ra <= 1.0 {
+            state.h = best;
+            out.improved = true;
+        }
+    }
+    out
+}
+
+/// Newton direction `-H^{-1} g`. An indefinite `H` (the constraints are not convex) is shifted
+/// to `H + delta diag(|H|)`, `delta` growing fourfold from a quarter of the last shift that
+/// worked (kept in `last_delta`), as inertia-correcting interior-point codes do.
+fn newton_direction(
+    hess: &SymBanded,
+    factor: &mut SymBanded,
+    grad: &[f64],
+    dir: &mut [f64],
+    last_delta: &mut f64,
+) -> bool {
+    let mut delta = 0.0;
+    loop {
+        if hess.cholesky_scaled_into(0.0, delta, factor) {
+            break;
+        }
+        delta = if delta == 0.0 {
+            (0.25 * *last_delta).max(1e-10)
+        } else {
+            delta * 4.0
+        };
+        if delta > 1e6 {
+            return false;
+        }
+    }
+    *last_delta = delta;
+    for (p, g) in dir.iter_mut().zip(grad) {
+        *p = -g;
+    }
+    factor.solve_factored(dir);
+    dir.iter().all(|v| v.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paths;
+    use crate::plan::{dedupe_points, initial_intervals, tripled_control_points};
+
+    fn state_for(pts: &[f64], d: usize, limits: &Limits) -> KnotState {
+        let (kept, _, _) = dedupe_points(pts, d).unwrap();
+        let (x, origin) = tripled_control_points(&kept, d);
+        let h = initial_intervals(&x, d, limits, 0.005).unwrap();
+        KnotState::new(x, h, d, origin)
+    }
+
+    /// The analytic gradient and Hessian agree with central finite differences of the barrier.
+    #[test]
+    fn barrier_derivatives_match_finite_differences() {
+        for norm in [Norm::Axis, Norm::Euclidean] {
+            let d = 3;
+            let pts = paths::random_smooth(12, d, 7);
+            let limits = Limits::new(&[1.0], &[2.0], norm, d).unwrap();
+            let st = state_for(&pts, d, &limits);
+            let frozen = vec![false; st.h.len()];
+            let bar = Barrier::new(&st, &limits, 0.005, &frozen);
+            let n = st.h.len();
+            let h: Vec<f64> =
+                st.h.iter()
+                    .enumerate()
+                    .map(|(i, v)| v * (1.2 + 0.05 * (i % 3) as f64))
+                    .collect();
+            let tau = 3.0;
+            let mut grad = vec![0.0; n];
+            let mut hess = SymBanded::zeros(n, 3);
+            assert!(bar.eval(&h, tau, Some((&mut grad, &mut hess))).is_finite());
+            for i in 3..n - 3 {
+                let step = 1e-6 * h[i];
+                let mut hp = h.clone();
+                let mut hm = h.clone();
+                hp[i] += step;
+                hm[i] -= step;
+                let fd = tau + (bar.eval(&hp, tau, None) - bar.eval(&hm, tau, None)) / (2.0 * step);
+                assert!(
+                    (fd - grad[i]).abs() <= 1e-5 * grad[i].abs().max(1.0),
+                    "{norm:?} grad[{i}] = {} fd {fd}",
+                    grad[i]
+                );
+                let mut gp = vec![0.0; n];
+                let mut gm = vec![0.0; n];
+                let mut scratch = SymBanded::zeros(n, 3);
+                bar.eval(&hp, tau, Some((&mut gp, &mut scratch)));
+                bar.eval(&hm, tau, Some((&mut gm, &mut scratch)));
+                for j in 3..n - 3 {
+                    let fd2 = (gp[j] - gm[j]) / (2.0 * step);
+                    let an = hess.get(i, j);
+                    assert!(
+                        (fd2 - an).abs() <= 1e-4 * an.abs().max(1.0),
+                        "{norm:?} hess[{i},{j}] = {an} fd {fd2}"
+                    );
+                }
+            }
+        }
+    }
+}
