@@ -338,9 +338,9 @@ def test_numpy_scalar_options_are_accepted():
 @pytest.mark.parametrize("flag", ["yes", 1, 2.5, np.bool_(True), [1], (0,), {"a"}], ids=repr)
 def test_remove_knots_truthy_values_mean_true(flag):
     pts, (vmax, amax) = ex.cam_like(500), ex.DEFAULT_BOUNDS["cam_like"]
-    want = knotshift.plan(pts, vmax, amax, remove_knots=True)
+    want = knotshift.plan(pts, vmax, amax, remove_knots=True, method="sweep")
     assert want.stats.knots_removed > 0  # the case actually exercises removal
-    got = knotshift.plan(pts, vmax, amax, remove_knots=flag)
+    got = knotshift.plan(pts, vmax, amax, remove_knots=flag, method="sweep")
     assert np.array_equal(got.knots, want.knots)
     assert got.stats.knots_removed == want.stats.knots_removed
 
@@ -483,12 +483,12 @@ def test_several_duplicates_merge_and_removed_points_use_input_indices():
     dup = np.concatenate(
         [base[:1], base[:101], base[100:101], base[100:251], base[250:], base[-1:]]
     )
-    traj = knotshift.plan(dup, vmax, amax)
+    traj = knotshift.plan(dup, vmax, amax, method="sweep")
     expected_merged = (1, 102, 103, 254, len(dup) - 1)
     assert traj.merged_points == expected_merged
     for i in expected_merged:
         assert np.array_equal(dup[i], dup[i - 1])
-    ref = knotshift.plan(base, vmax, amax)
+    ref = knotshift.plan(base, vmax, amax, method="sweep")
     np.testing.assert_allclose(traj.knots, ref.knots, rtol=0, atol=1e-15 * max(1.0, ref.duration))
     np.testing.assert_array_equal(traj.control_points, ref.control_points)
     # removed_points index the rows of the input as given, i.e. skip the merged rows.

@@ -45,7 +45,7 @@ CASES = {
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_all_at_once_equals_offline_plan(name):
     points, v, a = CASES[name]
-    off = knotshift.plan(points, v, a)
+    off = knotshift.plan(points, v, a, method="sweep")
     on = knotshift.OnlinePlanner(v, a, dim=points.shape[1])
     segs = on.push(points) + on.finish()
     c = on.committed

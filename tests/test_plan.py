@@ -137,14 +137,14 @@ def test_knot_removal_keeps_the_changed_curve_within_tolerance(name, tolerance):
         "random-2d": ex.random_smooth(100, 2, 3),
         "triangle": ex.triangle(30),
     }[name]
-    traj = knotshift.plan(points, 1.0, 2.0, tolerance=tolerance)
+    traj = knotshift.plan(points, 1.0, 2.0, tolerance=tolerance, method="sweep")
     check_trajectory(traj, points, 1.0, 2.0, label=name)
     spans = removal_spans(traj)
     assert traj.stats.knots_removed > 0 and spans, "the case must exercise removal"
     t = np.concatenate([np.linspace(a, b, 2001) for a, b in spans])
     dev = polyline_distance(points, traj(t))
     assert float(np.max(dev)) <= tolerance * (1 + 1e-6), (name, tolerance, float(np.max(dev)))
-    free = knotshift.plan(points, 1.0, 2.0)
+    free = knotshift.plan(points, 1.0, 2.0, method="sweep")
     assert traj.stats.knots_removed <= free.stats.knots_removed
 
 
@@ -152,14 +152,14 @@ def test_knot_removal_without_tolerance_can_leave_the_contour():
     # Why the tolerance exists: unlimited removal on this path moves the curve further from the
     # polyline than any tolerance-limited plan may.
     points = ex.random_smooth(100, 2, 3)
-    free = knotshift.plan(points, 1.0, 2.0)
+    free = knotshift.plan(points, 1.0, 2.0, method="sweep")
     dev = polyline_distance(points, free(np.linspace(0, free.duration, 50001)))
     assert float(np.max(dev)) > 1e-2
 
 
 def test_no_removal_without_tolerance_can_leave_the_contour_but_stays_feasible():
     points = ex.circle(60)
-    traj = knotshift.plan(points, 1.0, 2.0)
+    traj = knotshift.plan(points, 1.0, 2.0, method="sweep")
     assert traj.stats.knots_removed == len(traj.removed_points) > 0
     assert all(0 < i < len(points) - 1 for i in traj.removed_points)
     check_trajectory(traj, points, 1.0, 2.0)
@@ -184,7 +184,7 @@ def test_two_points_is_a_straight_rest_to_rest_move():
 
 
 def test_max_sweeps_caps_and_reports():
-    traj = knotshift.plan(ex.random_smooth(80, 6, 1), 1.0, 2.0, max_sweeps=1)
+    traj = knotshift.plan(ex.random_smooth(80, 6, 1), 1.0, 2.0, max_sweeps=1, method="sweep")
     assert traj.stats.sweeps == 1
     assert not traj.stats.converged
     check_trajectory(traj, ex.random_smooth(80, 6, 1), 1.0, 2.0)
