@@ -21,7 +21,8 @@
 //! `(P, S_{k-1}, S_k)` in closed form, mapped to the four intervals by the 0/1 sums. The
 //! constraints are not convex in `h`, so an indefinite Hessian is shifted until its Cholesky
 //! factor exists; a backtracking (Armijo) line search keeps every iterate strictly feasible.
-//! `tau` grows tenfold after each centring until the barrier's gap `m / tau` (`m` terms) is below
+//! `tau` grows a hundredfold after each centring (the first step after it along the central
+//! path's tangent in `1 / tau`) until the barrier's gap `m / tau` (`m` terms) is below
 //! `gap * T`.
 //!
 //! Guarantee of [`optimize_intervals`]: the state's intervals change only if the new ones pass
@@ -40,7 +41,7 @@ use crate::shift::KnotState;
 /// Relative slack of the starting point: the given intervals times `1 + START_SLACK`.
 pub const START_SLACK: f64 = 0.05;
 /// Growth of the barrier weight `tau` per centring.
-pub const TAU_GROWTH: f64 = 30.0;
+pub const TAU_GROWTH: f64 = 100.0;
 /// The first weight puts the barrier's gap `m / tau` at this fraction of the start's duration.
 pub const INITIAL_GAP: f64 = 0.1;
 /// When rounding stops the Newton steps early, the result still counts as converged if the gap
@@ -86,7 +87,6 @@ pub struct BarrierOutcome {
 
 /// The barrier problem over one state's control points.
 struct Barrier<'a> {
-    x: &'a [f64],
     d: usize,
     big_n: usize,
     limits: &'a Limits,
@@ -95,47 +95,85 @@ struct Barrier<'a> {
     vel: Vec<f64>,
     /// Per interval index (like `h`): a variable (not a clamped end, not frozen).
     free: Vec<bool>,
+    /// `D_k / (A/6)` per row `k = 1..=N` (row 0 unused), per axis (the Euclidean bound for all).
+    dl: Vec<f64>,
+    /// Per `k = 2..=N`: the acceleration point moves at all (`D_{k-1}` or `D_k` nonzero).
+    accel: Vec<bool>,
     /// Number of barrier terms `m`.
     terms: usize,
 }
 
-/// First and second derivatives of one `r` with respect to the forms `(P, S_{k-1}, S_k)`.
-#[derive(Clone, Copy)]
-struct FormDerivs {
-    r: f64,
-    g: [f64; 3],
-    /// `[PP, PS0, PS1, S0S0, S1S1]` (`S0S1` is zero).
-    h: [f64; 5],
+/// A running product of positive factors whose logarithm is taken once in a while: `-sum ln g`
+/// with far fewer logarithms. Factors outside `[1e-100, 1e100]` are logged on their own, and the
+/// product is flushed before it can leave `[1e-200, 1e200]`.
+struct LogSum {
+    prod: f64,
+    sum: f64,
 }
 
-#[inline]
-fn accel_derivs(d0: f64, d1: f64, p: f64, s0: f64, s1: f64, lim: f64) -> FormDerivs {
-    let u0 = d0 / s0 / lim;
-    let u1 = d1 / s1 / lim;
-    let r = (u1 - u0) / p;
-    let rp = -r / p;
-    let rs0 = u0 / (s0 * p);
-    let rs1 = -u1 / (s1 * p);
-    FormDerivs {
-        r,
-        g: [rp, rs0, rs1],
-        h: [
-            -2.0 * rp / p,
-            -rs0 / p,
-            -rs1 / p,
-            -2.0 * rs0 / s0,
-            -2.0 * rs1 / s1,
-        ],
+impl LogSum {
+    fn new() -> Self {
+        LogSum {
+            prod: 1.0,
+            sum: 0.0,
+        }
     }
-}
 
-impl FormDerivs {
-    /// The full symmetric 3x3 second derivative.
     #[inline]
-    fn hess(&self) -> [[f64; 3]; 3] {
-        let h = &self.h;
-        [[h[0], h[1], h[2]], [h[1], h[3], 0.0], [h[2], 0.0, h[4]]]
+    fn push(&mut self, g: f64) {
+        if (1e-100..=1e100).contains(&g) {
+            self.prod *= g;
+            if !(1e-100..=1e100).contains(&self.prod) {
+                self.sum += self.prod.ln();
+                self.prod = 1.0;
+            }
+        } else {
+            self.sum += g.ln();
+        }
     }
+
+    fn ln(&self) -> f64 {
+        self.sum + self.prod.ln()
+    }
+}
+
+/// Symmetric 3x3 in the forms `(P, S_{k-1}, S_k)`: `[PP, PS0, PS1, S0S0, S0S1, S1S1]`.
+type Sym3 = [f64; 6];
+
+/// `r = ((D_k / S_k - D_{k-1} / S_{k-1}) / P) / lim` from the scaled differences `dl0 =
+/// D_{k-1} / lim`, `dl1 = D_k / lim` and the inverses of the forms; with its gradient and
+/// second derivative in the forms (`S0S1` is zero).
+#[inline]
+fn accel_form(dl0: f64, dl1: f64, ip: f64, i0: f64, i1: f64) -> (f64, [f64; 3], Sym3) {
+    let u0 = dl0 * i0;
+    let u1 = dl1 * i1;
+    let r = (u1 - u0) * ip;
+    let rp = -r * ip;
+    let rs0 = u0 * i0 * ip;
+    let rs1 = -u1 * i1 * ip;
+    (
+        r,
+        [rp, rs0, rs1],
+        [
+            -2.0 * rp * ip,
+            -rs0 * ip,
+            -rs1 * ip,
+            -2.0 * rs0 * i0,
+            0.0,
+            -2.0 * rs1 * i1,
+        ],
+    )
+}
+
+/// `h += w1 * g g^T + w2 * hr` on the symmetric 3x3.
+#[inline]
+fn accumulate(h: &mut Sym3, w1: f64, g: &[f64; 3], w2: f64, hr: &Sym3) {
+    h[0] += w1 * g[0] * g[0] + w2 * hr[0];
+    h[1] += w1 * g[0] * g[1] + w2 * hr[1];
+    h[2] += w1 * g[0] * g[2] + w2 * hr[2];
+    h[3] += w1 * g[1] * g[1] + w2 * hr[3];
+    h[4] += w1 * g[1] * g[2] + w2 * hr[4];
+    h[5] += w1 * g[2] * g[2] + w2 * hr[5];
 }
 
 impl<'a> Barrier<'a> {
@@ -159,11 +197,20 @@ impl<'a> Barrier<'a> {
             .map(|i| (3..=big_n).contains(&i) && !frozen.get(i).copied().unwrap_or(false))
             .collect();
         terms += free.iter().filter(|&&f| f).count();
+        let mut dl = vec![0.0; (big_n + 1) * d];
+        for k in 1..=big_n {
+            for a in 0..d {
+                let lim = match limits.norm {
+                    Norm::Axis => limits.alim[a],
+                    Norm::Euclidean => limits.alim[0],
+                };
+                dl[k * d + a] = (x[k * d + a] - x[(k - 1) * d + a]) / lim;
+            }
+        }
+        let mut accel = vec![false; big_n + 1];
         for k in 2..=big_n {
-            let active = (0..d).any(|a| {
-                x[k * d + a] != x[(k - 1) * d + a] || x[(k - 1) * d + a] != x[(k - 2) * d + a]
-            });
-            if active {
+            accel[k] = (0..d).any(|a| dl[k * d + a] != 0.0 || dl[(k - 1) * d + a] != 0.0);
+            if accel[k] {
                 terms += match limits.norm {
                     Norm::Axis => 2 * d,
                     Norm::Euclidean => 1,
@@ -171,13 +218,14 @@ impl<'a> Barrier<'a> {
             }
         }
         Barrier {
-            x,
             d,
             big_n,
             limits,
             eta,
             vel,
             free,
+            dl,
+            accel,
             terms,
         }
     }
@@ -190,23 +238,24 @@ impl<'a> Barrier<'a> {
         &self,
         k: usize,
         g: [f64; 3],
-        hm: [[f64; 3]; 3],
+        hm: &Sym3,
         grad: &mut [f64],
         hess: &mut SymBanded,
     ) {
         let gsum = g[0] + g[1] + g[2];
         let gw = [g[1], gsum, gsum, g[2]];
+        // Row sums of the full symmetric matrix [[PP, PS0, PS1], [PS0, S0S0, S0S1], [PS1, S0S1, S1S1]].
         let rs = [
-            hm[0][0] + hm[0][1] + hm[0][2],
-            hm[1][0] + hm[1][1] + hm[1][2],
-            hm[2][0] + hm[2][1] + hm[2][2],
+            hm[0] + hm[1] + hm[2],
+            hm[1] + hm[3] + hm[4],
+            hm[2] + hm[4] + hm[5],
         ];
         let tot = rs[0] + rs[1] + rs[2];
         let hw = [
-            [hm[1][1], rs[1], rs[1], hm[1][2]],
+            [hm[3], rs[1], rs[1], hm[4]],
             [rs[1], tot, tot, rs[2]],
             [rs[1], tot, tot, rs[2]],
-            [hm[1][2], rs[2], rs[2], hm[2][2]],
+            [hm[4], rs[2], rs[2], hm[5]],
         ];
         for w in 0..4 {
             let iw = k - 1 + w;
@@ -223,31 +272,89 @@ impl<'a> Barrier<'a> {
         }
     }
 
-    /// The barrier part `-sum log g(h)` of `phi` (`+inf` outside the strict interior); with
-    /// `deriv` instead the gradient and Hessian of `phi = tau sum h + barrier` (rows of fixed
-    /// intervals left zero), and the value returned is 0 (or `+inf`). Keeping `tau sum h` out of
-    /// the value lets the line search difference it exactly at any `tau`.
-    fn eval(&self, h: &[f64], tau: f64, mut deriv: Option<(&mut [f64], &mut SymBanded)>) -> f64 {
-        let (d, big_n, x) = (self.d, self.big_n, self.x);
-        if let Some((grad, hess)) = deriv.as_mut() {
-            grad.iter_mut().for_each(|v| *v = 0.0);
-            hess.clear();
+    /// The barrier part `-sum log g(h)` of `phi` (`+inf` outside the strict interior). Keeping
+    /// `tau sum h` out of the value lets the line search difference it exactly at any `tau`.
+    fn value(&self, h: &[f64]) -> f64 {
+        let (d, big_n) = (self.d, self.big_n);
+        let mut logs = LogSum::new();
+        for i in 3..=big_n {
+            if self.free[i] {
+                let g = h[i] - self.eta;
+                if !(g > 0.0) {
+                    return f64::INFINITY;
+                }
+                logs.push(g);
+            }
         }
-        let mut value = 0.0;
+        for k in 1..=big_n {
+            let c = self.vel[k];
+            if c != 0.0 {
+                let g = h[k] + h[k + 1] + h[k + 2] - c;
+                if !(g > 0.0) {
+                    return f64::INFINITY;
+                }
+                logs.push(g);
+            }
+        }
+        for k in 2..=big_n {
+            if !self.accel[k] {
+                continue;
+            }
+            let ip = 1.0 / (h[k] + h[k + 1]);
+            let i0 = 1.0 / (h[k - 1] + h[k] + h[k + 1]);
+            let i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
+            let (r0, r1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
+            match self.limits.norm {
+                Norm::Axis => {
+                    // -ln(1 - r) - ln(1 + r) = -ln(1 - r^2) per axis.
+                    for a in 0..d {
+                        let r = (r1[a] * i1 - r0[a] * i0) * ip;
+                        let q = 1.0 - r * r;
+                        if !(q > 0.0) {
+                            return f64::INFINITY;
+                        }
+                        logs.push(q);
+                    }
+                }
+                Norm::Euclidean => {
+                    let mut sum_sq = 0.0;
+                    for a in 0..d {
+                        let r = (r1[a] * i1 - r0[a] * i0) * ip;
+                        sum_sq += r * r;
+                    }
+                    let q = 1.0 - sum_sq;
+                    if !(q > 0.0) {
+                        return f64::INFINITY;
+                    }
+                    logs.push(q);
+                }
+            }
+        }
+        let v = -logs.ln();
+        if v.is_nan() {
+            f64::INFINITY
+        } else {
+            v
+        }
+    }
+
+    /// Gradient and Hessian of `phi = tau sum h + barrier` at a strictly feasible `h` (rows of
+    /// fixed intervals left zero). Returns `false` if `h` is not strictly feasible.
+    fn derivs(&self, h: &[f64], tau: f64, grad: &mut [f64], hess: &mut SymBanded) -> bool {
+        let (d, big_n) = (self.d, self.big_n);
+        grad.iter_mut().for_each(|v| *v = 0.0);
+        hess.clear();
         for i in 3..=big_n {
             if !self.free[i] {
                 continue;
             }
             let g = h[i] - self.eta;
             if !(g > 0.0) {
-                return f64::INFINITY;
+                return false;
             }
-            if let Some((grad, hess)) = deriv.as_mut() {
-                grad[i] += tau - 1.0 / g;
-                hess.add(i, i, 1.0 / (g * g));
-            } else {
-                value -= g.ln();
-            }
+            let ig = 1.0 / g;
+            grad[i] += tau - ig;
+            hess.add(i, i, ig * ig);
         }
         for k in 1..=big_n {
             let c = self.vel[k];
@@ -256,122 +363,86 @@ impl<'a> Barrier<'a> {
             }
             let g = h[k] + h[k + 1] + h[k + 2] - c;
             if !(g > 0.0) {
-                return f64::INFINITY;
+                return false;
             }
-            if deriv.is_none() {
-                value -= g.ln();
-            }
-            if let Some((grad, hess)) = deriv.as_mut() {
-                let (g1, g2) = (-1.0 / g, 1.0 / (g * g));
-                for a in k..k + 3 {
-                    if !self.free[a] {
-                        continue;
-                    }
-                    grad[a] += g1;
-                    for b in k..=a {
-                        if self.free[b] {
-                            hess.add(a, b, g2);
-                        }
+            let ig = 1.0 / g;
+            let g2 = ig * ig;
+            for a in k..k + 3 {
+                if !self.free[a] {
+                    continue;
+                }
+                grad[a] -= ig;
+                for b in k..=a {
+                    if self.free[b] {
+                        hess.add(a, b, g2);
                     }
                 }
             }
         }
         for k in 2..=big_n {
-            let p = h[k] + h[k + 1];
-            let s0 = h[k - 1] + h[k] + h[k + 1];
-            let s1 = h[k] + h[k + 1] + h[k + 2];
-            let (x0, x1, x2) = (
-                &x[(k - 2) * d..(k - 1) * d],
-                &x[(k - 1) * d..k * d],
-                &x[k * d..(k + 1) * d],
-            );
+            if !self.accel[k] {
+                continue;
+            }
+            let ip = 1.0 / (h[k] + h[k + 1]);
+            let i0 = 1.0 / (h[k - 1] + h[k] + h[k + 1]);
+            let i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
+            let (r0, r1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
             let mut g = [0.0; 3];
-            let mut hm = [[0.0; 3]; 3];
-            let mut any = false;
+            let mut hm: Sym3 = [0.0; 6];
             match self.limits.norm {
                 Norm::Axis => {
-                    // -sum ln(1 - r_a^2) as one logarithm of the product (value pass only).
-                    let mut prod = 1.0;
                     for a in 0..d {
-                        let (d0, d1) = (x1[a] - x0[a], x2[a] - x1[a]);
-                        if d0 == 0.0 && d1 == 0.0 {
+                        if r0[a] == 0.0 && r1[a] == 0.0 {
                             continue;
                         }
-                        any = true;
-                        let f = accel_derivs(d0, d1, p, s0, s1, self.limits.alim[a]);
-                        let (lo, hi) = (1.0 + f.r, 1.0 - f.r);
-                        if !(lo > 0.0 && hi > 0.0) {
-                            return f64::INFINITY;
+                        let (r, rg, rh) = accel_form(r0[a], r1[a], ip, i0, i1);
+                        let q = 1.0 - r * r;
+                        if !(q > 0.0) {
+                            return false;
                         }
-                        prod *= lo * hi;
-                        if deriv.is_some() {
-                            let d1p = 1.0 / hi - 1.0 / lo;
-                            let d2p = 1.0 / (hi * hi) + 1.0 / (lo * lo);
-                            let fh = f.hess();
-                            for u in 0..3 {
-                                g[u] += d1p * f.g[u];
-                                for v in 0..3 {
-                                    hm[u][v] += d2p * f.g[u] * f.g[v] + d1p * fh[u][v];
-                                }
-                            }
+                        let iq = 1.0 / q;
+                        let d1p = 2.0 * r * iq; // d/dr of -ln(1 - r^2)
+                        let d2p = 2.0 * (1.0 + r * r) * iq * iq;
+                        for u in 0..3 {
+                            g[u] += d1p * rg[u];
                         }
-                    }
-                    if deriv.is_none() && any {
-                        value -= prod.ln();
+                        accumulate(&mut hm, d2p, &rg, d1p, &rh);
                     }
                 }
                 Norm::Euclidean => {
-                    // q = 1 - sum r_a^2; psi = -ln q.
+                    // psi = -ln q, q = 1 - sum r_a^2.
                     let mut sum_sq = 0.0;
-                    let mut rg = [0.0; 3]; // sum r grad r
-                    let mut rh = [[0.0; 3]; 3]; // sum (grad r grad r^T + r hess r)
+                    let mut rsum = [0.0; 3]; // sum r grad r
+                    let mut rh2: Sym3 = [0.0; 6]; // sum (grad r grad r^T + r hess r)
                     for a in 0..d {
-                        let (d0, d1) = (x1[a] - x0[a], x2[a] - x1[a]);
-                        if d0 == 0.0 && d1 == 0.0 {
+                        if r0[a] == 0.0 && r1[a] == 0.0 {
                             continue;
                         }
-                        any = true;
-                        let f = accel_derivs(d0, d1, p, s0, s1, self.limits.alim[0]);
-                        sum_sq += f.r * f.r;
-                        if deriv.is_some() {
-                            let fh = f.hess();
-                            for u in 0..3 {
-                                rg[u] += f.r * f.g[u];
-                                for v in 0..3 {
-                                    rh[u][v] += f.g[u] * f.g[v] + f.r * fh[u][v];
-                                }
-                            }
+                        let (r, rg, rh) = accel_form(r0[a], r1[a], ip, i0, i1);
+                        sum_sq += r * r;
+                        for u in 0..3 {
+                            rsum[u] += r * rg[u];
                         }
+                        accumulate(&mut rh2, 1.0, &rg, r, &rh);
                     }
-                    if any {
-                        let q = 1.0 - sum_sq;
-                        if !(q > 0.0) {
-                            return f64::INFINITY;
-                        }
-                        if deriv.is_none() {
-                            value -= q.ln();
-                        } else {
-                            for u in 0..3 {
-                                g[u] = 2.0 * rg[u] / q;
-                                for v in 0..3 {
-                                    hm[u][v] = 2.0 * rh[u][v] / q + 4.0 * rg[u] * rg[v] / (q * q);
-                                }
-                            }
-                        }
+                    let q = 1.0 - sum_sq;
+                    if !(q > 0.0) {
+                        return false;
+                    }
+                    let iq = 1.0 / q;
+                    for u in 0..3 {
+                        g[u] = 2.0 * rsum[u] * iq;
+                    }
+                    let zero: Sym3 = [0.0; 6];
+                    accumulate(&mut hm, 4.0 * iq * iq, &rsum, 0.0, &zero);
+                    for (e, v) in hm.iter_mut().zip(rh2) {
+                        *e += 2.0 * v * iq;
                     }
                 }
             }
-            if any {
-                if let Some((grad, hess)) = deriv.as_mut() {
-                    self.add_accel_window(k, g, hm, grad, hess);
-                }
-            }
+            self.add_accel_window(k, g, &hm, grad, hess);
         }
-        if value.is_nan() {
-            f64::INFINITY
-        } else {
-            value
-        }
+        true
     }
 }
 
@@ -412,13 +483,14 @@ pub fn optimize_intervals(
         let mut trial = h.clone();
         // The first weight puts the barrier's gap at INITIAL_GAP of the duration.
         let mut tau = m / (duration0 * INITIAL_GAP);
-        let mut value = bar.eval(&h, 0.0, None);
+        let mut value = bar.value(&h);
         out.evaluations += 1;
         if !value.is_finite() {
             return out;
         }
         let mut stalled = false;
         let mut last_delta = 0.0;
+        let mut first_after_growth = false;
         'outer: loop {
             // Centring: Newton steps on phi_tau until the decrement is small (or, inexactly, after
             // MAX_CENTRING steps: a nearly flat direction can make Newton's progress linear).
@@ -426,7 +498,7 @@ pub fn optimize_intervals(
                 if out.newton_steps >= opts.max_newton {
                     break 'outer;
                 }
-                if !bar.eval(&h, tau, Some((&mut grad, &mut hess))).is_finite() {
+                if !bar.derivs(&h, tau, &mut grad, &mut hess) {
                     break 'outer;
                 }
                 out.evaluations += 1;
@@ -445,13 +517,21 @@ pub fn optimize_intervals(
                     break;
                 }
                 let dir_sum: f64 = (0..n).filter(|&i| bar.free[i]).map(|i| dir[i]).sum();
-                let mut alpha = 1.0;
+                // After `tau` grew, the Newton step from the old centre is `TAU_GROWTH` times the
+                // tangent of the central path in `mu = 1 / tau`, which predicts the new centre far
+                // better: start the line search there.
+                let mut alpha = if first_after_growth {
+                    1.0 / TAU_GROWTH
+                } else {
+                    1.0
+                };
+                first_after_growth = false;
                 let mut accepted = false;
                 for _ in 0..60 {
                     for i in 0..n {
                         trial[i] = h[i] + alpha * dir[i];
                     }
-                    let v = bar.eval(&trial, tau, None);
+                    let v = bar.value(&trial);
                     out.evaluations += 1;
                     if tau * alpha * dir_sum + (v - value) <= ARMIJO * alpha * slope {
                         std::mem::swap(&mut h, &mut trial);
@@ -481,6 +561,7 @@ pub fn optimize_intervals(
                 break;
             }
             tau *= TAU_GROWTH;
+            first_after_growth = true;
         }
         h
     };
@@ -561,14 +642,14 @@ mod tests {
             let tau = 3.0;
             let mut grad = vec![0.0; n];
             let mut hess = SymBanded::zeros(n, 3);
-            assert!(bar.eval(&h, tau, Some((&mut grad, &mut hess))).is_finite());
+            assert!(bar.derivs(&h, tau, &mut grad, &mut hess));
             for i in 3..n - 3 {
                 let step = 1e-6 * h[i];
                 let mut hp = h.clone();
                 let mut hm = h.clone();
                 hp[i] += step;
                 hm[i] -= step;
-                let fd = tau + (bar.eval(&hp, tau, None) - bar.eval(&hm, tau, None)) / (2.0 * step);
+                let fd = tau + (bar.value(&hp) - bar.value(&hm)) / (2.0 * step);
                 assert!(
                     (fd - grad[i]).abs() <= 1e-5 * grad[i].abs().max(1.0),
                     "{norm:?} grad[{i}] = {} fd {fd}",
@@ -577,8 +658,8 @@ mod tests {
                 let mut gp = vec![0.0; n];
                 let mut gm = vec![0.0; n];
                 let mut scratch = SymBanded::zeros(n, 3);
-                bar.eval(&hp, tau, Some((&mut gp, &mut scratch)));
-                bar.eval(&hm, tau, Some((&mut gm, &mut scratch)));
+                bar.derivs(&hp, tau, &mut gp, &mut scratch);
+                bar.derivs(&hm, tau, &mut gm, &mut scratch);
                 for j in 3..n - 3 {
                     let fd2 = (gp[j] - gm[j]) / (2.0 * step);
                     let an = hess.get(i, j);
