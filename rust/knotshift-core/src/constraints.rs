@@ -8,6 +8,10 @@
 //! intervals between; the NumPy reference sums in the same order, so both agree bit for bit.
 //!
 //! Every constraint is reported as a *ratio* value / bound: feasible means `ratio <= 1`.
+//!
+//! An optional jerk bound `J` (beyond the paper): the cubic's jerk is constant on each span,
+//! `x'''(t) = 6 x^(3)_k` on `[t_k, t_{k+1}]` with `x^(3)_k = (x^(2)_k - x^(2)_{k-1}) / h_k`
+//! (`k = 3..=N`), so `6 |x^(3)_k| <= J` is exact, like (7).
 
 use crate::error::{KnotshiftError, Result};
 use std::str::FromStr;
@@ -103,6 +107,8 @@ pub struct Limits {
     pub vlim: Vec<f64>,
     /// `A_i / 6`.
     pub alim: Vec<f64>,
+    /// `J_i / 6` when a jerk bound is given.
+    pub jlim: Option<Vec<f64>>,
 }
 
 /// Smallest and largest bound accepted: `V / 3`, `A / 6` and their products with knot
@@ -175,7 +181,33 @@ impl Limits {
             norm,
             vlim: v.iter().map(|x| x / 3.0).collect(),
             alim: a.iter().map(|x| x / 6.0).collect(),
+            jlim: None,
         })
+    }
+
+    /// [`Limits::new`] with an optional jerk bound `jmax` (same shape rules).
+    pub fn with_jerk(
+        vmax: &[f64],
+        amax: &[f64],
+        jmax: Option<&[f64]>,
+        norm: Norm,
+        dim: usize,
+    ) -> Result<Self> {
+        let mut l = Limits::new(vmax, amax, norm, dim)?;
+        if let Some(j) = jmax {
+            let j = check_bound("jmax", j, norm, dim)?;
+            l.jlim = Some(j.iter().map(|x| x / 6.0).collect());
+        }
+        Ok(l)
+    }
+
+    /// `6 |x^(3)| / J` (0 without a jerk bound).
+    #[inline]
+    pub fn jerk_ratio(&self, x3: &[f64]) -> f64 {
+        match &self.jlim {
+            Some(j) => norm_ratio(x3, j, self.norm),
+            None => 0.0,
+        }
     }
 
     /// The same limits times `factor` (elementwise).
@@ -184,6 +216,10 @@ impl Limits {
             norm: self.norm,
             vlim: self.vlim.iter().map(|v| v * factor).collect(),
             alim: self.alim.iter().map(|a| a * factor).collect(),
+            jlim: self
+                .jlim
+                .as_ref()
+                .map(|j| j.iter().map(|v| v * factor).collect()),
         }
     }
 
@@ -254,9 +290,80 @@ pub fn second_derivative_point(
 }
 
 /// Largest velocity ratio over `k = 1..=N` and acceleration ratio over `k = 2..=N` of the whole
-/// spline (`n = N + 1` rows in `x`). Returns `(velocity, acceleration)`.
+/// spline (`n = N + 1` rows in `x`), the jerk ratio over `k = 3..=N` folded into the second
+/// (with a jerk bound). Returns `(velocity, acceleration or jerk)`.
 pub fn all_ratios(x: &[f64], h: &[f64], d: usize, limits: &Limits) -> (f64, f64) {
-    ratios_between(x, h, d, limits, 1, x.len() / d - 1)
+    let big_n = x.len() / d - 1;
+    let (rv, ra) = ratios_between(x, h, d, limits, 1, big_n);
+    (rv, ra.max(jerk_ratio_between(x, h, d, limits, 3, big_n)))
+}
+
+/// Largest jerk ratio `6 |x^(3)_k| / J` for `k = lo..=hi` (clipped to `3..=N`); 0 without a jerk
+/// bound.
+pub fn jerk_ratio_between(
+    x: &[f64],
+    h: &[f64],
+    d: usize,
+    limits: &Limits,
+    lo: usize,
+    hi: usize,
+) -> f64 {
+    if limits.jlim.is_none() {
+        return 0.0;
+    }
+    let mut work = vec![0.0; 5 * d];
+    jerk_ratio_in(x, h, d, limits, lo, hi, &mut work)
+}
+
+/// [`jerk_ratio_between`] with caller-provided scratch (`5 d` entries): no allocation.
+pub fn jerk_ratio_in(
+    x: &[f64],
+    h: &[f64],
+    d: usize,
+    limits: &Limits,
+    lo: usize,
+    hi: usize,
+    work: &mut [f64],
+) -> f64 {
+    if limits.jlim.is_none() {
+        return 0.0;
+    }
+    let big_n = x.len() / d - 1;
+    let (lo, hi) = (lo.max(3), hi.min(big_n));
+    if lo > hi {
+        return 0.0;
+    }
+    let (x1a, rest) = work.split_at_mut(d);
+    let (x1b, rest) = rest.split_at_mut(d);
+    let (x2p, rest) = rest.split_at_mut(d);
+    let (x2, x3) = rest.split_at_mut(d);
+    let x3 = &mut x3[..d];
+    // x^(2)_{lo-1} from x^(1)_{lo-2}, x^(1)_{lo-1}.
+    first_derivative_point(x, h, d, lo - 2, x1a);
+    first_derivative_point(x, h, d, lo - 1, x1b);
+    second_derivative_point(x1a, x1b, h, lo - 1, x2p);
+    let mut m = 0.0f64;
+    let (mut x1a, mut x1b, mut x2p, mut x2) = (x1a, x1b, x2p, x2);
+    for k in lo..=hi {
+        std::mem::swap(&mut x1a, &mut x1b);
+        first_derivative_point(x, h, d, k, x1b);
+        second_derivative_point(x1a, x1b, h, k, x2);
+        third_derivative_point(x2p, x2, h, k, x3);
+        let r = limits.jerk_ratio(x3);
+        if r > m || r.is_nan() {
+            m = if r.is_nan() { f64::INFINITY } else { r };
+        }
+        std::mem::swap(&mut x2p, &mut x2);
+    }
+    m
+}
+
+/// `x^(3)_k = (x^(2)_k - x^(2)_{k-1}) / h_k`, written into `out`.
+#[inline]
+pub fn third_derivative_point(x2_prev: &[f64], x2_k: &[f64], h: &[f64], k: usize, out: &mut [f64]) {
+    for i in 0..out.len() {
+        out[i] = (x2_k[i] - x2_prev[i]) / h[k];
+    }
 }
 
 /// Largest velocity ratio of `x^(1)_k` and acceleration ratio of `x^(2)_k` for

@@ -154,6 +154,13 @@ impl OnlinePlanner {
             return Err(KnotshiftError::parameter("dim", 0, "must be at least 1"));
         }
         opts.plan.validate()?;
+        if opts.plan.jmax.is_some() {
+            return Err(KnotshiftError::parameter(
+                "jmax",
+                "(given)",
+                "the online planner does not take a jerk bound yet; plan offline with jmax",
+            ));
+        }
         let limits = Limits::new(vmax, amax, norm, dim)?;
         if !(opts.horizon.is_finite() && opts.horizon > 0.0) {
             return Err(KnotshiftError::parameter(

@@ -99,6 +99,11 @@ struct Barrier<'a> {
     dl: Vec<f64>,
     /// Per `k = 2..=N`: the acceleration point moves at all (`D_{k-1}` or `D_k` nonzero).
     accel: Vec<bool>,
+    /// With a jerk bound, `(J/6) / (A/6)` per axis (one for the Euclidean bound): the jerk
+    /// constraint in the units of `r` is `|r_k - r_{k-1}| <= beta h_k`.
+    beta: Option<Vec<f64>>,
+    /// Per `k = 3..=N`: the jerk constraint is not identically satisfied.
+    jerk: Vec<bool>,
     /// Number of barrier terms `m`.
     terms: usize,
 }
@@ -176,7 +181,64 @@ fn accumulate(h: &mut Sym3, w1: f64, g: &[f64; 3], w2: f64, hr: &Sym3) {
     h[5] += w1 * g[2] * g[2] + w2 * hr[5];
 }
 
+/// Gradient (5) and Hessian (5x5, full) of `r_k` (`offset = 1`) or `r_{k-1}` (`offset = 0`) in
+/// the window `h_{k-2}..h_{k+2}` ([`window4`] shifted by `offset`).
+#[inline]
+fn window5(rg: &[f64; 3], rh: &Sym3, offset: usize) -> ([f64; 5], [[f64; 5]; 5]) {
+    let (gw, hw4) = window4(rg, rh);
+    let mut g = [0.0; 5];
+    let mut h = [[0.0; 5]; 5];
+    for w in 0..4 {
+        g[w + offset] = gw[w];
+        for v in 0..4 {
+            h[w + offset][v + offset] = hw4[w][v];
+        }
+    }
+    (g, h)
+}
+
+/// Form-space gradient and Hessian of an acceleration point mapped to its four intervals
+/// `h_{k-1}..h_{k+2}` (`P = {k, k+1}`, `S_{k-1} = {k-1, k, k+1}`, `S_k = {k, k+1, k+2}`).
+#[inline]
+fn window4(g: &[f64; 3], hm: &Sym3) -> ([f64; 4], [[f64; 4]; 4]) {
+    let gsum = g[0] + g[1] + g[2];
+    // Row sums of the full symmetric [[PP, PS0, PS1], [PS0, S0S0, S0S1], [PS1, S0S1, S1S1]].
+    let rs = [
+        hm[0] + hm[1] + hm[2],
+        hm[1] + hm[3] + hm[4],
+        hm[2] + hm[4] + hm[5],
+    ];
+    let tot = rs[0] + rs[1] + rs[2];
+    (
+        [g[1], gsum, gsum, g[2]],
+        [
+            [hm[3], rs[1], rs[1], hm[4]],
+            [rs[1], tot, tot, rs[2]],
+            [rs[1], tot, tot, rs[2]],
+            [hm[4], rs[2], rs[2], hm[5]],
+        ],
+    )
+}
+
 impl<'a> Barrier<'a> {
+    /// The inverses `(1/P_k, 1/S_{k-1}, 1/S_k)` of acceleration point `k`'s forms.
+    #[inline]
+    fn inv_forms(h: &[f64], k: usize) -> (f64, f64, f64) {
+        (
+            1.0 / (h[k] + h[k + 1]),
+            1.0 / (h[k - 1] + h[k] + h[k + 1]),
+            1.0 / (h[k] + h[k + 1] + h[k + 2]),
+        )
+    }
+
+    /// `r_{k,a}` (acceleration over its bound, signed).
+    #[inline]
+    fn r(&self, h: &[f64], k: usize, a: usize) -> f64 {
+        let d = self.d;
+        let (ip, i0, i1) = Self::inv_forms(h, k);
+        (self.dl[k * d + a] * i1 - self.dl[(k - 1) * d + a] * i0) * ip
+    }
+
     fn new(state: &'a KnotState, limits: &'a Limits, eta: f64, frozen: &[bool]) -> Self {
         let d = state.d;
         let big_n = state.big_n();
@@ -217,6 +279,24 @@ impl<'a> Barrier<'a> {
                 };
             }
         }
+        let beta = limits.jlim.as_ref().map(|j| {
+            j.iter()
+                .zip(&limits.alim)
+                .map(|(j, a)| j / a)
+                .collect::<Vec<f64>>()
+        });
+        let mut jerk = vec![false; big_n + 1];
+        if beta.is_some() {
+            for k in 3..=big_n {
+                jerk[k] = accel[k] || accel[k - 1];
+                if jerk[k] {
+                    terms += match limits.norm {
+                        Norm::Axis => 2 * d,
+                        Norm::Euclidean => 1,
+                    };
+                }
+            }
+        }
         Barrier {
             d,
             big_n,
@@ -226,6 +306,8 @@ impl<'a> Barrier<'a> {
             free,
             dl,
             accel,
+            beta,
+            jerk,
             terms,
         }
     }
@@ -242,21 +324,7 @@ impl<'a> Barrier<'a> {
         grad: &mut [f64],
         hess: &mut SymBanded,
     ) {
-        let gsum = g[0] + g[1] + g[2];
-        let gw = [g[1], gsum, gsum, g[2]];
-        // Row sums of the full symmetric matrix [[PP, PS0, PS1], [PS0, S0S0, S0S1], [PS1, S0S1, S1S1]].
-        let rs = [
-            hm[0] + hm[1] + hm[2],
-            hm[1] + hm[3] + hm[4],
-            hm[2] + hm[4] + hm[5],
-        ];
-        let tot = rs[0] + rs[1] + rs[2];
-        let hw = [
-            [hm[3], rs[1], rs[1], hm[4]],
-            [rs[1], tot, tot, rs[2]],
-            [rs[1], tot, tot, rs[2]],
-            [hm[4], rs[2], rs[2], hm[5]],
-        ];
+        let (gw, hw) = window4(&g, hm);
         for w in 0..4 {
             let iw = k - 1 + w;
             if !self.free[iw] {
@@ -327,6 +395,39 @@ impl<'a> Barrier<'a> {
                         return f64::INFINITY;
                     }
                     logs.push(q);
+                }
+            }
+        }
+        if let Some(beta) = &self.beta {
+            for k in 3..=big_n {
+                if !self.jerk[k] {
+                    continue;
+                }
+                match self.limits.norm {
+                    Norm::Axis => {
+                        for a in 0..d {
+                            let w = beta[a] * h[k];
+                            let dr = self.r(h, k, a) - self.r(h, k - 1, a);
+                            let q = (w - dr) * (w + dr);
+                            if !(q > 0.0 && w > dr.abs()) {
+                                return f64::INFINITY;
+                            }
+                            logs.push(q);
+                        }
+                    }
+                    Norm::Euclidean => {
+                        let w = beta[0] * h[k];
+                        let mut s = 0.0;
+                        for a in 0..d {
+                            let dr = self.r(h, k, a) - self.r(h, k - 1, a);
+                            s += dr * dr;
+                        }
+                        let q = w * w - s;
+                        if !(q > 0.0) {
+                            return f64::INFINITY;
+                        }
+                        logs.push(q);
+                    }
                 }
             }
         }
@@ -442,6 +543,125 @@ impl<'a> Barrier<'a> {
             }
             self.add_accel_window(k, g, &hm, grad, hess);
         }
+        if let Some(beta) = &self.beta {
+            for k in 3..=big_n {
+                if self.jerk[k] && !self.add_jerk(h, k, beta, grad, hess) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Adds the barrier of the jerk constraint on span `k` (window `h_{k-2}..h_{k+2}`):
+    /// `-ln(w^2 - dr^2)` per axis (or `-ln(w^2 - |dr|^2)`), `w = beta h_k`, `dr = r_k - r_{k-1}`.
+    fn add_jerk(
+        &self,
+        h: &[f64],
+        k: usize,
+        beta: &[f64],
+        grad: &mut [f64],
+        hess: &mut SymBanded,
+    ) -> bool {
+        let d = self.d;
+        let (ip1, i01, i11) = Self::inv_forms(h, k);
+        let (ip0, i00, i10) = Self::inv_forms(h, k - 1);
+        // sum over terms of grad and Hessian of -ln q in the window.
+        let mut g = [0.0; 5];
+        let mut hw = [[0.0; 5]; 5];
+        // Euclidean accumulators: sum dr grad dr, sum (grad dr grad dr^T + dr hess dr).
+        let mut eg = [0.0; 5];
+        let mut eh = [[0.0; 5]; 5];
+        let mut esum = 0.0;
+        for a in 0..d {
+            let (r1, rg1, rh1) =
+                accel_form(self.dl[(k - 1) * d + a], self.dl[k * d + a], ip1, i01, i11);
+            let (r0, rg0, rh0) = accel_form(
+                self.dl[(k - 2) * d + a],
+                self.dl[(k - 1) * d + a],
+                ip0,
+                i00,
+                i10,
+            );
+            let (g1, h1) = window5(&rg1, &rh1, 1);
+            let (g0, h0) = window5(&rg0, &rh0, 0);
+            let dr = r1 - r0;
+            let mut gd = [0.0; 5];
+            for w in 0..5 {
+                gd[w] = g1[w] - g0[w];
+            }
+            match self.limits.norm {
+                Norm::Axis => {
+                    let w = beta[a] * h[k];
+                    let q = (w - dr) * (w + dr);
+                    if !(q > 0.0 && w > dr.abs()) {
+                        return false;
+                    }
+                    let iq = 1.0 / q;
+                    // grad q = 2 w beta e2 - 2 dr gd; hess q = 2 beta^2 e2 e2^T - 2 gd gd^T - 2 dr hd.
+                    let mut gq = [0.0; 5];
+                    for w5 in 0..5 {
+                        gq[w5] = -2.0 * dr * gd[w5];
+                    }
+                    gq[2] += 2.0 * w * beta[a];
+                    for u in 0..5 {
+                        g[u] -= gq[u] * iq;
+                        for v in 0..5 {
+                            let mut hq = -2.0 * gd[u] * gd[v] - 2.0 * dr * (h1[u][v] - h0[u][v]);
+                            if u == 2 && v == 2 {
+                                hq += 2.0 * beta[a] * beta[a];
+                            }
+                            hw[u][v] += -hq * iq + gq[u] * gq[v] * iq * iq;
+                        }
+                    }
+                }
+                Norm::Euclidean => {
+                    esum += dr * dr;
+                    for u in 0..5 {
+                        eg[u] += dr * gd[u];
+                        for v in 0..5 {
+                            eh[u][v] += gd[u] * gd[v] + dr * (h1[u][v] - h0[u][v]);
+                        }
+                    }
+                }
+            }
+        }
+        if self.limits.norm == Norm::Euclidean {
+            let w = beta[0] * h[k];
+            let q = w * w - esum;
+            if !(q > 0.0) {
+                return false;
+            }
+            let iq = 1.0 / q;
+            let mut gq = [0.0; 5];
+            for u in 0..5 {
+                gq[u] = -2.0 * eg[u];
+            }
+            gq[2] += 2.0 * w * beta[0];
+            for u in 0..5 {
+                g[u] = -gq[u] * iq;
+                for v in 0..5 {
+                    let mut hq = -2.0 * eh[u][v];
+                    if u == 2 && v == 2 {
+                        hq += 2.0 * beta[0] * beta[0];
+                    }
+                    hw[u][v] = -hq * iq + gq[u] * gq[v] * iq * iq;
+                }
+            }
+        }
+        for u in 0..5 {
+            let iu = k - 2 + u;
+            if !self.free[iu] {
+                continue;
+            }
+            grad[iu] += g[u];
+            for v in 0..=u {
+                let iv = k - 2 + v;
+                if self.free[iv] {
+                    hess.add(iu, iv, hw[u][v]);
+                }
+            }
+        }
         true
     }
 }
@@ -477,8 +697,9 @@ pub fn optimize_intervals(
         }
         let m = bar.terms as f64;
         let mut grad = vec![0.0; n];
-        let mut hess = SymBanded::zeros(n, 3);
-        let mut factor = SymBanded::zeros(n, 3);
+        let bw = if bar.beta.is_some() { 4 } else { 3 };
+        let mut hess = SymBanded::zeros(n, bw);
+        let mut factor = SymBanded::zeros(n, bw);
         let mut dir = vec![0.0; n];
         let mut trial = h.clone();
         // The first weight puts the barrier's gap at INITIAL_GAP of the duration.
@@ -626,10 +847,16 @@ mod tests {
     /// The analytic gradient and Hessian agree with central finite differences of the barrier.
     #[test]
     fn barrier_derivatives_match_finite_differences() {
-        for norm in [Norm::Axis, Norm::Euclidean] {
+        for (norm, jerk) in [
+            (Norm::Axis, None),
+            (Norm::Euclidean, None),
+            (Norm::Axis, Some(3.0)),
+            (Norm::Euclidean, Some(3.0)),
+        ] {
             let d = 3;
             let pts = paths::random_smooth(12, d, 7);
-            let limits = Limits::new(&[1.0], &[2.0], norm, d).unwrap();
+            let j = jerk.map(|j| vec![j]);
+            let limits = Limits::with_jerk(&[1.0], &[2.0], j.as_deref(), norm, d).unwrap();
             let st = state_for(&pts, d, &limits);
             let frozen = vec![false; st.h.len()];
             let bar = Barrier::new(&st, &limits, 0.005, &frozen);
@@ -641,7 +868,7 @@ mod tests {
                     .collect();
             let tau = 3.0;
             let mut grad = vec![0.0; n];
-            let mut hess = SymBanded::zeros(n, 3);
+            let mut hess = SymBanded::zeros(n, 4);
             assert!(bar.derivs(&h, tau, &mut grad, &mut hess));
             for i in 3..n - 3 {
                 let step = 1e-6 * h[i];
@@ -657,7 +884,7 @@ mod tests {
                 );
                 let mut gp = vec![0.0; n];
                 let mut gm = vec![0.0; n];
-                let mut scratch = SymBanded::zeros(n, 3);
+                let mut scratch = SymBanded::zeros(n, 4);
                 bar.derivs(&hp, tau, &mut gp, &mut scratch);
                 bar.derivs(&hm, tau, &mut gm, &mut scratch);
                 for j in 3..n - 3 {

@@ -16,7 +16,7 @@
 //! would fail there.
 
 use crate::bspline::BSpline;
-use crate::constraints::{all_ratios, Limits, Norm};
+use crate::constraints::{all_ratios, jerk_ratio_between, ratios_between, Limits, Norm};
 use crate::contour::{Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::kinematics::TwoLinkArm;
@@ -69,6 +69,9 @@ pub struct PlanOptions {
     pub max_sweeps: usize,
     /// The algorithm (see [`Method`]).
     pub method: Method,
+    /// Optional jerk bound `J` (per axis or Euclidean, like the other bounds): `|x'''| <= J`
+    /// exactly, on the piecewise constant jerk (see [`crate::constraints`]).
+    pub jmax: Option<Vec<f64>>,
 }
 
 /// How [`plan`] shortens the motion.
@@ -116,6 +119,7 @@ impl Default for PlanOptions {
             tolerance: None,
             max_sweeps: 1000,
             method: Method::default(),
+            jmax: None,
         }
     }
 }
@@ -261,8 +265,10 @@ pub fn initial_intervals(x: &[f64], d: usize, limits: &Limits, eta: f64) -> Resu
     for v in &mut h[3..=big_n] {
         *v = 1.0;
     }
-    let (rv, ra) = all_ratios(x, &h, d, limits);
-    let mut lambda = rv.max(ra.sqrt()).max(eta);
+    // Velocity scales with 1/lambda, acceleration with 1/lambda^2, jerk with 1/lambda^3.
+    let (rv, ra) = ratios_between(x, &h, d, limits, 1, big_n);
+    let rj = jerk_ratio_between(x, &h, d, limits, 3, big_n);
+    let mut lambda = rv.max(ra.sqrt()).max(rj.cbrt()).max(eta);
     for _ in 0..64 {
         if !lambda.is_finite() {
             break;
@@ -286,6 +292,9 @@ pub fn initial_intervals(x: &[f64], d: usize, limits: &Limits, eta: f64) -> Resu
 /// How far left of a changed interval the next sweep must look again (see
 /// [`sweep_to_fixpoint`]).
 pub const SWEEP_REACH: usize = 6;
+/// [`SWEEP_REACH`] with a jerk bound: the jerk on span `k` reads `h_{k-2..=k+2}`, so relaxing
+/// interval `i` reads `h_{i-4..=i+4}`.
+pub const SWEEP_REACH_JERK: usize = 8;
 
 /// What [`sweep_to_fixpoint`] did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -426,7 +435,12 @@ pub fn sweep_blocked(
             out.converged = true;
             break;
         }
-        start = lowest_changed.saturating_sub(SWEEP_REACH).max(first);
+        let reach = if limits.jlim.is_some() {
+            SWEEP_REACH_JERK
+        } else {
+            SWEEP_REACH
+        };
+        start = lowest_changed.saturating_sub(reach).max(first);
     }
     out
 }
@@ -626,7 +640,7 @@ pub fn plan_with_arm(
             format!("has {dim} columns; planning for a two-joint arm needs 2 (phi1, phi2)"),
         ));
     }
-    let limits = Limits::new(vmax, amax, norm, dim)?;
+    let limits = Limits::with_jerk(vmax, amax, opts.jmax.as_deref(), norm, dim)?;
     let (kept, index, merged) = dedupe_points(points, dim)?;
     // The programmed points in the contour's (Cartesian) coordinates.
     let cartesian = match (arm, opts.tolerance) {
@@ -890,5 +904,46 @@ mod tests {
             plan(&pts, 2, &[1.0], &[1.0], Norm::Axis, &bad_eta),
             Err(KnotshiftError::Parameter { arg: "eta", .. })
         ));
+    }
+}
+
+#[cfg(test)]
+mod jerk_tests {
+    use super::*;
+    use crate::paths;
+    use crate::verify::verify;
+
+    /// A jerk bound holds exactly (by the third derivative coefficients), for both methods and
+    /// both norms, and it costs duration against the same plan without it.
+    #[test]
+    fn jerk_bound_holds_and_costs_duration() {
+        for norm in [Norm::Axis, Norm::Euclidean] {
+            for method in [Method::Sweep, Method::InteriorPoint] {
+                let pts = paths::random_smooth(60, 2, 3);
+                let free = PlanOptions {
+                    method,
+                    ..Default::default()
+                };
+                let jerky = PlanOptions {
+                    jmax: Some(vec![2.0]),
+                    ..free.clone()
+                };
+                let a = plan(&pts, 2, &[1.0], &[2.0], norm, &free).unwrap();
+                let b = plan(&pts, 2, &[1.0], &[2.0], norm, &jerky).unwrap();
+                let limits = Limits::with_jerk(&[1.0], &[2.0], Some(&[2.0]), norm, 2).unwrap();
+                let report = verify(&b.spline, &limits, Some(0.005));
+                assert!(report.ok, "{norm:?} {method:?}: {:?}", report.problems);
+                assert!(
+                    report.jerk_ratio > 0.5,
+                    "{norm:?} {method:?}: the bound binds"
+                );
+                let unbounded = verify(&a.spline, &limits, None);
+                assert!(
+                    unbounded.jerk_ratio > 1.0,
+                    "{norm:?} {method:?}: the case needs it"
+                );
+                assert!(b.stats.duration > a.stats.duration);
+            }
+        }
     }
 }

@@ -9,7 +9,9 @@
 //! `x^(2)_k` for `k = j-3..=j+1` and the curve pieces `s = j-3..=j+2` (indices after removal).
 //! Everything else keeps its value under the index shift.
 
-use crate::constraints::{first_derivative_point, second_derivative_point, Limits};
+use crate::constraints::{
+    first_derivative_point, jerk_ratio_between, second_derivative_point, Limits,
+};
 use crate::contour::Contour;
 use crate::shift::KnotState;
 
@@ -69,6 +71,15 @@ pub fn try_remove(
             }
         }
         std::mem::swap(&mut x1_prev, &mut x1);
+    }
+
+    // The jerk on spans k = j-3..=j+2 reads the changed x^(2) and the merged interval; the local
+    // copy holds everything from x^(1)_{a+1} on.
+    if limits.jlim.is_some() {
+        let (lo, hi) = (j.saturating_sub(3).max(3).max(a + 3), (j + 2).min(n_new));
+        if lo <= hi && jerk_ratio_between(&x, &h, d, limits, local(lo), local(hi)) > 1.0 {
+            return false;
+        }
     }
 
     let (s_lo, s_hi) = (j.saturating_sub(3).max(3), (j + 2).min(n_new));

@@ -2,7 +2,7 @@
 //! every later knot, NOTES 3) by one-sided bisection on the constraints it touches (NOTES 4, 7),
 //! solving (13) from the feasible side.
 
-use crate::constraints::{touched_ratio, Limits};
+use crate::constraints::{jerk_ratio_in, touched_ratio, Limits};
 use crate::contour::Contour;
 
 /// Most bisection steps on one interval. Bisection of a double-precision bracket stops on its own
@@ -48,7 +48,7 @@ impl KnotState {
             d,
             origin,
             guarded,
-            work: vec![0.0; 11 * d],
+            work: vec![0.0; 16 * d],
         }
     }
 
@@ -71,7 +71,21 @@ impl KnotState {
         let old = self.h[i];
         self.h[i] = value;
         let big_n = self.big_n();
-        let r = touched_ratio(&self.x, &self.h, self.d, big_n, i, limits, &mut self.work);
+        let mut r = touched_ratio(&self.x, &self.h, self.d, big_n, i, limits, &mut self.work);
+        if limits.jlim.is_some() {
+            // The jerk on spans k = i-2..=i+2 reads h_i (constraints module docs).
+            let lo = i.saturating_sub(2);
+            let work = &mut self.work[11 * self.d..];
+            r = r.max(jerk_ratio_in(
+                &self.x,
+                &self.h,
+                self.d,
+                limits,
+                lo,
+                i + 2,
+                work,
+            ));
+        }
         self.h[i] = old;
         r
     }

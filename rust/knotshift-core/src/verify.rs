@@ -17,6 +17,8 @@ pub struct VerifyReport {
     pub velocity_ratio: f64,
     /// Largest `|x''(t)| / A` over the motion (exact), over axes.
     pub acceleration_ratio: f64,
+    /// Exact `max |x'''| / J` (worst axis); 0 without a jerk bound.
+    pub jerk_ratio: f64,
     /// Largest velocity and acceleration norm at the two ends.
     pub rest_residual: f64,
     /// Shortest interior knot interval.
@@ -89,6 +91,29 @@ pub fn verify(spline: &BSpline, limits: &Limits, eta: Option<f64>) -> VerifyRepo
             f64::NAN
         }
     };
+    // The jerk is constant on each span: exact from the third derivative coefficients.
+    let jerk_ratio = match &limits.jlim {
+        None => 0.0,
+        Some(_) if spline.degree() != 3 => {
+            problems.push("a jerk bound needs a cubic".to_string());
+            f64::NAN
+        }
+        Some(_) => {
+            let x3 = &spline.derivative_control_points()[2];
+            let d = spline.dim();
+            let mut m = 0.0f64;
+            for row in x3.chunks(d) {
+                let r = limits.jerk_ratio(row);
+                if r > m || r.is_nan() {
+                    m = if r.is_nan() { f64::INFINITY } else { r };
+                }
+            }
+            m
+        }
+    };
+    if jerk_ratio.is_nan() || jerk_ratio > 1.0 + VERIFY_SLACK {
+        problems.push(format!("jerk reaches {jerk_ratio:?} of its bound"));
+    }
     if velocity_ratio.is_nan() || velocity_ratio > 1.0 + VERIFY_SLACK {
         problems.push(format!("velocity reaches {velocity_ratio:?} of its bound"));
     }
@@ -111,6 +136,7 @@ pub fn verify(spline: &BSpline, limits: &Limits, eta: Option<f64>) -> VerifyRepo
     VerifyReport {
         velocity_ratio,
         acceleration_ratio,
+        jerk_ratio,
         rest_residual,
         min_interval,
         finite,
