@@ -22,6 +22,7 @@ def plan_many(
     norm: str = "axis",
     max_sweeps: int = 1000,
     method: str = "interior-point",
+    jmax: Any = None,
 ) -> list[Trajectory | _core.KnotshiftError]:
     """Plan many paths in parallel on all cores, with the same bounds and options.
 
@@ -33,7 +34,7 @@ def plan_many(
     ----------
     paths : iterable of array_like, each of shape (M_k, d_k)
         The programmed points of each path (dimensions may differ if the bounds are scalars).
-    vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method
+    vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax
         As for :func:`knotshift.plan`.
 
     Returns
@@ -48,6 +49,7 @@ def plan_many(
     chunks and gather the trajectories.
     """
     norm = as_norm(norm)
+    j = None if jmax is None else as_bound(jmax, "jmax")
     v = as_bound(vmax, "vmax")
     a = as_bound(amax, "amax")
     arrays = []
@@ -70,6 +72,7 @@ def plan_many(
         norm,
         as_count(max_sweeps, "max_sweeps", 1),
         as_method(method),
+        j,
     )
     out: list[Trajectory | _core.KnotshiftError] = []
     it = iter(raw)
@@ -92,6 +95,7 @@ def plan_many(
                 norm=norm,
                 removed_points=removed,
                 merged_points=merged,
+                jmax=None if j is None else _broadcast(j, pts.shape[1], norm),
             )
         )
     return out

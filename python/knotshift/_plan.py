@@ -25,6 +25,7 @@ def plan(
     max_sweeps: int = 1000,
     arm: TwoLinkArm | None = None,
     method: str = "interior-point",
+    jmax: Any = None,
 ) -> Trajectory:
     r"""Plan a rest-to-rest C2 motion through the programmed points (Hoffmann & Sauer 2006).
 
@@ -65,6 +66,20 @@ def plan(
         polyline through ``points`` (measured on 16 samples per changed curve piece).
     norm : {"axis", "euclidean"}, default "axis"
         How the bounds measure a vector.
+    method : {"interior-point", "sweep"}, default "interior-point"
+        ``"sweep"`` is the paper's algorithm as described above. ``"interior-point"`` solves
+        problem (8) in all intervals jointly, minimising :math:`\sum_i h_i` subject to the same
+        constraints (and ``jmax``) by a log-barrier method whose Newton steps are banded
+        solves (every constraint touches at most four consecutive intervals, five with a jerk
+        bound), then runs the sweep from its result so that the bounds hold with equality; it
+        also runs the sweep from the uniform start and keeps the shorter motion, so it is never
+        longer than ``"sweep"``. On the example paths it is 5% to 65% shorter, at several
+        times the planning time (``stats.newton_steps`` counts its steps).
+    jmax : float or array_like, shape (d,), optional
+        Jerk bound (per axis, or a scalar; Euclidean with ``norm="euclidean"``). The jerk of a
+        cubic is constant on each knot span, :math:`\dddot x = 6 x^{(3)}_k` with
+        :math:`x^{(3)}_k = (x^{(2)}_k - x^{(2)}_{k-1}) / h_k`, so
+        :math:`6 |x^{(3)}_k| \le J` bounds it exactly.
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
     arm : TwoLinkArm, optional
@@ -105,6 +120,7 @@ def plan(
     eps_f = as_real(eps, "eps")
     tol = None if tolerance is None else as_real(tolerance, "tolerance")
     sweeps = as_count(max_sweeps, "max_sweeps", 1)
+    j = None if jmax is None else as_bound(jmax, "jmax")
     if arm is not None and not isinstance(arm, TwoLinkArm):
         raise _core.ParameterError(f"arm = {arm!r}: must be a knotshift.TwoLinkArm or None")
     inner, stats, removed, merged = _core.plan(
@@ -119,6 +135,7 @@ def plan(
         sweeps,
         as_method(method),
         None if arm is None else arm._inner,
+        j,
     )
     return Trajectory._make(
         inner,
@@ -130,6 +147,7 @@ def plan(
         removed_points=removed,
         merged_points=merged,
         arm=arm,
+        jmax=None if j is None else _broadcast(j, pts.shape[1], norm),
     )
 
 

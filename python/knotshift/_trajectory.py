@@ -61,6 +61,8 @@ class VerifyReport:
         Every rule holds.
     velocity_ratio, acceleration_ratio : float
         Exact :math:`\max |\dot x| / V` and :math:`\max |\ddot x| / A` (worst axis).
+    jerk_ratio : float
+        Exact :math:`\max |\dddot x| / J` (worst axis); 0 when the plan had no jerk bound.
     rest_residual : float
         Largest velocity or acceleration component at the two ends.
     min_interval : float
@@ -78,6 +80,7 @@ class VerifyReport:
     min_interval: float
     finite: bool
     problems: list[str]
+    jerk_ratio: float = 0.0
 
 
 class Trajectory(BSpline):
@@ -96,6 +99,8 @@ class Trajectory(BSpline):
         The programmed points as given, shape (M, d).
     vmax, amax : numpy.ndarray or None
         The bounds the plan was made for (per axis, or one entry with ``norm="euclidean"``).
+    jmax : numpy.ndarray or None
+        The jerk bound, if the plan had one.
     norm : str
         ``"axis"`` or ``"euclidean"``.
     removed_points : tuple of int
@@ -111,6 +116,7 @@ class Trajectory(BSpline):
         "points",
         "vmax",
         "amax",
+        "jmax",
         "norm",
         "removed_points",
         "merged_points",
@@ -131,8 +137,10 @@ class Trajectory(BSpline):
         removed_points: Any = (),
         merged_points: Any = (),
         arm: TwoLinkArm | None = None,
+        jmax: np.ndarray | None = None,
     ) -> Trajectory:
         obj = cls._wrap(inner)
+        obj.jmax = jmax
         obj.stats = stats
         obj.points = points
         obj.vmax = vmax
@@ -345,13 +353,31 @@ class Trajectory(BSpline):
         out = self._inner.max_derivative_norm(2, norm)
         return float(out[0]) if norm == "euclidean" else out
 
+    def max_jerk(self, norm: str | None = None) -> np.ndarray | float:
+        r"""Exact maximum of the jerk: a cubic's jerk is constant on each knot span,
+        :math:`\dddot x = 6 x^{(3)}_k`.
+
+        Returns
+        -------
+        numpy.ndarray or float
+            Per axis, shape (d,), or the Euclidean maximum.
+        """
+        norm = self._norm(norm)
+        if self.degree != 3:
+            raise _core.ParameterError(f"max_jerk: needs a cubic (degree is {self.degree})")
+        x3 = 6.0 * np.asarray(self._inner.derivative_control_points()[2])
+        if norm == "euclidean":
+            return float(np.max(np.linalg.norm(x3, axis=1)))
+        return np.max(np.abs(x3), axis=0)
+
     def verify(self, eta: float | None = None) -> VerifyReport:
         r"""Re-check the motion from its coefficients, independently of how it was planned.
 
         Checks that every knot and control point is finite, the interior knots strictly
         increase (C2), every knot interval is at least ``eta`` (when given), the motion is at
         rest at both ends, and :math:`\max_t |\dot x|` (exact: the velocity is a quadratic
-        spline) and :math:`\max_t |\ddot x|` (exact, (7)) are within the bounds to
+        spline), :math:`\max_t |\ddot x|` (exact, (7)) and, with a jerk bound,
+        :math:`\max_t |\dddot x|` (exact: piecewise constant) are within the bounds to
         ``1 + 1e-9``.
 
         Returns
@@ -369,6 +395,7 @@ class Trajectory(BSpline):
             np.asarray(self.amax, dtype=np.float64),
             self.norm,
             None if eta is None else as_real(eta, "eta"),
+            None if self.jmax is None else np.asarray(self.jmax, dtype=np.float64),
         )
         return VerifyReport(**r)
 
@@ -382,6 +409,7 @@ class Trajectory(BSpline):
             "points": self.points,
             "vmax": self.vmax,
             "amax": self.amax,
+            "jmax": self.jmax,
             "norm": self.norm,
             "removed_points": self.removed_points,
             "merged_points": self.merged_points,

@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 /// Plans every path in parallel; returns, in input order, each path's `_core.plan` tuple or the
 /// exception its path raised.
 #[pyfunction]
-#[pyo3(signature = (paths, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method))]
+#[pyo3(signature = (paths, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax = None))]
 #[allow(clippy::too_many_arguments)]
 fn plan_many(
     py: Python<'_>,
@@ -23,6 +23,7 @@ fn plan_many(
     norm: &str,
     max_sweeps: usize,
     method: &str,
+    jmax: Option<PyReadonlyArray1<'_, f64>>,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let norm = parse_norm(norm)?;
     let method = parse_method(method)?;
@@ -35,13 +36,16 @@ fn plan_many(
         tolerance,
         max_sweeps,
         method,
+        jmax: jmax.as_ref().map(vector),
     };
     // Options shared by every path are checked once, up front.
     opts.validate().map_err(to_py)?;
-    let dim = vmax.len().max(amax.len()).max(1);
-    core::Limits::new(
+    let jlen = opts.jmax.as_ref().map_or(0, Vec::len);
+    let dim = vmax.len().max(amax.len()).max(jlen).max(1);
+    core::Limits::with_jerk(
         &vmax,
         &amax,
+        opts.jmax.as_deref(),
         norm,
         if norm == core::Norm::Axis { dim } else { 1 },
     )
@@ -58,7 +62,7 @@ fn plan_many(
 
 /// Re-checks a cubic motion (see `knotshift_core::verify`); returns the report as a dict.
 #[pyfunction]
-#[pyo3(signature = (spline, vmax, amax, norm, eta = None))]
+#[pyo3(signature = (spline, vmax, amax, norm, eta = None, jmax = None))]
 fn verify<'py>(
     py: Python<'py>,
     spline: PyRef<'_, PyBSpline>,
@@ -66,16 +70,25 @@ fn verify<'py>(
     amax: PyReadonlyArray1<'_, f64>,
     norm: &str,
     eta: Option<f64>,
+    jmax: Option<PyReadonlyArray1<'_, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let norm = parse_norm(norm)?;
-    let limits = core::Limits::new(&vector(&vmax), &vector(&amax), norm, spline.inner.dim())
-        .map_err(to_py)?;
+    let jmax = jmax.as_ref().map(vector);
+    let limits = core::Limits::with_jerk(
+        &vector(&vmax),
+        &vector(&amax),
+        jmax.as_deref(),
+        norm,
+        spline.inner.dim(),
+    )
+    .map_err(to_py)?;
     let inner = &spline.inner;
     let r = py.detach(|| core::verify::verify(inner, &limits, eta));
     let d = PyDict::new(py);
     d.set_item("ok", r.ok)?;
     d.set_item("velocity_ratio", r.velocity_ratio)?;
     d.set_item("acceleration_ratio", r.acceleration_ratio)?;
+    d.set_item("jerk_ratio", r.jerk_ratio)?;
     d.set_item("rest_residual", r.rest_residual)?;
     d.set_item("min_interval", r.min_interval)?;
     d.set_item("finite", r.finite)?;

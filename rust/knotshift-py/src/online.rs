@@ -66,6 +66,7 @@ impl PyOnline {
             max_sweeps,
             // The online planner continues its plan by sweeps (see its docs).
             method: core::Method::Sweep,
+            jmax: None,
         };
         plan.validate().map_err(to_py)?;
         let limits = core::Limits::new(&v, &a, norm, dim.max(1)).map_err(to_py)?;
