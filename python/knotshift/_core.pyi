@@ -1,4 +1,6 @@
-# Hand-written stub of the native module built from rust/knotshift-py.
+# Hand-written stub of the native module built from rust/knotshift-py (lib.rs, batch.rs,
+# online.rs, kinematics.rs). tests/test_stub.py checks it against the module: every exported
+# name is here, and every function's and method's parameters match the native signature.
 import numpy as np
 import numpy.typing as npt
 
@@ -15,6 +17,11 @@ class ReachError(KnotshiftError): ...
 
 _F1 = npt.NDArray[np.float64]
 _F2 = npt.NDArray[np.float64]
+_Stats = dict[str, float | int | bool]
+#: ``(spline, stats, removed_points, merged_points)``.
+_PlanTuple = tuple[BSpline, _Stats, list[int], list[int]]
+#: ``(first_piece, t_start, t_end, knots, control_points)`` of a committed segment.
+_SegmentTuple = tuple[int, float, float, _F1, _F2]
 
 class BSpline:
     def __init__(self, knots: _F1, control_points: _F2, degree: int = 3) -> None: ...
@@ -43,9 +50,65 @@ def plan(
     max_sweeps: int,
     method: str,
     arm: TwoLinkArm | None = None,
-) -> tuple[BSpline, dict[str, float | int | bool], list[int], list[int]]: ...
+    jmax: _F1 | None = None,
+) -> _PlanTuple: ...
+def plan_many(
+    paths: list[_F2],
+    vmax: _F1,
+    amax: _F1,
+    eta: float,
+    eps: float,
+    remove_knots: bool,
+    tolerance: float | None,
+    norm: str,
+    max_sweeps: int,
+    method: str,
+    jmax: _F1 | None = None,
+) -> list[_PlanTuple | KnotshiftError]: ...
+def verify(
+    spline: BSpline,
+    vmax: _F1,
+    amax: _F1,
+    norm: str,
+    eta: float | None = None,
+    jmax: _F1 | None = None,
+) -> dict[str, bool | float | list[str]]: ...
 def plan_quadratic(points: _F2, vmax: _F1, norm: str) -> BSpline: ...
 def example_path(name: str, m: int, dim: int = 2, seed: int = 0, size: float = 1.0) -> _F2: ...
+def restrict(knots: _F1, control_points: _F2, lo: float, hi: float) -> BSpline: ...
+
+class OnlinePlanner:
+    def __init__(
+        self,
+        dim: int,
+        vmax: _F1,
+        amax: _F1,
+        norm: str,
+        eta: float,
+        eps: float,
+        remove_knots: bool,
+        tolerance: float | None,
+        max_sweeps: int,
+        horizon: float | None,
+        lead: float | None,
+        keep_history: bool,
+    ) -> None: ...
+    def push(self, points: _F2) -> list[_SegmentTuple]: ...
+    def advance(self, t: float) -> list[_SegmentTuple]: ...
+    def finish(self) -> list[_SegmentTuple]: ...
+    def committed(self) -> BSpline | None: ...
+    def provisional(self) -> BSpline | None: ...
+    def committed_until(self) -> float: ...
+    def end_time(self) -> float: ...
+    def is_finished(self) -> bool: ...
+    @property
+    def horizon(self) -> float: ...
+    @property
+    def lead(self) -> float: ...
+    def sample(self, t: float) -> _F2: ...
+    @property
+    def dim(self) -> int: ...
+    def stats(self) -> dict[str, int]: ...
 
 class TwoLinkArm:
     def __init__(self, l1: float, l2: float, limits: list[list[float]]) -> None: ...
