@@ -190,6 +190,74 @@ def test_plan_options_passed_through(tmp_path: Path, capsys: pytest.CaptureFixtu
         assert "NOT converged" in err
 
 
+def _summary_duration(err: str) -> float:
+    match = re.search(r"duration (\S+) s", err)
+    assert match, err
+    return float(match.group(1))
+
+
+@pytest.mark.parametrize(
+    ("name", "points"),
+    [("circle", examples.circle(40)), ("random_smooth", examples.random_smooth(60, 6, 0))],
+)
+def test_plan_methods(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str, points: np.ndarray
+) -> None:
+    src = tmp_path / "in.csv"
+    np.savetxt(src, points, delimiter=",", fmt="%.17g")
+    vmax, amax = examples.DEFAULT_BOUNDS[name]
+    argv = ["plan", str(src), "--vmax", str(vmax), "--amax", str(amax)]
+    printed, written = {}, {}
+    for method in ("interior-point", "sweep", None):
+        out = tmp_path / f"{method}.csv"
+        extra = [] if method is None else ["--method", method]
+        assert main([*argv, *extra, "-o", str(out)]) == 0
+        err = capsys.readouterr().err
+        shown = method or "interior-point"  # the default
+        assert f"method {shown}:" in err
+        assert ("Newton steps" in err) == (shown == "interior-point")
+        printed[method] = _summary_duration(err)
+        written[method] = np.loadtxt(out, delimiter=",", skiprows=1)[-1, 0]
+        traj = knotshift.plan(points, vmax, amax, method=shown)
+        assert written[method] == pytest.approx(traj.duration, rel=1e-12)
+        assert f"{traj.duration:.6g}" in err
+    # The default is the interior-point method, and it is never longer than the sweep.
+    assert (tmp_path / "None.csv").read_bytes() == (tmp_path / "interior-point.csv").read_bytes()
+    assert printed["interior-point"] <= printed["sweep"]
+    assert written["interior-point"] <= written["sweep"]
+    # On these smooth paths the joint solve is clearly shorter, not just as short.
+    assert written["interior-point"] < 0.99 * written["sweep"]
+
+
+def test_plan_unknown_method_is_a_usage_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    src = tmp_path / "circle.csv"
+    _write_circle(src, header=False)
+    argv = ["plan", str(src), "--vmax", "1", "--amax", "2", "--method", "newton", "-o", "-"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    last = err.splitlines()[-1]
+    assert last.startswith("knotshift: error: argument --method: ")
+    assert "interior-point" in last and "sweep" in last
+
+
+def test_demo_methods(capsys: pytest.CaptureFixture[str]) -> None:
+    planned = {}
+    for method in ("interior-point", "sweep"):
+        assert main(["demo", "--method", method]) == 0
+        out = capsys.readouterr().out
+        assert f"method {method}" in out
+        col = _header_index(out)
+        rows = _demo_rows(out)
+        planned[method] = {n: float(c[col["T planned [s]"]]) for n, c in rows.items()}
+        traj = knotshift.plan(examples.triangle(30), 0.5, 2.0, method=method)
+        assert planned[method]["triangle"] == pytest.approx(traj.duration, abs=1e-4)
+    for name in DEMO_PATHS:
+        assert planned["interior-point"][name] <= planned["sweep"][name]
+
+
 def test_plan_to_stdout(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     src = tmp_path / "circle.csv"
     _write_circle(src, header=True)

@@ -5,8 +5,10 @@ random smooth 6-axis joint path) and prints a summary table, then runs the paper
 end for the two-joint arm (and draws it with ``--out``). ``knotshift plan`` reads programmed
 points from a CSV file or a contour from G-code, plans a time-optimal rest-to-rest motion
 through them (in the joint space of a two-joint arm with ``--arm``) and writes the trajectory
-sampled on a fixed controller cycle as CSV (and a plot with ``--plot``). Runs that take over a
-second show a progress bar on stderr (on a terminal; ``KNOTSHIFT_PROGRESS=always|never``).
+sampled on a fixed controller cycle as CSV (and a plot with ``--plot``). Both plan with
+``--method interior-point`` (the default: problem (8) in all knot intervals jointly) or
+``--method sweep`` (the paper's algorithm). Runs that take over a second show a progress bar on
+stderr (on a terminal; ``KNOTSHIFT_PROGRESS=always|never``).
 
 Exit status: 0 on success, 1 for bad input (a file that cannot be read or parsed, or values the
 planner rejects), 2 for a usage error (unknown option, missing argument). Every error is one line
@@ -49,6 +51,8 @@ from .gcode import parse_gcode, read_gcode
 from .kinematics import SEED_JOINT_LIMITS_DEG, TwoLinkArm
 
 PROG = "knotshift"
+#: The planning methods of ``--method`` (those of :func:`knotshift.plan`), the default first.
+METHODS = ("interior-point", "sweep")
 
 
 class InputError(Exception):
@@ -438,11 +442,16 @@ def corner_times(traj: Trajectory, corners: np.ndarray, arm: TwoLinkArm | None) 
     return out
 
 
-def fig2_example() -> Fig2:
+def fig2_example(method: str = METHODS[0]) -> Fig2:
     """Plan the paper's Fig. 2: the triangle :data:`FIG2_CORNERS` programmed with 30 points
     (equidistant, corners included), transformed to the joint space of the arm
     :data:`FIG2_ARM` with the seed robot's joint limits, planned under :data:`FIG2_BOUNDS` per
     joint with the contour tolerance :data:`FIG2_TOLERANCE` measured in Cartesian units.
+
+    Parameters
+    ----------
+    method : {"interior-point", "sweep"}, default "interior-point"
+        The planning method (see :func:`knotshift.plan`).
 
     Returns
     -------
@@ -453,7 +462,7 @@ def fig2_example() -> Fig2:
     points = contour.sample(FIG2_POINTS)
     joints = arm.inverse(points)
     vmax, amax = FIG2_BOUNDS
-    traj = plan(joints, vmax, amax, tolerance=FIG2_TOLERANCE, arm=arm)
+    traj = plan(joints, vmax, amax, tolerance=FIG2_TOLERANCE, arm=arm, method=method)
     dev = deviation(traj, contour, arm)
     times = corner_times(traj, np.array(FIG2_CORNERS[1:]), arm)
     return Fig2(arm, contour, points, joints, traj, dev, tuple(times))
@@ -637,7 +646,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        With ``out`` (directory or ``None``).
+        With ``out`` (directory or ``None``) and ``method``.
 
     Returns
     -------
@@ -652,7 +661,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     triangle: Trajectory | None = None
     for name, pts in _demo_cases():
         vmax, amax = examples.DEFAULT_BOUNDS[name]
-        traj = plan(pts, vmax, amax)
+        traj = plan(pts, vmax, amax, method=args.method)
         s = traj.stats
         rows.append(
             [
@@ -674,7 +683,10 @@ def cmd_demo(args: argparse.Namespace) -> int:
         if name == "triangle":
             triangle = traj
     print(f"{PROG} {__version__} demo: rest-to-rest cubic B-spline plans (Hoffmann & Sauer 2006)")
-    print("per-axis bounds V [m/s, rad/s] and A [m/s^2, rad/s^2]; eta = 5 ms, eps = 1e-6")
+    print(
+        "per-axis bounds V [m/s, rad/s] and A [m/s^2, rad/s^2]; eta = 5 ms, eps = 1e-6; "
+        f"method {args.method}"
+    )
     print()
     print(format_table(header, rows))
     print()
@@ -694,7 +706,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
         n = _write_output(str(path), triangle, 0.005, None)
         print(f"wrote {path} ({n} samples of the triangle at dt = 0.005 s)")
     print()
-    ex = fig2_example()
+    ex = fig2_example(args.method)
     _print_fig2(ex)
     if args.out is not None:
         csv_path = out_dir / "demo_fig2.csv"
@@ -817,6 +829,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             norm=args.norm,
             max_sweeps=args.max_sweeps,
             arm=arm,
+            method=args.method,
         )
         progress.advance()
         n = _write_output(args.output, traj, args.dt, names, arm)
@@ -847,10 +860,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
         notes += f", plot -> {args.plot}"
     dest = "stdout" if args.output == "-" else args.output
     what = f"{m} points, {d} axes" if arm is None else f"{m} points, joint space of {arm!r}"
+    steps = f"{s.newton_steps} Newton steps, " if args.method == "interior-point" else ""
     print(
         f"{PROG}: {what}: duration {s.duration:.6g} s (uniform start "
         f"{s.initial_duration:.6g} s, ratio {s.duration / s.initial_duration:.3f}), "
-        f"{s.sweeps} sweeps, {s.knots_removed} knots removed{notes}; "
+        f"method {args.method}: {steps}{s.sweeps} sweeps, {s.knots_removed} knots removed"
+        f"{notes}; "
         f"{n} samples at dt = {args.dt:g} s -> {dest}",
         file=sys.stderr,
     )
@@ -870,6 +885,17 @@ def _bound_value(text: str) -> float:
             f"{text!r} is not a number (if it is the input file, put it before --vmax/--amax "
             "or after --)"
         ) from None
+
+
+def _add_method(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--method",
+        choices=METHODS,
+        default=METHODS[0],
+        help="interior-point (default): problem (8) solved jointly in all knot intervals by a "
+        "barrier method, never longer than the sweep; sweep: the paper's algorithm, one "
+        "interval at a time by bisection, with knot removal",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -906,6 +932,7 @@ def build_parser() -> argparse.ArgumentParser:
         "DIR/demo_fig2.csv (the arm's motion: joints, working point, path velocity) and "
         "DIR/demo_fig2.png (the three panels of Fig. 2; needs matplotlib)",
     )
+    _add_method(demo)
     demo.set_defaults(func=cmd_demo)
 
     p = sub.add_parser(
@@ -1045,6 +1072,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=1000,
         help="cap on the sweeps of the knot shift (default 1000)",
     )
+    _add_method(p)
     p.set_defaults(func=cmd_plan)
     return parser
 
