@@ -23,6 +23,7 @@ def plan_many(
     max_sweeps: int = 1000,
     method: str = "interior-point",
     jmax: Any = None,
+    exact_velocity: bool = False,
 ) -> list[Trajectory | _core.KnotshiftError]:
     """Plan many paths in parallel on all cores, with the same bounds and options.
 
@@ -34,7 +35,7 @@ def plan_many(
     ----------
     paths : iterable of array_like, each of shape (M_k, d_k)
         The programmed points of each path (dimensions may differ if the bounds are scalars).
-    vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax
+    vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax, exact_velocity
         As for :func:`knotshift.plan`.
 
     Returns
@@ -73,6 +74,7 @@ def plan_many(
         as_count(max_sweeps, "max_sweeps", 1),
         as_method(method),
         j,
+        as_flag(exact_velocity, "exact_velocity"),
     )
     out: list[Trajectory | _core.KnotshiftError] = []
     it = iter(raw)

@@ -26,6 +26,7 @@ def plan(
     arm: TwoLinkArm | None = None,
     method: str = "interior-point",
     jmax: Any = None,
+    exact_velocity: bool = False,
 ) -> Trajectory:
     r"""Plan a rest-to-rest C2 motion through the programmed points (Hoffmann & Sauer 2006).
 
@@ -80,6 +81,13 @@ def plan(
         cubic is constant on each knot span, :math:`\dddot x = 6 x^{(3)}_k` with
         :math:`x^{(3)}_k = (x^{(2)}_k - x^{(2)}_{k-1}) / h_k`, so
         :math:`6 |x^{(3)}_k| \le J` bounds it exactly.
+    exact_velocity : bool, default False
+        Bound the velocity by its exact maximum on each knot span (the velocity is a quadratic
+        spline: on span :math:`[t_s, t_{s+1}]` it is the quadratic Bezier curve with end points
+        its values at the knots and middle point :math:`3 x^{(1)}_{s-1}`) instead of through
+        the control polygon, :math:`3 |x^{(1)}_k| \le V`, which is conservative. It gains most
+        on sparse points (about 5% on a 12-point circle with the interior-point method) and
+        little on dense ones, where the polygon is nearly tight.
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
     arm : TwoLinkArm, optional
@@ -136,6 +144,7 @@ def plan(
         as_method(method),
         None if arm is None else arm._inner,
         j,
+        as_flag(exact_velocity, "exact_velocity"),
     )
     return Trajectory._make(
         inner,

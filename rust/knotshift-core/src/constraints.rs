@@ -109,6 +109,9 @@ pub struct Limits {
     pub alim: Vec<f64>,
     /// `J_i / 6` when a jerk bound is given.
     pub jlim: Option<Vec<f64>>,
+    /// Bound the velocity exactly (its maximum on each span of the quadratic velocity spline)
+    /// instead of through the control polygon of (5) (conservative, convex hull).
+    pub exact_velocity: bool,
 }
 
 /// Smallest and largest bound accepted: `V / 3`, `A / 6` and their products with knot
@@ -182,6 +185,7 @@ impl Limits {
             vlim: v.iter().map(|x| x / 3.0).collect(),
             alim: a.iter().map(|x| x / 6.0).collect(),
             jlim: None,
+            exact_velocity: false,
         })
     }
 
@@ -220,6 +224,7 @@ impl Limits {
                 .jlim
                 .as_ref()
                 .map(|j| j.iter().map(|v| v * factor).collect()),
+            exact_velocity: self.exact_velocity,
         }
     }
 
@@ -358,6 +363,126 @@ pub fn jerk_ratio_in(
     m
 }
 
+/// Exact `max |x'(t)| / V` over the spans `[t_s, t_{s+1}]`, `s = slo..=shi` (clipped to
+/// `3..=N`). On span `s` the velocity is the quadratic Bezier curve `3 (b0, b1, b2)` with
+/// `b0 = (h_s x^(1)_{s-2} + h_{s-1} x^(1)_{s-1}) / (h_{s-1} + h_s)`, `b1 = x^(1)_{s-1}`,
+/// `b2 = (h_{s+1} x^(1)_{s-1} + h_s x^(1)_s) / (h_s + h_{s+1})` (the ends are the spline's
+/// values at the knots); its maximum is at an end or at a stationary point (closed form per axis,
+/// the roots of a cubic for the Euclidean norm). `work` needs `4 d` entries.
+pub fn exact_velocity_in(
+    x: &[f64],
+    h: &[f64],
+    d: usize,
+    limits: &Limits,
+    slo: usize,
+    shi: usize,
+    work: &mut [f64],
+) -> f64 {
+    let big_n = x.len() / d - 1;
+    let (slo, shi) = (slo.max(3), shi.min(big_n));
+    if slo > shi {
+        return 0.0;
+    }
+    let (p0, rest) = work.split_at_mut(d);
+    let (p1, rest) = rest.split_at_mut(d);
+    let (p2, b) = rest.split_at_mut(d);
+    let b = &mut b[..d];
+    first_derivative_point(x, h, d, slo - 2, p0);
+    first_derivative_point(x, h, d, slo - 1, p1);
+    let (mut p0, mut p1, mut p2) = (p0, p1, p2);
+    let mut m = 0.0f64;
+    let take = |r: f64, m: &mut f64| {
+        if r > *m || r.is_nan() {
+            *m = if r.is_nan() { f64::INFINITY } else { r };
+        }
+    };
+    for s in slo..=shi {
+        first_derivative_point(x, h, d, s, p2);
+        let (hl, hs, hr) = (h[s - 1], h[s], h[s + 1]);
+        let (wl, wr) = (1.0 / (hl + hs), 1.0 / (hs + hr));
+        match limits.norm {
+            Norm::Axis => {
+                for a in 0..d {
+                    let b0 = (hs * p0[a] + hl * p1[a]) * wl;
+                    let b1 = p1[a];
+                    let b2 = (hr * p1[a] + hs * p2[a]) * wr;
+                    let mut v = b0.abs().max(b2.abs());
+                    let den = b0 - 2.0 * b1 + b2;
+                    if den != 0.0 {
+                        let u = (b0 - b1) / den;
+                        if u > 0.0 && u < 1.0 {
+                            let w = 1.0 - u;
+                            v = v.max((w * w * b0 + 2.0 * u * w * b1 + u * u * b2).abs());
+                        }
+                    }
+                    take(v / limits.vlim[a], &mut m);
+                }
+            }
+            Norm::Euclidean => {
+                // a + b u + c u^2 with a = b0, b = 2 (b1 - b0), c = b0 - 2 b1 + b2; write the
+                // three into b (reusing p-buffers would clobber the rolling window).
+                let mut best = 0.0f64;
+                let at = |u: f64, out: &mut [f64]| {
+                    let w = 1.0 - u;
+                    for a in 0..d {
+                        let b0 = (hs * p0[a] + hl * p1[a]) * wl;
+                        let b2 = (hr * p1[a] + hs * p2[a]) * wr;
+                        out[a] = w * w * b0 + 2.0 * u * w * p1[a] + u * u * b2;
+                    }
+                };
+                for u in [0.0, 1.0] {
+                    at(u, b);
+                    best = best.max(norm_ratio(b, &limits.vlim, Norm::Euclidean));
+                }
+                let mut ca = [0.0; 8];
+                let mut cb = [0.0; 8];
+                let mut cc = [0.0; 8];
+                if d <= 8 {
+                    let mut scale = 0.0f64;
+                    for a in 0..d {
+                        let b0 = (hs * p0[a] + hl * p1[a]) * wl;
+                        let b2 = (hr * p1[a] + hs * p2[a]) * wr;
+                        ca[a] = b0;
+                        cb[a] = 2.0 * (p1[a] - b0);
+                        cc[a] = b0 - 2.0 * p1[a] + b2;
+                        scale = scale.max(ca[a].abs()).max(cb[a].abs()).max(cc[a].abs());
+                    }
+                    if scale > 0.0 && scale.is_finite() {
+                        for a in 0..d {
+                            ca[a] /= scale;
+                            cb[a] /= scale;
+                            cc[a] /= scale;
+                        }
+                        let mut us = [0.0; 5];
+                        let mut nu = 0;
+                        crate::extrema::stationary_points(&ca[..d], &cb[..d], &cc[..d], |u| {
+                            if nu < 5 {
+                                us[nu] = u;
+                                nu += 1;
+                            }
+                        });
+                        for &u in &us[..nu] {
+                            at(u, b);
+                            best = best.max(norm_ratio(b, &limits.vlim, Norm::Euclidean));
+                        }
+                    }
+                } else {
+                    // Beyond 8 axes: the control polygon (conservative) for this span.
+                    for p in [&*p0, &*p1, &*p2] {
+                        best = best.max(norm_ratio(p, &limits.vlim, Norm::Euclidean));
+                    }
+                }
+                take(best, &mut m);
+            }
+        }
+        let t = p0;
+        p0 = p1;
+        p1 = p2;
+        p2 = t;
+    }
+    m
+}
+
 /// `x^(3)_k = (x^(2)_k - x^(2)_{k-1}) / h_k`, written into `out`.
 #[inline]
 pub fn third_derivative_point(x2_prev: &[f64], x2_k: &[f64], h: &[f64], k: usize, out: &mut [f64]) {
@@ -383,9 +508,16 @@ pub fn ratios_between(
     if lo >= 2 {
         first_derivative_point(x, h, d, lo - 1, &mut prev);
     }
+    if limits.exact_velocity {
+        // The spans whose velocity reads x^(1)_lo..x^(1)_hi.
+        let mut work = vec![0.0; 4 * d];
+        rv = exact_velocity_in(x, h, d, limits, lo, hi + 2, &mut work);
+    }
     for k in lo..=hi {
         first_derivative_point(x, h, d, k, &mut cur);
-        rv = rv.max(limits.velocity_ratio(&cur));
+        if !limits.exact_velocity {
+            rv = rv.max(limits.velocity_ratio(&cur));
+        }
         if k >= 2 {
             second_derivative_point(&prev, &cur, h, k, &mut acc);
             ra = ra.max(limits.acceleration_ratio(&acc));
@@ -417,9 +549,12 @@ pub fn touched_ratio(
     }
     let mut m = 0.0f64;
     let vlo = if i >= 3 { i - 2 } else { 1 }.max(1);
-    for k in vlo..=i.min(big_n) {
-        let r = k - lo1;
-        m = m.max(limits.velocity_ratio(&x1s[r * d..(r + 1) * d]));
+    if !limits.exact_velocity {
+        // (With the exact velocity bound the caller checks spans i-2..=i+2 instead.)
+        for k in vlo..=i.min(big_n) {
+            let r = k - lo1;
+            m = m.max(limits.velocity_ratio(&x1s[r * d..(r + 1) * d]));
+        }
     }
     let alo = (i - 2).max(2).max(lo1 + 1);
     for k in alo..=(i + 1).min(big_n) {
@@ -434,4 +569,69 @@ pub fn touched_ratio(
         m = m.max(limits.acceleration_ratio(&acc[..d]));
     }
     m
+}
+
+#[cfg(test)]
+mod exact_velocity_tests {
+    use super::*;
+    use crate::bspline::{BSpline, OutOfDomain};
+    use crate::paths::SplitMix64;
+
+    /// The span maxima of the exact velocity bound agree with dense evaluation of the spline's
+    /// velocity, and never exceed the control polygon's bound.
+    #[test]
+    fn exact_velocity_matches_dense_sampling() {
+        let mut rng = SplitMix64::new(11);
+        for trial in 0..40 {
+            let d = 1 + trial % 4;
+            let big_n = 6 + trial % 7;
+            let x: Vec<f64> = (0..(big_n + 1) * d)
+                .map(|_| rng.next_f64() * 2.0 - 1.0)
+                .collect();
+            let mut h = vec![0.0; big_n + 4];
+            for v in &mut h[3..=big_n] {
+                *v = 0.1 + rng.next_f64();
+            }
+            let mut t = vec![0.0];
+            for v in &h {
+                t.push(t.last().unwrap() + v);
+            }
+            let s = BSpline::new(3, t.clone(), x.clone(), d).unwrap();
+            for norm in [Norm::Axis, Norm::Euclidean] {
+                let v = vec![1.0; if norm == Norm::Axis { d } else { 1 }];
+                let mut limits = Limits::new(&v, &v, norm, d).unwrap();
+                limits.exact_velocity = true;
+                let mut work = vec![0.0; 4 * d];
+                for span in 3..=big_n {
+                    let exact = exact_velocity_in(&x, &h, d, &limits, span, span, &mut work);
+                    let ts: Vec<f64> = (0..=2000)
+                        .map(|k| t[span] + (t[span + 1] - t[span]) * k as f64 / 2000.0)
+                        .collect();
+                    let vel = s.evaluate(&ts, 1, OutOfDomain::Error).unwrap();
+                    let mut dense = 0.0f64;
+                    for row in vel.chunks(d) {
+                        dense = dense.max(norm_ratio(row, &[1.0; 8][..v.len()], norm));
+                    }
+                    assert!(
+                        exact >= dense - 1e-12,
+                        "{trial} {norm:?} s={span} {exact} {dense}"
+                    );
+                    assert!(
+                        exact - dense < 1e-6 * (1.0 + exact),
+                        "{trial} {norm:?} s={span}"
+                    );
+                }
+                let poly = Limits {
+                    exact_velocity: false,
+                    ..limits.clone()
+                };
+                let (rp, _) = all_ratios(&x, &h, d, &poly);
+                let (re, _) = all_ratios(&x, &h, d, &limits);
+                assert!(
+                    re <= rp * (1.0 + 1e-12),
+                    "{trial} {norm:?}: exact {re} > polygon {rp}"
+                );
+            }
+        }
+    }
 }

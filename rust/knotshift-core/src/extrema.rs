@@ -74,7 +74,10 @@ pub fn max_derivative_norm(spline: &BSpline, nu: usize, norm: Norm) -> Result<Ve
                     // Roots are scale-invariant: scale so the dot products cannot overflow.
                     let m = a.amax().max(b.amax()).max(c.amax());
                     if m > 0.0 && m.is_finite() {
-                        stationary_points(&(&a / m), &(&b / m), &(&c / m), &mut candidates);
+                        let (a, b, c) = (&a / m, &b / m, &c / m);
+                        stationary_points(a.as_slice(), b.as_slice(), c.as_slice(), |u| {
+                            candidates.push(u)
+                        });
                     }
                 }
             }
@@ -97,16 +100,25 @@ pub fn max_derivative_norm(spline: &BSpline, nu: usize, norm: Norm) -> Result<Ve
     Ok(best)
 }
 
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let mut s = 0.0;
+    for (a, b) in x.iter().zip(y) {
+        s += a * b;
+    }
+    s
+}
+
 /// Roots in `(0, 1)` of `g(u) = (a + b u + c u^2) . (b + 2 c u)`, half the derivative of
-/// `|a + b u + c u^2|^2`, pushed onto `out`.
-fn stationary_points(a: &DVector<f64>, b: &DVector<f64>, c: &DVector<f64>, out: &mut Vec<f64>) {
-    let g0 = a.dot(b);
-    let g1 = b.dot(b) + 2.0 * a.dot(c);
-    let g2 = 3.0 * b.dot(c);
-    let g3 = 2.0 * c.dot(c);
+/// `|a + b u + c u^2|^2`, passed to `out` (at most five).
+pub(crate) fn stationary_points(a: &[f64], b: &[f64], c: &[f64], mut out: impl FnMut(f64)) {
+    let g0 = dot(a, b);
+    let g1 = dot(b, b) + 2.0 * dot(a, c);
+    let g2 = 3.0 * dot(b, c);
+    let g3 = 2.0 * dot(c, c);
     let g = |u: f64| ((g3 * u + g2) * u + g1) * u + g0;
     // g'(u) = g1 + 2 g2 u + 3 g3 u^2: its roots split [0, 1] into monotone pieces of g.
-    let mut cuts = vec![0.0, 1.0];
+    let mut cuts = [0.0, 1.0, 2.0, 2.0];
+    let mut nc = 2;
     let (qa, qb, qc) = (3.0 * g3, 2.0 * g2, g1);
     if qa != 0.0 {
         let disc = qb * qb - 4.0 * qa * qc;
@@ -114,22 +126,25 @@ fn stationary_points(a: &DVector<f64>, b: &DVector<f64>, c: &DVector<f64>, out: 
             let r = disc.sqrt();
             for u in [(-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)] {
                 if u > 0.0 && u < 1.0 {
-                    cuts.push(u);
+                    cuts[nc] = u;
+                    nc += 1;
                 }
             }
         }
     } else if qb != 0.0 {
         let u = -qc / qb;
         if u > 0.0 && u < 1.0 {
-            cuts.push(u);
+            cuts[nc] = u;
+            nc += 1;
         }
     }
+    let cuts = &mut cuts[..nc];
     cuts.sort_by(|x, y| x.total_cmp(y));
     for w in cuts.windows(2) {
         let (mut lo, mut hi) = (w[0], w[1]);
         let (glo, ghi) = (g(lo), g(hi));
         if glo == 0.0 {
-            out.push(lo);
+            out(lo);
             continue;
         }
         if glo.signum() == ghi.signum() {
@@ -143,7 +158,7 @@ fn stationary_points(a: &DVector<f64>, b: &DVector<f64>, c: &DVector<f64>, out: 
                 hi = mid;
             }
         }
-        out.push(0.5 * (lo + hi));
+        out(0.5 * (lo + hi));
     }
 }
 

@@ -684,7 +684,25 @@ pub fn optimize_intervals(
     let big_n = state.big_n();
     let n = big_n + 4;
     let duration0 = state.duration();
-    let mut h: Vec<f64> = state.h.iter().map(|v| v * (1.0 + START_SLACK)).collect();
+    // The barrier bounds the velocity through the control polygon (conservative). With the
+    // exact velocity bound the state may exceed that: stretch the start until it holds.
+    let mut stretch = 1.0;
+    if limits.exact_velocity {
+        let poly = Limits {
+            exact_velocity: false,
+            ..limits.clone()
+        };
+        let (rv, _) = all_ratios(&state.x, &state.h, state.d, &poly);
+        if !rv.is_finite() || (rv > 1.0 && frozen.iter().any(|&f| f)) {
+            return out;
+        }
+        stretch = rv.max(1.0);
+    }
+    let mut h: Vec<f64> = state
+        .h
+        .iter()
+        .map(|v| v * stretch * (1.0 + START_SLACK))
+        .collect();
     let best = {
         let bar = Barrier::new(state, limits, eta, frozen);
         if !bar.free.iter().any(|&f| f) {

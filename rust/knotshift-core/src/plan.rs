@@ -72,6 +72,9 @@ pub struct PlanOptions {
     /// Optional jerk bound `J` (per axis or Euclidean, like the other bounds): `|x'''| <= J`
     /// exactly, on the piecewise constant jerk (see [`crate::constraints`]).
     pub jmax: Option<Vec<f64>>,
+    /// Bound the velocity by its exact maximum on each span instead of the control polygon
+    /// of (5) ([`crate::constraints::exact_velocity_in`]). Off by default (the paper's bound).
+    pub exact_velocity: bool,
 }
 
 /// How [`plan`] shortens the motion.
@@ -120,6 +123,7 @@ impl Default for PlanOptions {
             max_sweeps: 1000,
             method: Method::default(),
             jmax: None,
+            exact_velocity: false,
         }
     }
 }
@@ -292,8 +296,8 @@ pub fn initial_intervals(x: &[f64], d: usize, limits: &Limits, eta: f64) -> Resu
 /// How far left of a changed interval the next sweep must look again (see
 /// [`sweep_to_fixpoint`]).
 pub const SWEEP_REACH: usize = 6;
-/// [`SWEEP_REACH`] with a jerk bound: the jerk on span `k` reads `h_{k-2..=k+2}`, so relaxing
-/// interval `i` reads `h_{i-4..=i+4}`.
+/// [`SWEEP_REACH`] with a jerk bound or the exact velocity bound: the jerk and the velocity on
+/// span `k` read `h_{k-2..=k+2}`, so relaxing interval `i` reads `h_{i-4..=i+4}`.
 pub const SWEEP_REACH_JERK: usize = 8;
 
 /// What [`sweep_to_fixpoint`] did.
@@ -435,7 +439,7 @@ pub fn sweep_blocked(
             out.converged = true;
             break;
         }
-        let reach = if limits.jlim.is_some() {
+        let reach = if limits.jlim.is_some() || limits.exact_velocity {
             SWEEP_REACH_JERK
         } else {
             SWEEP_REACH
@@ -640,7 +644,8 @@ pub fn plan_with_arm(
             format!("has {dim} columns; planning for a two-joint arm needs 2 (phi1, phi2)"),
         ));
     }
-    let limits = Limits::with_jerk(vmax, amax, opts.jmax.as_deref(), norm, dim)?;
+    let mut limits = Limits::with_jerk(vmax, amax, opts.jmax.as_deref(), norm, dim)?;
+    limits.exact_velocity = opts.exact_velocity;
     let (kept, index, merged) = dedupe_points(points, dim)?;
     // The programmed points in the contour's (Cartesian) coordinates.
     let cartesian = match (arm, opts.tolerance) {

@@ -2,7 +2,7 @@
 //! every later knot, NOTES 3) by one-sided bisection on the constraints it touches (NOTES 4, 7),
 //! solving (13) from the feasible side.
 
-use crate::constraints::{jerk_ratio_in, touched_ratio, Limits};
+use crate::constraints::{exact_velocity_in, jerk_ratio_in, touched_ratio, Limits};
 use crate::contour::Contour;
 
 /// Most bisection steps on one interval. Bisection of a double-precision bracket stops on its own
@@ -72,6 +72,20 @@ impl KnotState {
         self.h[i] = value;
         let big_n = self.big_n();
         let mut r = touched_ratio(&self.x, &self.h, self.d, big_n, i, limits, &mut self.work);
+        if limits.exact_velocity {
+            // The velocity on spans s = i-2..=i+2 reads h_i (it reads h_{s-2..=s+2}).
+            let lo = i.saturating_sub(2);
+            let work = &mut self.work[6 * self.d..];
+            r = r.max(exact_velocity_in(
+                &self.x,
+                &self.h,
+                self.d,
+                limits,
+                lo,
+                i + 2,
+                work,
+            ));
+        }
         if limits.jlim.is_some() {
             // The jerk on spans k = i-2..=i+2 reads h_i (constraints module docs).
             let lo = i.saturating_sub(2);

@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 /// Plans every path in parallel; returns, in input order, each path's `_core.plan` tuple or the
 /// exception its path raised.
 #[pyfunction]
-#[pyo3(signature = (paths, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax = None))]
+#[pyo3(signature = (paths, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax = None, exact_velocity = false))]
 #[allow(clippy::too_many_arguments)]
 fn plan_many(
     py: Python<'_>,
@@ -24,6 +24,7 @@ fn plan_many(
     max_sweeps: usize,
     method: &str,
     jmax: Option<PyReadonlyArray1<'_, f64>>,
+    exact_velocity: bool,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let norm = parse_norm(norm)?;
     let method = parse_method(method)?;
@@ -37,6 +38,7 @@ fn plan_many(
         max_sweeps,
         method,
         jmax: jmax.as_ref().map(vector),
+        exact_velocity,
     };
     // Options shared by every path are checked once, up front.
     opts.validate().map_err(to_py)?;

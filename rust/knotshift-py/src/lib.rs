@@ -189,7 +189,7 @@ pub(crate) type PlanResult<'py> = (PyBSpline, Bound<'py, PyDict>, Vec<usize>, Ve
 
 /// Runs the offline planner. Returns `(spline, stats, removed_points, merged_points)`.
 #[pyfunction]
-#[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, arm = None, jmax = None))]
+#[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, arm = None, jmax = None, exact_velocity = false))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -205,6 +205,7 @@ fn plan<'py>(
     method: &str,
     arm: Option<PyRef<'_, kinematics::PyTwoLinkArm>>,
     jmax: Option<PyReadonlyArray1<'_, f64>>,
+    exact_velocity: bool,
 ) -> PyResult<PlanResult<'py>> {
     let norm = parse_norm(norm)?;
     let method = parse_method(method)?;
@@ -219,6 +220,7 @@ fn plan<'py>(
         max_sweeps,
         method,
         jmax: jmax.as_ref().map(vector),
+        exact_velocity,
     };
     let result = py
         .detach(|| core::plan_with_arm(&pts, d, &vmax, &amax, norm, &opts, arm.as_ref()))

@@ -67,6 +67,7 @@ impl PyOnline {
             // The online planner continues its plan by sweeps (see its docs).
             method: core::Method::Sweep,
             jmax: None,
+            exact_velocity: false,
         };
         plan.validate().map_err(to_py)?;
         let limits = core::Limits::new(&v, &a, norm, dim.max(1)).map_err(to_py)?;
