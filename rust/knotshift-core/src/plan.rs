@@ -22,7 +22,7 @@ use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::kinematics::TwoLinkArm;
 use crate::optimize::{optimize_intervals, BarrierOptions};
 use crate::removal::{removable, try_remove};
-use crate::shift::{relax_interval, KnotState, Relaxed};
+use crate::shift::{relax_interval, Bracket, KnotState, Relaxed};
 use std::time::Instant;
 
 /// Largest bound margin [`rounding_margin`] accepts: beyond it the motion is too long for its
@@ -75,6 +75,10 @@ pub struct PlanOptions {
     /// Bound the velocity by its exact maximum on each span instead of the control polygon
     /// of (5) ([`crate::constraints::exact_velocity_in`]). Off by default (the paper's bound).
     pub exact_velocity: bool,
+    /// How each interval's shrink searches its bracket. The sweep method is the paper's
+    /// bisection; the interior-point method's polishing sweeps use regula falsi
+    /// ([`Bracket::Illinois`]) whatever this says.
+    pub bracket: Bracket,
 }
 
 /// How [`plan`] shortens the motion.
@@ -124,6 +128,7 @@ impl Default for PlanOptions {
             method: Method::default(),
             jmax: None,
             exact_velocity: false,
+            bracket: Bracket::Bisection,
         }
     }
 }
@@ -481,7 +486,16 @@ fn sweep_range(
     let mut until = until;
     while i <= state.big_n() && until.is_none_or(|u| i < u) {
         let before = state.h[i];
-        let outcome = relax_interval(state, i, limits, opts.eta, opts.eps, contour, evals);
+        let outcome = relax_interval(
+            state,
+            i,
+            limits,
+            opts.eta,
+            opts.eps,
+            contour,
+            evals,
+            opts.bracket,
+        );
         if state.h[i] != before {
             out.lowest_changed = out.lowest_changed.min(i);
         }
@@ -558,7 +572,11 @@ pub fn improve_jointly(
         let bo = optimize_intervals(state, limits, opts.eta, &frozen, &BarrierOptions::default());
         *evals += bo.evaluations;
         out.newton_steps += bo.newton_steps;
-        let polish = sweep_to_fixpoint(state, 3, 3, limits, opts, contour, evals);
+        let polish_opts = PlanOptions {
+            bracket: Bracket::Illinois,
+            ..opts.clone()
+        };
+        let polish = sweep_to_fixpoint(state, 3, 3, limits, &polish_opts, contour, evals);
         out.sweeps += polish.sweeps;
         out.removed += polish.removed;
         out.converged = bo.converged && polish.converged;

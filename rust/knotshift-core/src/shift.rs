@@ -9,6 +9,19 @@ use crate::contour::Contour;
 /// (the midpoint stops moving) long before; this is the loop's hard cap.
 pub const MAX_BISECTION_STEPS: usize = 200;
 
+/// How [`relax_interval`] searches its bracket `[eta, h_old]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Bracket {
+    /// The paper's bisection (section 3, NOTES 7): the midpoint, about 20 evaluations.
+    #[default]
+    Bisection,
+    /// Regula falsi with the Illinois modification on `ratio(h) - (1 - eps / 2)`, safeguarded by
+    /// bisection whenever a step fails to halve the bracket. The ratios are smooth rational
+    /// functions of `h` between the kinks where the active constraint changes, so the secant
+    /// converges superlinearly; the guarantee is the same one-sided one.
+    Illinois,
+}
+
 /// What one relaxation did to the interval.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Relaxed {
@@ -146,6 +159,7 @@ impl KnotState {
 /// result is `Shrunk`, a touched constraint has ratio in `[1 - eps, 1]`, or the contour stopped
 /// it, or bisection ran out of representable midpoints (it returns the feasible end). `evals`
 /// counts constraint evaluations.
+#[allow(clippy::too_many_arguments)]
 pub fn relax_interval(
     state: &mut KnotState,
     i: usize,
@@ -154,6 +168,7 @@ pub fn relax_interval(
     eps: f64,
     contour: Option<&Contour>,
     evals: &mut u64,
+    bracket: Bracket,
 ) -> Relaxed {
     let h0 = state.h[i];
     let r0 = state.ratio_with(i, h0, limits);
@@ -170,9 +185,13 @@ pub fn relax_interval(
         let ok = r <= 1.0 && contour.is_none_or(|c| state.guarded_within(i, value, c));
         (ok, r)
     };
-    if feasible(state, eta, evals).0 {
+    let (ok_eta, r_eta) = feasible(state, eta, evals);
+    if ok_eta {
         state.h[i] = eta;
         return Relaxed::AtFloor;
+    }
+    if bracket == Bracket::Illinois {
+        return relax_illinois(state, i, limits, eta, eps, contour, evals, r0, r_eta);
     }
     // One-sided bisection: `hi` is always feasible, `lo` never.
     let (mut lo, mut hi) = (eta, h0);
@@ -193,4 +212,128 @@ pub fn relax_interval(
     }
     state.h[i] = hi;
     Relaxed::Shrunk
+}
+
+/// [`relax_interval`] by safeguarded regula falsi (see [`Bracket::Illinois`]). Preconditions as
+/// there, and `h[i] > eta` is feasible with ratio `r0 < 1 - eps` while `eta` is not.
+#[allow(clippy::too_many_arguments)]
+fn relax_illinois(
+    state: &mut KnotState,
+    i: usize,
+    limits: &Limits,
+    eta: f64,
+    eps: f64,
+    contour: Option<&Contour>,
+    evals: &mut u64,
+    r0: f64,
+    r_eta: f64,
+) -> Relaxed {
+    let target = 1.0 - 0.5 * eps;
+    // f = ratio - target: f(hi) < 0 feasible, f(lo) > 0 infeasible. A contour rejection or a
+    // non-finite ratio gives no usable value (NaN: bisect).
+    let (mut lo, mut hi) = (eta, state.h[i]);
+    let mut flo = if r_eta.is_finite() && r_eta > 1.0 {
+        r_eta - target
+    } else {
+        f64::NAN
+    };
+    let mut fhi = r0 - target;
+    let mut side = 0i8; // which end stayed twice in a row (Illinois halving)
+    let mut width = hi - lo;
+    for _ in 0..MAX_BISECTION_STEPS {
+        let secant = if flo.is_finite() && flo > 0.0 && fhi < 0.0 {
+            hi - fhi * (hi - lo) / (fhi - flo)
+        } else {
+            f64::NAN
+        };
+        // Safeguard: bisect unless the secant point lies well inside the bracket.
+        let margin = 0.01 * (hi - lo);
+        let mid = if secant.is_finite() && secant > lo + margin && secant < hi - margin {
+            secant
+        } else {
+            0.5 * (lo + hi)
+        };
+        if !(lo < mid && mid < hi) {
+            break;
+        }
+        let r = state.ratio_with(i, mid, limits);
+        *evals += 1;
+        let ok = r <= 1.0 && contour.is_none_or(|c| state.guarded_within(i, mid, c));
+        if ok {
+            hi = mid;
+            fhi = r - target;
+            if r >= 1.0 - eps {
+                break;
+            }
+            if side == 1 {
+                flo *= 0.5;
+            }
+            side = 1;
+        } else {
+            lo = mid;
+            // A contour rejection or a non-finite ratio gives no slope: bisect next.
+            flo = if r.is_finite() && r > 1.0 {
+                r - target
+            } else {
+                f64::NAN
+            };
+            if side == -1 {
+                fhi *= 0.5;
+            }
+            side = -1;
+        }
+        // Bisection safeguard: the bracket must at least halve every two steps.
+        let w = hi - lo;
+        if w > 0.5 * width {
+            flo = f64::NAN;
+        }
+        width = w.max(0.0).min(width);
+    }
+    state.h[i] = hi;
+    Relaxed::Shrunk
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::Norm;
+    use crate::paths;
+    use crate::plan::{dedupe_points, initial_intervals, tripled_control_points};
+
+    /// Both brackets keep the one-sided guarantee on every interval of a first sweep: feasible
+    /// afterwards, never longer, and a shrunk interval ends with a touched ratio in
+    /// `[1 - eps, 1]`; regula falsi needs no more evaluations in all than bisection.
+    #[test]
+    fn illinois_keeps_the_guarantee_of_bisection() {
+        for (pts, d) in [
+            (paths::random_smooth(80, 3, 2), 3),
+            (paths::circle(50, 1.0), 2),
+            (paths::triangle(40), 2),
+        ] {
+            let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, d).unwrap();
+            let (kept, _, _) = dedupe_points(&pts, d).unwrap();
+            let (x, origin) = tripled_control_points(&kept, d);
+            let h = initial_intervals(&x, d, &limits, 0.005).unwrap();
+            let mut totals = vec![];
+            for bracket in [Bracket::Bisection, Bracket::Illinois] {
+                let mut st = KnotState::new(x.clone(), h.clone(), d, origin.clone());
+                let mut evals = 0;
+                for i in 3..=st.big_n() {
+                    let before = st.h[i];
+                    let out =
+                        relax_interval(&mut st, i, &limits, 0.005, 1e-6, None, &mut evals, bracket);
+                    let r = st.ratio_with(i, st.h[i], &limits);
+                    assert!(
+                        r <= 1.0 && st.h[i] <= before && st.h[i] >= 0.005,
+                        "{bracket:?} i={i}"
+                    );
+                    if out == Relaxed::Shrunk {
+                        assert!(r >= 1.0 - 1e-6, "{bracket:?} i={i}: r={r}");
+                    }
+                }
+                totals.push(evals);
+            }
+            assert!(totals[1] <= totals[0], "{totals:?}");
+        }
+    }
 }

@@ -39,6 +39,7 @@ fn plan_many(
         method,
         jmax: jmax.as_ref().map(vector),
         exact_velocity,
+        ..Default::default()
     };
     // Options shared by every path are checked once, up front.
     opts.validate().map_err(to_py)?;

@@ -221,6 +221,7 @@ fn plan<'py>(
         method,
         jmax: jmax.as_ref().map(vector),
         exact_velocity,
+        ..Default::default()
     };
     let result = py
         .detach(|| core::plan_with_arm(&pts, d, &vmax, &amax, norm, &opts, arm.as_ref()))

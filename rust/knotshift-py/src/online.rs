@@ -68,6 +68,7 @@ impl PyOnline {
             method: core::Method::Sweep,
             jmax: None,
             exact_velocity: false,
+            ..Default::default()
         };
         plan.validate().map_err(to_py)?;
         let limits = core::Limits::new(&v, &a, norm, dim.max(1)).map_err(to_py)?;
