@@ -1,9 +1,11 @@
 """knotshift: time-optimal C2 motion along a prescribed path.
 
 A clamped cubic B-spline whose control points are the programmed points, with its knots shifted
-by bisection until the velocity and acceleration bounds hold with equality (Hoffmann & Sauer,
-"A spline optimization problem from robotics", 2006). The core is Rust (``knotshift._core``);
-``knotshift.reference`` is the same algorithm in plain NumPy.
+until the velocity and acceleration (and optionally jerk) bounds hold with equality: by the
+paper's bisection sweeps (Hoffmann & Sauer, "A spline optimization problem from robotics", 2006;
+``method="sweep"``) or by solving its problem (8) in all knot intervals jointly (the default,
+``method="interior-point"``). The core is Rust (``knotshift._core``); ``knotshift.reference``
+is the same algorithms in plain NumPy.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from .contour import Arc, Contour, Line
 from .gcode import GCodeError, parse_gcode, read_gcode
 from .kinematics import TwoLinkArm
 from .online import OnlinePlanner, Segment
+from .resample import resample
 
 __all__ = [
     "Arc",
@@ -54,4 +57,5 @@ __all__ = [
     "plan_many",
     "plan_quadratic",
     "read_gcode",
+    "resample",
 ]
