@@ -51,6 +51,7 @@ def plan(
     method: str,
     arm: TwoLinkArm | None = None,
     jmax: _F1 | None = None,
+    exact_velocity: bool = False,
 ) -> _PlanTuple: ...
 def plan_many(
     paths: list[_F2],
@@ -64,6 +65,7 @@ def plan_many(
     max_sweeps: int,
     method: str,
     jmax: _F1 | None = None,
+    exact_velocity: bool = False,
 ) -> list[_PlanTuple | KnotshiftError]: ...
 def verify(
     spline: BSpline,
