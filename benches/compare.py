@@ -1534,10 +1534,11 @@ def plot(results: list[PathResult], scale: list[ScaleRow], out: str) -> str | No
     ax.yaxis.set_minor_formatter(NullFormatter())
     ax.set_ylabel("duration / TOPP-RA's")
     ax.set_title(
-        "Motion duration over TOPP-RA's (1 = the acceleration-discontinuous bound, dotted: "
-        f"{IP_TOPP_TARGET:g}; lower is faster; SLSQP not run above 1,000 variables)"
+        "Motion duration over TOPP-RA's (1: the acceleration-discontinuous bound; dotted: "
+        f"{IP_TOPP_TARGET:g}; lower is faster; no SLSQP above 1,000 variables)",
+        fontsize=10,
     )
-    ax.set_xticks(xs, labels, fontsize=8)
+    ax.set_xticks(xs, labels, fontsize=7)
     ax.legend(fontsize=8, ncol=3)
     ax.grid(axis="y", which="both", alpha=0.3)
 
@@ -1556,7 +1557,7 @@ def plot(results: list[PathResult], scale: list[ScaleRow], out: str) -> str | No
     ax.set_ylim(lo, hi * 30)  # room for the legend above the bars
     ax.set_ylabel("planning time [s] (median)")
     ax.set_title("Planning time (lower is faster)")
-    ax.set_xticks(xs, labels, fontsize=8)
+    ax.set_xticks(xs, labels, fontsize=7)
     ax.legend(fontsize=8, ncol=4)
     ax.grid(axis="y", which="both", alpha=0.3)
 
