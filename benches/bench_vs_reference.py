@@ -138,7 +138,7 @@ def bench_path(label: str, key: str, points: np.ndarray, settings: Settings) -> 
     vmax, amax = examples.DEFAULT_BOUNDS[key]
 
     def rust() -> Any:
-        return knotshift.plan(points, vmax, amax)
+        return knotshift.plan(points, vmax, amax, method="sweep")
 
     def ref() -> Any:
         return reference.plan(points, vmax, amax)
