@@ -17,7 +17,7 @@ use std::time::Duration;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use knotshift_core::lookahead::{default_horizon, OnlineOptions, OnlinePlanner};
 use knotshift_core::paths;
-use knotshift_core::{plan, BSpline, Limits, Norm, OutOfDomain, PlanOptions};
+use knotshift_core::{plan, BSpline, Limits, Method, Norm, OutOfDomain, PlanOptions};
 
 /// Seed of the random smooth 6-D joint path (the default of `knotshift.examples.random_smooth`).
 const SEED: u64 = 0;
@@ -80,33 +80,52 @@ fn sample_size_for(points: usize) -> usize {
     }
 }
 
-/// The full planner (sweeps to convergence, knot removal on) at 30, 300 and 3,000 points.
+/// The full planner (knot removal on) at 30 to 3,000 points, with each method: the paper's sweep
+/// (to convergence) and the interior-point default (barrier method, then sweeps), and the
+/// interior-point method with a jerk bound.
 fn bench_plan(c: &mut Criterion) {
-    let opts = PlanOptions::default();
-    let mut group = c.benchmark_group("plan");
     let cases: Vec<(&str, Problem)> = vec![
         ("random_smooth_6d", Problem::random_smooth(30)),
         ("random_smooth_6d", Problem::random_smooth(300)),
+        ("random_smooth_6d", Problem::random_smooth(1000)),
         ("random_smooth_6d", Problem::random_smooth(3000)),
         ("triangle", Problem::triangle(30)),
         ("cam_like", Problem::cam_like(300)),
         ("cam_like", Problem::cam_like(3000)),
     ];
-    for (name, problem) in &cases {
-        let m = problem.points();
-        group.sample_size(sample_size_for(m));
-        group.throughput(Throughput::Elements(m as u64));
-        group.bench_with_input(BenchmarkId::new(*name, m), problem, |b, p| {
-            b.iter(|| p.plan(&opts))
-        });
+    let methods = [
+        ("plan_sweep", Method::Sweep, None),
+        ("plan_interior_point", Method::InteriorPoint, None),
+        ("plan_interior_point_jerk", Method::InteriorPoint, Some(5.0)),
+    ];
+    for (group_name, method, jerk) in methods {
+        let mut group = c.benchmark_group(group_name);
+        for (name, problem) in &cases {
+            let m = problem.points();
+            if jerk.is_some() && m > 1000 {
+                continue;
+            }
+            let opts = PlanOptions {
+                method,
+                // A jerk bound in the units of each path's acceleration bound: J = 2.5 A / s.
+                jmax: jerk.map(|j| vec![j * problem.amax[0] / 2.0; problem.dim]),
+                ..PlanOptions::default()
+            };
+            group.sample_size(sample_size_for(m));
+            group.throughput(Throughput::Elements(m as u64));
+            group.bench_with_input(BenchmarkId::new(*name, m), problem, |b, p| {
+                b.iter(|| p.plan(&opts))
+            });
+        }
+        group.finish();
     }
-    group.finish();
 }
 
 /// The planner capped at one sweep (initial stretch plus one pass of bisection and removal).
 fn bench_plan_one_sweep(c: &mut Criterion) {
     let opts = PlanOptions {
         max_sweeps: 1,
+        method: Method::Sweep,
         ..PlanOptions::default()
     };
     let mut group = c.benchmark_group("plan_one_sweep");
