@@ -10,7 +10,7 @@
 //! Everything else keeps its value under the index shift.
 
 use crate::constraints::{
-    first_derivative_point, jerk_ratio_between, second_derivative_point, Limits,
+    exact_velocity_in, first_derivative_point, jerk_ratio_between, second_derivative_point, Limits,
 };
 use crate::contour::Contour;
 use crate::shift::KnotState;
@@ -61,7 +61,7 @@ pub fn try_remove(
     let k_lo = j.saturating_sub(4).max(1);
     for k in k_lo..=(j + 1).min(n_new) {
         first_derivative_point(&x, &h, d, local(k), &mut x1);
-        if k + 3 >= j && k <= j && limits.velocity_ratio(&x1) > 1.0 {
+        if !limits.exact_velocity && k + 3 >= j && k <= j && limits.velocity_ratio(&x1) > 1.0 {
             return false;
         }
         if k > k_lo && k >= 2 && k + 3 >= j {
@@ -73,6 +73,15 @@ pub fn try_remove(
         std::mem::swap(&mut x1_prev, &mut x1);
     }
 
+    // With the exact velocity bound, the velocity on spans s = j-3..=j+2 reads the changed
+    // x^(1) or the merged interval (span s reads x^(1)_{s-2..=s} and h_{s-1..=s+1}).
+    if limits.exact_velocity {
+        let (lo, hi) = (j.saturating_sub(3).max(3).max(a + 3), (j + 2).min(n_new));
+        let mut work = vec![0.0; 4 * d];
+        if lo <= hi && exact_velocity_in(&x, &h, d, limits, local(lo), local(hi), &mut work) > 1.0 {
+            return false;
+        }
+    }
     // The jerk on spans k = j-3..=j+2 reads the changed x^(2) and the merged interval; the local
     // copy holds everything from x^(1)_{a+1} on.
     if limits.jlim.is_some() {

@@ -2,7 +2,10 @@
 //! random inputs. A failing case is printed by proptest with its seed and shrunk input.
 
 use knotshift_core::constraints::all_ratios;
-use knotshift_core::{plan, BSpline, KnotshiftError, Limits, Norm, OutOfDomain, PlanOptions};
+use knotshift_core::verify::verify;
+use knotshift_core::{
+    plan, BSpline, KnotshiftError, Limits, Method, Norm, OutOfDomain, PlanOptions,
+};
 use proptest::prelude::*;
 
 /// A clamped cubic knot vector with `n` control points and random positive interior gaps.
@@ -160,5 +163,44 @@ proptest! {
             let h = k[i + 1] - k[i];
             prop_assert!(h > 0.0 && h >= eta - 8.0 * f64::EPSILON * t1, "h[{i}]={h}");
         }
+    }
+
+    /// Jerk bounds and the exact velocity bound, with both methods: the exact re-check passes
+    /// (velocity and acceleration maxima, the jerk on every span), and the interior-point method
+    /// is never longer than the sweep.
+    #[test]
+    fn jerk_and_exact_velocity_plans_verify(
+        dim in 1usize..=3,
+        raw in prop::collection::vec(-3.0f64..3.0, 2..60),
+        vmax in 0.1f64..3.0,
+        amax in 0.2f64..10.0,
+        jmax in prop::option::of(0.2f64..50.0),
+        exact in any::<bool>(),
+        euclidean in any::<bool>(),
+    ) {
+        let m = raw.len() / dim;
+        prop_assume!(m >= 2);
+        let pts = &raw[..m * dim];
+        let norm = if euclidean { Norm::Euclidean } else { Norm::Axis };
+        let mut durations = vec![];
+        for method in [Method::Sweep, Method::InteriorPoint] {
+            let opts = PlanOptions {
+                method,
+                jmax: jmax.map(|j| vec![j]),
+                exact_velocity: exact,
+                ..Default::default()
+            };
+            let p = match plan(pts, dim, &[vmax], &[amax], norm, &opts) {
+                Ok(p) => p,
+                Err(KnotshiftError::Shape { rule, .. }) if rule.contains("identical") => return Ok(()),
+                Err(e) => return Err(TestCaseError::fail(format!("unexpected error {e}"))),
+            };
+            let j = jmax.map(|j| vec![j]);
+            let limits = Limits::with_jerk(&[vmax], &[amax], j.as_deref(), norm, dim).unwrap();
+            let report = verify(&p.spline, &limits, Some(0.005));
+            prop_assert!(report.ok, "{method:?}: {:?}", report.problems);
+            durations.push(p.stats.duration);
+        }
+        prop_assert!(durations[1] <= durations[0], "{durations:?}");
     }
 }
