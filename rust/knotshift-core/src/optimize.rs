@@ -144,6 +144,8 @@ impl LogSum {
 
 /// Symmetric 3x3 in the forms `(P, S_{k-1}, S_k)`: `[PP, PS0, PS1, S0S0, S0S1, S1S1]`.
 type Sym3 = [f64; 6];
+/// Lower triangle of a symmetric 5x5, row by row.
+type L5 = [f64; 15];
 
 /// `r = ((D_k / S_k - D_{k-1} / S_{k-1}) / P) / lim` from the scaled differences `dl0 =
 /// D_{k-1} / lim`, `dl1 = D_k / lim` and the inverses of the forms; with its gradient and
@@ -179,22 +181,6 @@ fn accumulate(h: &mut Sym3, w1: f64, g: &[f64; 3], w2: f64, hr: &Sym3) {
     h[3] += w1 * g[1] * g[1] + w2 * hr[3];
     h[4] += w1 * g[1] * g[2] + w2 * hr[4];
     h[5] += w1 * g[2] * g[2] + w2 * hr[5];
-}
-
-/// Gradient (5) and Hessian (5x5, full) of `r_k` (`offset = 1`) or `r_{k-1}` (`offset = 0`) in
-/// the window `h_{k-2}..h_{k+2}` ([`window4`] shifted by `offset`).
-#[inline]
-fn window5(rg: &[f64; 3], rh: &Sym3, offset: usize) -> ([f64; 5], [[f64; 5]; 5]) {
-    let (gw, hw4) = window4(rg, rh);
-    let mut g = [0.0; 5];
-    let mut h = [[0.0; 5]; 5];
-    for w in 0..4 {
-        g[w + offset] = gw[w];
-        for v in 0..4 {
-            h[w + offset][v + offset] = hw4[w][v];
-        }
-    }
-    (g, h)
 }
 
 /// Form-space gradient and Hessian of an acceleration point mapped to its four intervals
@@ -555,6 +541,7 @@ impl<'a> Barrier<'a> {
 
     /// Adds the barrier of the jerk constraint on span `k` (window `h_{k-2}..h_{k+2}`):
     /// `-ln(w^2 - dr^2)` per axis (or `-ln(w^2 - |dr|^2)`), `w = beta h_k`, `dr = r_k - r_{k-1}`.
+    /// Lower triangles only (`L5` packs `(u, v)`, `v <= u`, at `u (u + 1) / 2 + v`).
     fn add_jerk(
         &self,
         h: &[f64],
@@ -566,30 +553,42 @@ impl<'a> Barrier<'a> {
         let d = self.d;
         let (ip1, i01, i11) = Self::inv_forms(h, k);
         let (ip0, i00, i10) = Self::inv_forms(h, k - 1);
-        // sum over terms of grad and Hessian of -ln q in the window.
         let mut g = [0.0; 5];
-        let mut hw = [[0.0; 5]; 5];
-        // Euclidean accumulators: sum dr grad dr, sum (grad dr grad dr^T + dr hess dr).
+        let mut hw: L5 = [0.0; 15];
+        // Euclidean accumulators: sum dr grad dr, sum (grad dr grad dr^T + dr hess dr), sum dr^2.
         let mut eg = [0.0; 5];
-        let mut eh = [[0.0; 5]; 5];
+        let mut eh: L5 = [0.0; 15];
         let mut esum = 0.0;
         for a in 0..d {
-            let (r1, rg1, rh1) =
-                accel_form(self.dl[(k - 1) * d + a], self.dl[k * d + a], ip1, i01, i11);
-            let (r0, rg0, rh0) = accel_form(
+            let (dl0, dl1, dl2) = (
                 self.dl[(k - 2) * d + a],
                 self.dl[(k - 1) * d + a],
-                ip0,
-                i00,
-                i10,
+                self.dl[k * d + a],
             );
-            let (g1, h1) = window5(&rg1, &rh1, 1);
-            let (g0, h0) = window5(&rg0, &rh0, 0);
+            if dl0 == 0.0 && dl1 == 0.0 && dl2 == 0.0 {
+                continue;
+            }
+            let (r1, rg1, rh1) = accel_form(dl1, dl2, ip1, i01, i11);
+            let (r0, rg0, rh0) = accel_form(dl0, dl1, ip0, i00, i10);
+            let (g1, h1) = window4(&rg1, &rh1);
+            let (g0, h0) = window4(&rg0, &rh0);
+            // dr = r_k - r_{k-1}: r_k on window positions 1..=4, r_{k-1} on 0..=3.
             let dr = r1 - r0;
             let mut gd = [0.0; 5];
-            for w in 0..5 {
-                gd[w] = g1[w] - g0[w];
+            for w in 0..4 {
+                gd[w + 1] += g1[w];
+                gd[w] -= g0[w];
             }
+            let hd = |u: usize, v: usize| -> f64 {
+                let mut x = 0.0;
+                if u >= 1 && v >= 1 {
+                    x += h1[u - 1][v - 1];
+                }
+                if u <= 3 && v <= 3 {
+                    x -= h0[u][v];
+                }
+                x
+            };
             match self.limits.norm {
                 Norm::Axis => {
                     let w = beta[a] * h[k];
@@ -598,29 +597,35 @@ impl<'a> Barrier<'a> {
                         return false;
                     }
                     let iq = 1.0 / q;
-                    // grad q = 2 w beta e2 - 2 dr gd; hess q = 2 beta^2 e2 e2^T - 2 gd gd^T - 2 dr hd.
+                    // q = w^2 - dr^2: grad q = 2 w beta e2 - 2 dr gd,
+                    // hess q = 2 beta^2 e2 e2^T - 2 gd gd^T - 2 dr hd; -ln q adds
+                    // -grad q / q and -hess q / q + grad q grad q^T / q^2.
                     let mut gq = [0.0; 5];
-                    for w5 in 0..5 {
-                        gq[w5] = -2.0 * dr * gd[w5];
+                    for u in 0..5 {
+                        gq[u] = -2.0 * dr * gd[u];
                     }
                     gq[2] += 2.0 * w * beta[a];
+                    let mut idx = 0;
                     for u in 0..5 {
                         g[u] -= gq[u] * iq;
-                        for v in 0..5 {
-                            let mut hq = -2.0 * gd[u] * gd[v] - 2.0 * dr * (h1[u][v] - h0[u][v]);
+                        for v in 0..=u {
+                            let mut hq = -2.0 * (gd[u] * gd[v] + dr * hd(u, v));
                             if u == 2 && v == 2 {
                                 hq += 2.0 * beta[a] * beta[a];
                             }
-                            hw[u][v] += -hq * iq + gq[u] * gq[v] * iq * iq;
+                            hw[idx] += (gq[u] * gq[v] * iq - hq) * iq;
+                            idx += 1;
                         }
                     }
                 }
                 Norm::Euclidean => {
                     esum += dr * dr;
+                    let mut idx = 0;
                     for u in 0..5 {
                         eg[u] += dr * gd[u];
-                        for v in 0..5 {
-                            eh[u][v] += gd[u] * gd[v] + dr * (h1[u][v] - h0[u][v]);
+                        for v in 0..=u {
+                            eh[idx] += gd[u] * gd[v] + dr * hd(u, v);
+                            idx += 1;
                         }
                     }
                 }
@@ -638,28 +643,32 @@ impl<'a> Barrier<'a> {
                 gq[u] = -2.0 * eg[u];
             }
             gq[2] += 2.0 * w * beta[0];
+            let mut idx = 0;
             for u in 0..5 {
                 g[u] = -gq[u] * iq;
-                for v in 0..5 {
-                    let mut hq = -2.0 * eh[u][v];
+                for v in 0..=u {
+                    let mut hq = -2.0 * eh[idx];
                     if u == 2 && v == 2 {
                         hq += 2.0 * beta[0] * beta[0];
                     }
-                    hw[u][v] = -hq * iq + gq[u] * gq[v] * iq * iq;
+                    hw[idx] = (gq[u] * gq[v] * iq - hq) * iq;
+                    idx += 1;
                 }
             }
         }
+        let mut idx = 0;
         for u in 0..5 {
             let iu = k - 2 + u;
-            if !self.free[iu] {
-                continue;
+            let fu = self.free[iu];
+            if fu {
+                grad[iu] += g[u];
             }
-            grad[iu] += g[u];
             for v in 0..=u {
                 let iv = k - 2 + v;
-                if self.free[iv] {
-                    hess.add(iu, iv, hw[u][v]);
+                if fu && self.free[iv] {
+                    hess.add(iu, iv, hw[idx]);
                 }
+                idx += 1;
             }
         }
         true
