@@ -713,7 +713,21 @@ pub fn plan_with_arm(
     stats.sweeps = outcome.sweeps;
     stats.knots_removed = outcome.removed;
     stats.converged = outcome.converged;
-    if opts.method == Method::InteriorPoint {
+    // The barrier keeps every knot (h_3..h_N, each >= eta), so it cannot go below
+    // (N - 2) eta; where the sweep (with its removals) is already there, skip it.
+    let floor = (state.big_n() - 2) as f64 * opts.eta;
+    let sweep_at_floor = swept
+        .as_ref()
+        .is_some_and(|(copy, _)| copy.duration() <= floor);
+    if sweep_at_floor {
+        if let Some((copy, out)) = swept.take() {
+            state = copy;
+            stats.sweeps = out.sweeps;
+            stats.knots_removed = out.removed;
+            stats.converged = out.converged;
+        }
+    }
+    if opts.method == Method::InteriorPoint && !sweep_at_floor {
         let ip = improve_jointly(&mut state, &limits, opts, contour, &mut evals);
         stats.newton_steps = ip.newton_steps;
         stats.sweeps += ip.sweeps;
