@@ -43,25 +43,33 @@ def push_latency(n: int) -> None:
 
 def horizons(paths: list[str]) -> None:
     print()
-    print("duration online / offline (points pushed one at a time), by horizon")
+    print("duration online / offline sweep (points pushed one at a time), by horizon;")
+    print("last column: online at H0 / offline interior-point (the default of plan)")
     factors = [0.25, 0.5, 1.0, 2.0, 4.0]
-    header = f"{'path':14s} {'points':>6s} {'H0 [s]':>7s} " + " ".join(
-        f"{f'{f:g} H0':>8s}" for f in factors
+    header = (
+        f"{'path':14s} {'points':>6s} {'H0 [s]':>7s} "
+        + " ".join(f"{f'{f:g} H0':>8s}" for f in factors)
+        + f" {'vs IP':>8s}"
     )
     print(header)
     print("-" * len(header))
     for name in paths:
         pts = getattr(ex, name)()
         v, a = ex.DEFAULT_BOUNDS[name]
-        off = knotshift.plan(pts, v, a)
+        off = knotshift.plan(pts, v, a, method="sweep")
+        off_ip = knotshift.plan(pts, v, a)
         h0 = knotshift.OnlinePlanner(v, a, dim=pts.shape[1]).horizon
         cells = []
+        at_h0 = float("nan")
         for f in factors:
             on = knotshift.OnlinePlanner(v, a, dim=pts.shape[1], horizon=f * h0)
             for row in pts:
                 on.push(row)
             on.finish()
             cells.append(f"{on.committed.duration / off.duration:8.3f}")
+            if f == 1.0:
+                at_h0 = on.committed.duration / off_ip.duration
+        cells.append(f"{at_h0:8.3f}")
         print(f"{name:14s} {len(pts):6d} {h0:7.3g} " + " ".join(cells))
     print("H0 = default horizon 4 max_i V_i / A_i (covers the stopping distance).")
 

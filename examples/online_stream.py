@@ -20,10 +20,14 @@ for seg in planner.finish():
     print(f"  committed {seg} (finish)")
 
 online = planner.committed
-offline = knotshift.plan(points, vmax=1.0, amax=2.0)
+# The online planner continues its plan by the paper's sweeps: compare with the offline sweep,
+# and with the offline default (the interior-point method, which the online planner lacks).
+offline = knotshift.plan(points, vmax=1.0, amax=2.0, method="sweep")
+best = knotshift.plan(points, vmax=1.0, amax=2.0)
 print(f"online  duration {online.duration:.3f} s")
-print(f"offline duration {offline.duration:.3f} s")
-print(f"online / offline = {online.duration / offline.duration:.3f}")
+print(f"offline duration {offline.duration:.3f} s (sweep), {best.duration:.3f} s (interior-point)")
+print(f"online / offline sweep = {online.duration / offline.duration:.3f}")
+print(f"online / offline interior-point = {online.duration / best.duration:.3f}")
 print(
     f"max |v|/V = {np.max(online.max_velocity()):.4f}, max |a|/A = "
     f"{np.max(online.max_acceleration() / 2.0):.4f}"
