@@ -229,22 +229,31 @@ impl<'a> Barrier<'a> {
         let d = state.d;
         let big_n = state.big_n();
         let x = &state.x[..];
+        let free: Vec<bool> = (0..big_n + 4)
+            .map(|i| (3..=big_n).contains(&i) && !frozen.get(i).copied().unwrap_or(false))
+            .collect();
+        // A constraint on fixed intervals only is a constant: it stays out of the barrier (it
+        // may sit exactly at its bound, where its logarithm would be infinite).
+        let touches = |lo: usize, hi: usize| (lo..=hi).any(|i| free[i]);
+        let per_point = match limits.norm {
+            Norm::Axis => 2 * d,
+            Norm::Euclidean => 1,
+        };
+        let mut terms = free.iter().filter(|&&f| f).count();
         let mut vel = vec![0.0; big_n + 1];
         let mut diff = vec![0.0; d];
-        let mut terms = 0;
         for (k, c) in vel.iter_mut().enumerate().skip(1) {
             for a in 0..d {
                 diff[a] = x[k * d + a] - x[(k - 1) * d + a];
             }
             *c = norm_ratio(&diff, &limits.vlim, limits.norm);
+            if !touches(k, k + 2) {
+                *c = 0.0;
+            }
             if *c > 0.0 {
                 terms += 1;
             }
         }
-        let free: Vec<bool> = (0..big_n + 4)
-            .map(|i| (3..=big_n).contains(&i) && !frozen.get(i).copied().unwrap_or(false))
-            .collect();
-        terms += free.iter().filter(|&&f| f).count();
         let mut dl = vec![0.0; (big_n + 1) * d];
         for k in 1..=big_n {
             for a in 0..d {
@@ -255,14 +264,15 @@ impl<'a> Barrier<'a> {
                 dl[k * d + a] = (x[k * d + a] - x[(k - 1) * d + a]) / lim;
             }
         }
+        // Whether the acceleration point moves at all (D_{k-1} or D_k nonzero).
+        let moving: Vec<bool> = (0..=big_n)
+            .map(|k| k >= 2 && (0..d).any(|a| dl[k * d + a] != 0.0 || dl[(k - 1) * d + a] != 0.0))
+            .collect();
         let mut accel = vec![false; big_n + 1];
         for k in 2..=big_n {
-            accel[k] = (0..d).any(|a| dl[k * d + a] != 0.0 || dl[(k - 1) * d + a] != 0.0);
+            accel[k] = moving[k] && touches(k - 1, k + 2);
             if accel[k] {
-                terms += match limits.norm {
-                    Norm::Axis => 2 * d,
-                    Norm::Euclidean => 1,
-                };
+                terms += per_point;
             }
         }
         let beta = limits.jlim.as_ref().map(|j| {
@@ -274,12 +284,9 @@ impl<'a> Barrier<'a> {
         let mut jerk = vec![false; big_n + 1];
         if beta.is_some() {
             for k in 3..=big_n {
-                jerk[k] = accel[k] || accel[k - 1];
+                jerk[k] = (moving[k] || moving[k - 1]) && touches(k - 2, k + 2);
                 if jerk[k] {
-                    terms += match limits.norm {
-                        Norm::Axis => 2 * d,
-                        Norm::Euclidean => 1,
-                    };
+                    terms += per_point;
                 }
             }
         }
