@@ -258,8 +258,9 @@ def test_plan_with_arm_keeps_the_arm() -> None:
     ],
 )
 def test_arm_tolerance_rust_equals_reference(n, tol, norm, vmax, amax) -> None:
-    """Bit-for-bit parity with the NumPy reference, which maps every sample through the
-    forward transformation the same way (the cases remove 0, 1, 2 and 1 knots)."""
+    """Bit-for-bit parity of the sweep with the NumPy reference, which maps every sample through
+    the forward transformation the same way (the cases remove 0, 1, 2 and 1 knots). The
+    interior-point method's arm parity is in tests/test_parity_interior_point.py."""
     c = (
         knotshift.Contour((-0.6, 0.8))
         .line_to((-0.2, 0.8))
@@ -267,14 +268,15 @@ def test_arm_tolerance_rust_equals_reference(n, tol, norm, vmax, amax) -> None:
         .line_to((-0.6, 0.8))
     )
     phi = ARM.inverse(c.sample(n))
-    rust = knotshift.plan(phi, vmax, amax, tolerance=tol, arm=ARM, norm=norm)
-    spec = ref.plan(phi, vmax, amax, tolerance=tol, arm=ARM, norm=norm)
+    rust = knotshift.plan(phi, vmax, amax, tolerance=tol, arm=ARM, norm=norm, method="sweep")
+    spec = ref.plan(phi, vmax, amax, tolerance=tol, arm=ARM, norm=norm, method="sweep")
     assert np.array_equal(rust.knots, spec.knots)
     assert np.array_equal(rust.control_points, spec.control_points)
     assert list(rust.removed_points) == spec.removed_points
 
 
-def test_tolerance_is_cartesian_with_an_arm() -> None:
+@pytest.mark.parametrize("method", ["sweep", "interior-point"])
+def test_tolerance_is_cartesian_with_an_arm(method) -> None:
     # A straight 608 mm line for an arm in millimetres: joint angles differ by radians, the
     # tolerance by millimetres. Knot removal must keep the working point within it (or within
     # the deviation the plan has without any removal).
@@ -282,12 +284,20 @@ def test_tolerance_is_cartesian_with_an_arm() -> None:
     line = knotshift.Contour((-700.0, 700.0)).line_to((-100.0, 800.0))
     for n, tol in [(100, 0.01), (100, 0.1), (300, 0.01)]:
         phi = arm.inverse(line.sample(n))
-        plain = knotshift.plan(phi, 3.0, 10.0, remove_knots=False).contour_error(line, arm)
-        mapped = knotshift.plan(phi, 3.0, 10.0, tolerance=tol, arm=arm)
-        assert mapped.contour_error(line) <= max(tol, plain) + 1e-9, (n, tol)
-    # The same number read as a joint-space tolerance (radians) lets removal cut 2.5x deeper.
+        plain = knotshift.plan(phi, 3.0, 10.0, remove_knots=False, method=method)
+        mapped = knotshift.plan(phi, 3.0, 10.0, tolerance=tol, arm=arm, method=method)
+        bound = max(tol, plain.contour_error(line, arm)) + 1e-9
+        assert mapped.contour_error(line) <= bound, (method, n, tol)
+
+
+def test_joint_space_tolerance_lets_the_sweep_remove_more() -> None:
+    # The same number read as a joint-space tolerance (radians) lets the sweep's knot removal
+    # cut 2.5x deeper. (The interior-point plan of this line is 2.7x shorter and removes no
+    # knot with either tolerance, so the comparison is the sweep's.)
+    arm = knotshift.TwoLinkArm(1000.0, 800.0)
+    line = knotshift.Contour((-700.0, 700.0)).line_to((-100.0, 800.0))
     phi = arm.inverse(line.sample(100))
-    mapped = knotshift.plan(phi, 3.0, 10.0, tolerance=0.01, arm=arm)
-    joint = knotshift.plan(phi, 3.0, 10.0, tolerance=0.01)
+    mapped = knotshift.plan(phi, 3.0, 10.0, tolerance=0.01, arm=arm, method="sweep")
+    joint = knotshift.plan(phi, 3.0, 10.0, tolerance=0.01, method="sweep")
     assert joint.stats.knots_removed > mapped.stats.knots_removed
     assert joint.contour_error(line, arm) > 2 * mapped.contour_error(line)

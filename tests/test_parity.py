@@ -1,5 +1,6 @@
 """Parity: the Rust core against the NumPy reference (``knotshift.reference``), the
-specification it is held to."""
+specification it is held to, for the paper's sweep (``method="sweep"``, bit for bit). The
+interior-point method has its own parity tests (tests/test_parity_interior_point.py)."""
 
 from __future__ import annotations
 
@@ -46,8 +47,10 @@ def describe(case: dict) -> str:
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_rust_core_equals_the_reference(name):
     case = CASES[name]
-    rust = knotshift.plan(case["points"], case["vmax"], case["amax"], **case["opts"])
-    spec = ref.plan(case["points"], case["vmax"], case["amax"], **case["opts"])
+    rust = knotshift.plan(
+        case["points"], case["vmax"], case["amax"], method="sweep", **case["opts"]
+    )
+    spec = ref.plan(case["points"], case["vmax"], case["amax"], method="sweep", **case["opts"])
     info = f"{name}: {describe(case)}"
     T = spec.duration
     assert abs(rust.duration - T) <= 1e-9 * T, info
@@ -56,7 +59,7 @@ def test_rust_core_equals_the_reference(name):
     assert list(rust.removed_points) == spec.removed_points, info
     assert list(rust.merged_points) == spec.merged_points, info
     assert np.array_equal(rust.control_points, spec.control_points), info
-    for key in ("initial_duration", "sweeps", "knots_removed", "converged"):
+    for key in ("initial_duration", "sweeps", "knots_removed", "converged", "newton_steps"):
         assert getattr(rust.stats, key) == pytest.approx(spec.stats[key], rel=1e-9), (key, info)
     # Derivative control points (5), (6) and the jerk coefficients, to 1e-12.
     for m, (a, b) in enumerate(

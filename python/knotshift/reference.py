@@ -12,7 +12,14 @@ Notation: programmed points ``p_0..p_{M-1}``; control points ``x_0..x_N`` with `
 *intervals* ``h[i] = t_{i+1} - t_i`` (``N + 4`` of them, zero at the clamped ends) so that
 shrinking one interval moves every later knot with it (NOTES 3).
 
-This module needs NumPy only (no native code), except :meth:`ReferencePlan.to_trajectory`.
+Two methods, as in Rust: ``method="sweep"`` (the paper's sweeps of one-sided bisection) and
+``method="interior-point"`` (the default: a primal log-barrier method on problem (8) in all
+intervals jointly, :func:`optimize_intervals` and :func:`improve_jointly`, after
+``optimize.rs`` and ``plan.rs``). The barrier's Newton steps are written as scalar loops in the
+same order of operations as Rust (banded Cholesky included), so they too agree to rounding.
+
+This module needs NumPy only (no native code), except :meth:`ReferencePlan.to_trajectory` and
+the :class:`knotshift.ParameterError` raised for an unknown ``method``.
 """
 
 from __future__ import annotations
@@ -563,6 +570,618 @@ def try_remove(state: State, j: int, limits: Limits, contour: Contour | None) ->
 
 
 # --------------------------------------------------------------------------------------------
+# The interior-point method (optimize.rs, banded.rs, plan.rs: improve_jointly)
+# --------------------------------------------------------------------------------------------
+
+#: The method names :func:`plan` accepts (``Method::from_str`` in plan.rs).
+METHODS = ("interior-point", "sweep")
+#: Relative slack of the barrier's start: the given intervals times ``1 + START_SLACK``.
+START_SLACK = 0.05
+#: Growth of the barrier weight ``tau`` per centring (the first step after it starts its line
+#: search at ``1 / TAU_GROWTH``: along the central path's tangent).
+TAU_GROWTH = 100.0
+#: The first weight puts the barrier's gap ``m / tau`` at this fraction of the start's duration.
+INITIAL_GAP = 0.1
+#: When rounding stops the Newton steps early, the result still counts as converged if the gap
+#: ``m / tau`` is below this fraction of the duration.
+STALLED_GAP = 1e-6
+#: Most Newton steps of one centring.
+MAX_CENTRING = 30
+#: A centring stops when the Newton decrement ``g^T H^-1 g`` is below this.
+CENTRED = 1e-3
+#: Armijo constant of the line search.
+ARMIJO = 1e-4
+#: Halvings of the line search's step before it gives up.
+MAX_BACKTRACKS = 60
+#: Stop when the barrier's gap ``m / tau`` is below this fraction of the duration.
+BARRIER_GAP = 1e-8
+#: Cap on the Newton steps of one barrier solve.
+MAX_NEWTON = 500
+#: Half-bandwidth of the barrier's Hessian: every constraint touches at most four consecutive
+#: intervals.
+BAND = 3
+#: Most rounds of barrier solve and knot removal in :func:`improve_jointly`.
+MAX_JOINT_ROUNDS = 4
+
+
+def _ln(v: float) -> float:
+    """``f64::ln``: ``-inf`` at zero, NaN below (``math.log`` raises there)."""
+    if v > 0.0:
+        return math.log(v)
+    return -math.inf if v == 0.0 else math.nan
+
+
+def _method_error(method: Any) -> Exception:
+    """The :class:`knotshift.ParameterError` Rust's ``Method::from_str`` (a name) or
+    ``knotshift._inputs.as_method`` (not a string) raises."""
+    from ._core import ParameterError
+
+    if not isinstance(method, str):
+        return ParameterError(f"method = {method!r}: must be 'interior-point' or 'sweep'")
+    return ParameterError(
+        f"method = '{method}': unknown method; expected 'interior-point' (problem (8) in all "
+        "intervals jointly) or 'sweep' (the paper's one-interval bisection)"
+    )
+
+
+def cholesky_banded(a: list[float], n: int, bw: int, shift: float, rel: float) -> list | None:
+    """banded.rs: the Cholesky factor ``L`` of ``A + shift I + rel diag(|A|)`` for a symmetric
+    band matrix stored row by row (entry ``(i, i - b)`` at ``a[i * (bw + 1) + b]``, ``b =
+    0..bw``), in the same layout; ``None`` if it is not (numerically) positive definite.
+    ``L[i][j] = (A[i][j] - sum_{k < j} L[i][k] L[j][k]) / L[j][j]``, summed in order of ``k``."""
+    w = bw + 1
+    out = [0.0] * (n * w)
+    for i in range(n):
+        j0 = max(i - bw, 0)
+        for j in range(j0, i + 1):
+            s = a[i * w + (i - j)]
+            if i == j:
+                s += shift + rel * abs(s)
+            for k in range(max(j0, j - bw), j):
+                s -= out[i * w + (i - k)] * out[j * w + (j - k)]
+            if i == j:
+                if not (s > 0.0 and math.isfinite(s)):
+                    return None
+                out[i * w] = math.sqrt(s)
+            else:
+                out[i * w + (i - j)] = s / out[j * w]
+    return out
+
+
+def solve_banded(factor: list[float], n: int, bw: int, rhs: list[float]) -> None:
+    """Solves ``L L^T z = rhs`` in place for a factor from :func:`cholesky_banded`."""
+    w = bw + 1
+    for i in range(n):
+        s = rhs[i]
+        for k in range(max(i - bw, 0), i):
+            s -= factor[i * w + (i - k)] * rhs[k]
+        rhs[i] = s / factor[i * w]
+    for i in range(n - 1, -1, -1):
+        s = rhs[i]
+        for k in range(i + 1, min(i + bw + 1, n)):
+            s -= factor[k * w + (k - i)] * rhs[k]
+        rhs[i] = s / factor[i * w]
+
+
+def accel_form(
+    dl0: float, dl1: float, ip: float, i0: float, i1: float
+) -> tuple[float, tuple[float, float, float], tuple[float, ...]]:
+    """One acceleration ratio ``r = ((D_k / S_k - D_{k-1} / S_{k-1}) / P_k) / lim`` from the
+    scaled differences ``dl0 = D_{k-1} / lim``, ``dl1 = D_k / lim`` and the inverses ``ip =
+    1/P_k``, ``i0 = 1/S_{k-1}``, ``i1 = 1/S_k``; with its gradient in the forms ``(P, S_{k-1},
+    S_k)`` and its second derivative as ``[PP, PS0, PS1, S0S0, S0S1, S1S1]`` (``S0S1`` is
+    zero)."""
+    u0 = dl0 * i0
+    u1 = dl1 * i1
+    r = (u1 - u0) * ip
+    rp = -r * ip
+    rs0 = u0 * i0 * ip
+    rs1 = -u1 * i1 * ip
+    return (
+        r,
+        (rp, rs0, rs1),
+        (-2.0 * rp * ip, -rs0 * ip, -rs1 * ip, -2.0 * rs0 * i0, 0.0, -2.0 * rs1 * i1),
+    )
+
+
+def _accumulate(hm: list[float], w1: float, g: Any, w2: float, hr: Any) -> None:
+    """``hm += w1 g g^T + w2 hr`` on a symmetric 3x3 stored as ``[00, 01, 02, 11, 12, 22]``."""
+    hm[0] += w1 * g[0] * g[0] + w2 * hr[0]
+    hm[1] += w1 * g[0] * g[1] + w2 * hr[1]
+    hm[2] += w1 * g[0] * g[2] + w2 * hr[2]
+    hm[3] += w1 * g[1] * g[1] + w2 * hr[3]
+    hm[4] += w1 * g[1] * g[2] + w2 * hr[4]
+    hm[5] += w1 * g[2] * g[2] + w2 * hr[5]
+
+
+class LogSum:
+    """``sum ln g`` with few logarithms (optimize.rs ``LogSum``): factors in ``[1e-100,
+    1e100]`` are multiplied into a running product, which is logged and reset when it leaves
+    that range; other factors are logged on their own."""
+
+    def __init__(self) -> None:
+        self.prod = 1.0
+        self.sum = 0.0
+
+    def push(self, g: float) -> None:
+        if 1e-100 <= g <= 1e100:
+            self.prod *= g
+            if not (1e-100 <= self.prod <= 1e100):
+                self.sum += _ln(self.prod)
+                self.prod = 1.0
+        else:
+            self.sum += _ln(g)
+
+    def ln(self) -> float:
+        return self.sum + _ln(self.prod)
+
+
+class Barrier:
+    """The barrier problem over one state's control points (optimize.rs ``Barrier``).
+
+    Variables: the intervals ``h_3..h_N`` not frozen (``free``). Constraint functions ``g >= 0``:
+    velocity ``S_k - c_k`` (``c_k = |D_k| / (V/3)``, only where ``D_k != 0``), acceleration
+    ``1 - r^2`` per axis (``= (1 - r)(1 + r)``) or ``1 - |r|^2`` (Euclidean) where ``D_{k-1}``
+    or ``D_k`` is non-zero, and the floor ``h_i - eta``. ``terms`` counts ``m`` as Rust does
+    (per axis ``2 d`` for every acceleration point that moves)."""
+
+    def __init__(self, state: State, limits: Limits, eta: float, frozen: list[bool]) -> None:
+        big_n = state.big_n
+        x = [row.tolist() for row in state.x]
+        d = len(x[0])
+        self.big_n = big_n
+        self.d = d
+        self.eta = eta
+        self.axis = limits.norm == "axis"
+        self.vel = [0.0] * (big_n + 1)
+        terms = 0
+        for k in range(1, big_n + 1):
+            c = norm_ratio(state.x[k] - state.x[k - 1], limits.vlim, limits.norm)
+            self.vel[k] = c
+            if c > 0.0:
+                terms += 1
+        self.free = [
+            3 <= i <= big_n and not (frozen[i] if i < len(frozen) else False)
+            for i in range(big_n + 4)
+        ]
+        terms += sum(1 for f in self.free if f)
+        # dl[k][a] = D_k / (A/6) per axis (the Euclidean bound for every axis), k = 1..N.
+        alim = [float(v) for v in limits.alim]
+        self.dl = [[0.0] * d for _ in range(big_n + 1)]
+        for k in range(1, big_n + 1):
+            for a in range(d):
+                lim = alim[a] if self.axis else alim[0]
+                self.dl[k][a] = (x[k][a] - x[k - 1][a]) / lim
+        # accel[k], k = 2..N: the acceleration point moves at all.
+        self.accel = [False] * (big_n + 1)
+        for k in range(2, big_n + 1):
+            self.accel[k] = any(self.dl[k][a] != 0.0 or self.dl[k - 1][a] != 0.0 for a in range(d))
+            if self.accel[k]:
+                terms += 2 * d if self.axis else 1
+        self.terms = terms
+
+    def _add_accel_window(
+        self, k: int, g: list[float], hm: list[float], grad: list[float], hess: list[float]
+    ) -> None:
+        """Adds the form-space gradient and Hessian of the acceleration term at ``k`` to the
+        window ``h_{k-1}..h_{k+2}`` (``P = {k, k+1}``, ``S_{k-1} = {k-1, k, k+1}``, ``S_k =
+        {k, k+1, k+2}``): the 0/1 sums (optimize.rs ``window4``)."""
+        gsum = g[0] + g[1] + g[2]
+        gw = (g[1], gsum, gsum, g[2])
+        # Row sums of the full symmetric [[PP, PS0, PS1], [PS0, S0S0, S0S1], [PS1, S0S1, S1S1]].
+        rs = (hm[0] + hm[1] + hm[2], hm[1] + hm[3] + hm[4], hm[2] + hm[4] + hm[5])
+        tot = rs[0] + rs[1] + rs[2]
+        hw = (
+            (hm[3], rs[1], rs[1], hm[4]),
+            (rs[1], tot, tot, rs[2]),
+            (rs[1], tot, tot, rs[2]),
+            (hm[4], rs[2], rs[2], hm[5]),
+        )
+        w1 = BAND + 1
+        for w in range(4):
+            iw = k - 1 + w
+            if not self.free[iw]:
+                continue
+            grad[iw] += gw[w]
+            for v in range(w + 1):
+                iv = k - 1 + v
+                if self.free[iv]:
+                    hess[iw * w1 + (iw - iv)] += hw[w][v]
+
+    def value(self, h: list[float]) -> float:
+        """The barrier part ``-sum log g(h)`` of ``phi`` (``inf`` outside the strict interior),
+        its logarithms taken by :class:`LogSum` in the order of optimize.rs ``value``. Keeping
+        ``tau sum h`` out of the value lets the line search difference it exactly."""
+        big_n, free, d = self.big_n, self.free, self.d
+        logs = LogSum()
+        for i in range(3, big_n + 1):
+            if free[i]:
+                g = h[i] - self.eta
+                if not g > 0.0:
+                    return math.inf
+                logs.push(g)
+        for k in range(1, big_n + 1):
+            c = self.vel[k]
+            if c != 0.0:
+                g = h[k] + h[k + 1] + h[k + 2] - c
+                if not g > 0.0:
+                    return math.inf
+                logs.push(g)
+        for k in range(2, big_n + 1):
+            if not self.accel[k]:
+                continue
+            ip = 1.0 / (h[k] + h[k + 1])
+            i0 = 1.0 / (h[k - 1] + h[k] + h[k + 1])
+            i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2])
+            r0, r1 = self.dl[k - 1], self.dl[k]
+            if self.axis:
+                # -ln(1 - r) - ln(1 + r) = -ln(1 - r^2) per axis.
+                for a in range(d):
+                    r = (r1[a] * i1 - r0[a] * i0) * ip
+                    q = 1.0 - r * r
+                    if not q > 0.0:
+                        return math.inf
+                    logs.push(q)
+            else:
+                sum_sq = 0.0
+                for a in range(d):
+                    r = (r1[a] * i1 - r0[a] * i0) * ip
+                    sum_sq += r * r
+                q = 1.0 - sum_sq
+                if not q > 0.0:
+                    return math.inf
+                logs.push(q)
+        v = -logs.ln()
+        return math.inf if math.isnan(v) else v
+
+    def derivs(self, h: list[float], tau: float, grad: list[float], hess: list[float]) -> bool:
+        """Gradient and band Hessian of ``phi = tau sum h + barrier`` at a strictly feasible
+        ``h`` into ``grad``, ``hess`` (zeroed here; rows of fixed intervals left zero), in the
+        order of optimize.rs ``derivs``. ``False`` if ``h`` is not strictly feasible."""
+        big_n, free, d = self.big_n, self.free, self.d
+        w1 = BAND + 1
+        for i in range(len(grad)):
+            grad[i] = 0.0
+        for i in range(len(hess)):
+            hess[i] = 0.0
+        for i in range(3, big_n + 1):
+            if not free[i]:
+                continue
+            g = h[i] - self.eta
+            if not g > 0.0:
+                return False
+            ig = 1.0 / g
+            grad[i] += tau - ig
+            hess[i * w1] += ig * ig
+        for k in range(1, big_n + 1):
+            c = self.vel[k]
+            if c == 0.0:
+                continue
+            g = h[k] + h[k + 1] + h[k + 2] - c
+            if not g > 0.0:
+                return False
+            ig = 1.0 / g
+            g2 = ig * ig
+            for a in range(k, k + 3):
+                if not free[a]:
+                    continue
+                grad[a] -= ig
+                for b in range(k, a + 1):
+                    if free[b]:
+                        hess[a * w1 + (a - b)] += g2
+        for k in range(2, big_n + 1):
+            if not self.accel[k]:
+                continue
+            ip = 1.0 / (h[k] + h[k + 1])
+            i0 = 1.0 / (h[k - 1] + h[k] + h[k + 1])
+            i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2])
+            r0, r1 = self.dl[k - 1], self.dl[k]
+            g = [0.0, 0.0, 0.0]
+            hm = [0.0] * 6
+            if self.axis:
+                for a in range(d):
+                    if r0[a] == 0.0 and r1[a] == 0.0:
+                        continue
+                    r, rg, rh = accel_form(r0[a], r1[a], ip, i0, i1)
+                    q = 1.0 - r * r
+                    if not q > 0.0:
+                        return False
+                    iq = 1.0 / q
+                    d1p = 2.0 * r * iq  # d/dr of -ln(1 - r^2)
+                    d2p = 2.0 * (1.0 + r * r) * iq * iq
+                    for u in range(3):
+                        g[u] += d1p * rg[u]
+                    _accumulate(hm, d2p, rg, d1p, rh)
+            else:
+                # psi = -ln q, q = 1 - sum r_a^2.
+                sum_sq = 0.0
+                rsum = [0.0, 0.0, 0.0]  # sum r grad r
+                rh2 = [0.0] * 6  # sum (grad r grad r^T + r hess r)
+                for a in range(d):
+                    if r0[a] == 0.0 and r1[a] == 0.0:
+                        continue
+                    r, rg, rh = accel_form(r0[a], r1[a], ip, i0, i1)
+                    sum_sq += r * r
+                    for u in range(3):
+                        rsum[u] += r * rg[u]
+                    _accumulate(rh2, 1.0, rg, r, rh)
+                q = 1.0 - sum_sq
+                if not q > 0.0:
+                    return False
+                iq = 1.0 / q
+                for u in range(3):
+                    g[u] = 2.0 * rsum[u] * iq
+                _accumulate(hm, 4.0 * iq * iq, rsum, 0.0, (0.0,) * 6)
+                for e in range(6):
+                    hm[e] += 2.0 * rh2[e] * iq
+            self._add_accel_window(k, g, hm, grad, hess)
+        return True
+
+
+def newton_direction(
+    hess: list[float], grad: list[float], n: int, last_delta: list[float]
+) -> list[float] | None:
+    """``-H^{-1} g``. An indefinite ``H`` is shifted to ``H + delta diag(|H|)``, ``delta``
+    growing fourfold from a quarter of the last shift that worked (``last_delta[0]``, updated),
+    at least ``1e-10``; ``None`` beyond ``delta = 1e6`` or for a non-finite direction."""
+    delta = 0.0
+    while True:
+        factor = cholesky_banded(hess, n, BAND, 0.0, delta)
+        if factor is not None:
+            break
+        delta = max(0.25 * last_delta[0], 1e-10) if delta == 0.0 else delta * 4.0
+        if delta > 1e6:
+            return None
+    last_delta[0] = delta
+    direction = [-g for g in grad]
+    solve_banded(factor, n, BAND, direction)
+    if not all(math.isfinite(v) for v in direction):
+        return None
+    return direction
+
+
+@dataclass
+class BarrierOutcome:
+    """What :func:`optimize_intervals` did."""
+
+    newton_steps: int = 0
+    #: Barrier (and derivative) evaluations, line search included.
+    evaluations: int = 0
+    #: Whether the gap target was reached (rather than ``max_newton`` or a stalled line search).
+    converged: bool = False
+    #: Whether the intervals were replaced (shorter and exactly feasible).
+    improved: bool = False
+
+
+def _seq_sum(values: Any) -> float:
+    """Left-to-right sum (Python's ``sum`` may compensate; Rust's does not)."""
+    s = 0.0
+    for v in values:
+        s += v
+    return s
+
+
+def optimize_intervals(
+    state: State,
+    limits: Limits,
+    eta: float,
+    frozen: list[bool],
+    gap: float = BARRIER_GAP,
+    max_newton: int = MAX_NEWTON,
+) -> BarrierOutcome:
+    """optimize.rs: minimise the duration over the free intervals jointly (problem (8)) by a
+    primal log-barrier method: ``phi(h) = tau sum h - sum log g(h)``.
+
+    Start: the (feasible) intervals times ``1 + START_SLACK`` (frozen ones unchanged), ``tau =
+    m / (INITIAL_GAP T0)``. Centring: up to ``MAX_CENTRING`` Newton steps (band Cholesky,
+    regularised by :func:`newton_direction`), each with an Armijo backtracking line search
+    (halving, at most ``MAX_BACKTRACKS``) that differences the barrier value exactly (``tau
+    alpha sum dir + (v - value)``); it stops at a decrement ``-g^T dir < CENTRED``, a
+    non-descent direction, or a stalled line search (``alpha < 1e-12``). Then stop if ``m / tau
+    <= gap T``, or after a stall (converged if ``m / tau <= STALLED_GAP T``), else ``tau *=
+    TAU_GROWTH``; the first Newton step after that is ``TAU_GROWTH`` times the central path's
+    tangent in ``1 / tau``, so its line search starts at ``alpha = 1 / TAU_GROWTH``. The
+    state's intervals are replaced only by exactly feasible ones (:func:`all_ratios` ``<= 1``,
+    every interval ``>= eta``) with a shorter duration."""
+    out = BarrierOutcome()
+    big_n = state.big_n
+    n = big_n + 4
+    duration0 = state.duration()
+    h = [v * (1.0 + START_SLACK) for v in state.h]
+    bar = Barrier(state, limits, eta, frozen)
+    if not any(bar.free):
+        return out
+    for i in range(n):
+        if not bar.free[i]:
+            h[i] = state.h[i]
+    m = float(bar.terms)
+    grad = [0.0] * n
+    hess = [0.0] * (n * (BAND + 1))
+    # The first weight puts the barrier's gap at INITIAL_GAP of the duration.
+    tau = m / (duration0 * INITIAL_GAP)
+    value = bar.value(h)
+    out.evaluations += 1
+    if not math.isfinite(value):
+        return out
+    stalled = False
+    last_delta = [0.0]
+    first_after_growth = False
+    done = False
+    while not done:
+        for _ in range(MAX_CENTRING):
+            if out.newton_steps >= max_newton:
+                done = True
+                break
+            if not bar.derivs(h, tau, grad, hess):
+                done = True
+                break
+            out.evaluations += 1
+            for i in range(n):
+                if not bar.free[i]:
+                    hess[i * (BAND + 1)] += 1.0
+                    grad[i] = 0.0
+            direction = newton_direction(hess, grad, n, last_delta)
+            if direction is None:
+                done = True
+                break
+            out.newton_steps += 1
+            slope = _seq_sum(g * p for g, p in zip(grad, direction))
+            if not slope < 0.0:
+                break
+            dir_sum = _seq_sum(direction[i] for i in range(n) if bar.free[i])
+            # After tau grew, the Newton step from the old centre is TAU_GROWTH times the
+            # tangent of the central path in 1 / tau: start the line search there.
+            alpha = 1.0 / TAU_GROWTH if first_after_growth else 1.0
+            first_after_growth = False
+            accepted = False
+            for _ in range(MAX_BACKTRACKS):
+                trial = [h[i] + alpha * direction[i] for i in range(n)]
+                v = bar.value(trial)
+                out.evaluations += 1
+                if tau * alpha * dir_sum + (v - value) <= ARMIJO * alpha * slope:
+                    h, value = trial, v
+                    accepted = True
+                    break
+                alpha *= 0.5
+            if not accepted or alpha < 1e-12:
+                # No representable progress (the value is rounded at this weight).
+                stalled = True
+                break
+            if -slope < CENTRED:
+                break
+        if done:
+            break
+        duration = _seq_sum(h)
+        if m / tau <= gap * duration:
+            out.converged = True
+            break
+        if stalled:
+            # Rounding ended the path; still converged if the gap is small.
+            out.converged = m / tau <= STALLED_GAP * duration
+            break
+        tau *= TAU_GROWTH
+        first_after_growth = True
+    # Accept only an exactly feasible, shorter result.
+    duration = _seq_sum(h)
+    floor_ok = all(h[i] >= eta for i in range(3, big_n + 1))
+    if floor_ok and duration < duration0:
+        rv, ra = all_ratios(state.x, h, limits)
+        if rv <= 1.0 and ra <= 1.0:
+            state.h = h
+            out.improved = True
+    return out
+
+
+def sweep_to_fixpoint(
+    state: State,
+    limits: Limits,
+    eta: float,
+    eps: float,
+    remove_knots: bool,
+    contour: Contour | None,
+    max_sweeps: int,
+) -> tuple[int, int, bool]:
+    """Section 3: sweep ``i = 3..N`` (the paper's ``j = i + 1 = 4..N+1``; the last interval is
+    shrunk too): relax each interval (13); where it reaches ``eta``, try knot removal (NOTES 8)
+    and, if accepted, relax the merged interval again. Stop when a sweep removes nothing and
+    shortens the motion by ``<= 1e-9`` relative, or after ``max_sweeps``. Returns ``(sweeps,
+    knots removed, converged)``."""
+    duration = state.duration()
+    sweeps = removed_total = 0
+    converged = False
+    for sweep in range(1, max_sweeps + 1):
+        removed_now = 0
+        i = 3
+        while i <= state.big_n:
+            outcome = relax_interval(state, i, limits, eta, eps, contour)
+            j = i + 1
+            if (
+                outcome == "floor"
+                and remove_knots
+                and removable(state, j)
+                and try_remove(state, j, limits, contour)
+            ):
+                removed_now += 1
+                continue
+            i += 1
+        sweeps = sweep
+        removed_total += removed_now
+        now = state.duration()
+        decrease = duration - now
+        duration = now
+        if removed_now == 0 and decrease <= CONVERGENCE_TOL * now:
+            converged = True
+            break
+    return sweeps, removed_total, converged
+
+
+@dataclass
+class JointOutcome:
+    """What :func:`improve_jointly` did."""
+
+    newton_steps: int = 0
+    #: Polishing sweeps run after the barrier method.
+    sweeps: int = 0
+    #: Knots the polishing sweeps and removal passes removed.
+    removed: int = 0
+    #: Whether the barrier method met its gap and the polishing sweeps converged (last round).
+    converged: bool = True
+
+
+def improve_jointly(
+    state: State,
+    limits: Limits,
+    eta: float,
+    eps: float,
+    remove_knots: bool,
+    contour: Contour | None,
+    max_sweeps: int,
+) -> JointOutcome:
+    """plan.rs ``improve_jointly``, on a feasible state: rounds of
+
+    1. :func:`optimize_intervals` over every interval not within two of a guarded piece (the
+       contour error of a guarded piece depends on ``h_{s-2..s+2}``);
+    2. sweeps from the result (:func:`sweep_to_fixpoint`), which push the constraints the
+       barrier left strictly inside to equality (``eps``) and may remove knots;
+    3. with ``remove_knots``, a removal pass over every interval at the floor ``eta``;
+
+    repeated while knots go, at most ``MAX_JOINT_ROUNDS`` times. Barrier evaluations count as
+    constraint evaluations (``state.evals``)."""
+    out = JointOutcome()
+    for _ in range(MAX_JOINT_ROUNDS):
+        n = len(state.h)
+        frozen = [False] * n
+        for s, guarded in enumerate(state.guarded):
+            if guarded:
+                for f in range(max(s - 2, 0), min(s + 3, n)):
+                    frozen[f] = True
+        bo = optimize_intervals(state, limits, eta, frozen)
+        state.evals += bo.evaluations
+        out.newton_steps += bo.newton_steps
+        sweeps, polished, converged = sweep_to_fixpoint(
+            state, limits, eta, eps, remove_knots, contour, max_sweeps
+        )
+        out.sweeps += sweeps
+        out.removed += polished
+        out.converged = bo.converged and converged
+        removed = polished
+        if remove_knots:
+            i = 3
+            while i <= state.big_n:
+                if (
+                    state.h[i] <= eta
+                    and removable(state, i + 1)
+                    and try_remove(state, i + 1, limits, contour)
+                ):
+                    removed += 1
+                    out.removed += 1
+                i += 1
+        if removed == 0:
+            break
+    return out
+
+
+# --------------------------------------------------------------------------------------------
 # The planner
 # --------------------------------------------------------------------------------------------
 
@@ -600,6 +1219,7 @@ def plan(
     norm: str = "axis",
     max_sweeps: int = 1000,
     arm: Any = None,
+    method: str = "interior-point",
 ) -> ReferencePlan:
     """The same algorithm and signature as :func:`knotshift.plan`, in NumPy.
 
@@ -609,12 +1229,17 @@ def plan(
 
     1. Merge repeated points, triple the ends (NOTES 1).
     2. Uniform knots stretched until feasible (NOTES 2).
-    3. Sweep ``i = 3..N`` (the paper's ``j = i + 1 = 4..N+1``; the last interval is shrunk too):
-       relax each interval (13); where it reaches ``eta``, try knot removal (NOTES 8) and, if
-       accepted, relax the merged interval again.
-    4. Stop when a sweep removes nothing and shortens the motion by ``<= 1e-9`` relative.
+    3. ``method="sweep"``: sweeps to a fixpoint (:func:`sweep_to_fixpoint`).
+       ``method="interior-point"`` (the default): the sweeps run on a copy; the state itself
+       goes through :func:`improve_jointly` (barrier from the uniform stretch, polishing
+       sweeps, removal passes); the sweeps' result is kept where it is shorter (the problem is
+       not convex), so the motion is never longer than with ``method="sweep"``.
+
+    An unknown ``method`` raises :class:`knotshift.ParameterError` (Rust's message).
     """
     started = time.perf_counter()
+    if not isinstance(method, str) or method not in METHODS:
+        raise _method_error(method)
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[0] < 2 or not np.all(np.isfinite(pts)):
         raise ValueError("points must be a finite (M, d) array with M >= 2")
@@ -640,42 +1265,36 @@ def plan(
     else:
         cart = np.array([forward_kinematics(lengths, p) for p in kept])
         contour = Contour(float(tolerance), cart, arm_speed_bound(lengths, limits), lengths)
-    initial = duration = state.duration()
-    sweeps = removed_total = 0
-    converged = False
-    for sweep in range(1, max_sweeps + 1):
-        removed_now = 0
-        i = 3
-        while i <= state.big_n:
-            outcome = relax_interval(state, i, limits, eta, eps, contour)
-            j = i + 1
-            if (
-                outcome == "floor"
-                and remove_knots
-                and removable(state, j)
-                and try_remove(state, j, limits, contour)
-            ):
-                removed_now += 1
-                continue
-            i += 1
-        sweeps = sweep
-        removed_total += removed_now
-        now = state.duration()
-        decrease = duration - now
-        duration = now
-        if removed_now == 0 and decrease <= CONVERGENCE_TOL * now:
-            converged = True
-            break
+    initial = state.duration()
+    newton_steps = 0
+    if method == "sweep":
+        sweeps, removed_total, converged = sweep_to_fixpoint(
+            state, limits, eta, eps, remove_knots, contour, max_sweeps
+        )
+        evals = state.evals
+    else:
+        # The sweeps run on a copy; the barrier starts from the uniform stretch too.
+        copy = State(list(state.x), list(state.h), list(state.origin), list(state.guarded))
+        swept = sweep_to_fixpoint(copy, limits, eta, eps, remove_knots, contour, max_sweeps)
+        ip = improve_jointly(state, limits, eta, eps, remove_knots, contour, max_sweeps)
+        newton_steps = ip.newton_steps
+        sweeps, removed_total, converged = ip.sweeps, ip.removed, ip.converged
+        evals = state.evals + copy.evals  # one counter in Rust
+        if copy.duration() < state.duration():
+            # The problem is not convex: keep the sweeps' result where it is shorter.
+            state = copy
+            sweeps, removed_total, converged = swept
     kept_rows = set(state.origin)
     removed = [index[r] for r in range(len(index)) if r not in kept_rows]
     stats = {
         "initial_duration": initial,
-        "duration": duration,
+        "duration": state.duration(),
         "sweeps": sweeps,
         "knots_removed": removed_total,
-        "constraint_evaluations": state.evals,
+        "constraint_evaluations": evals,
         "converged": converged,
         "wall_time": time.perf_counter() - started,
+        "newton_steps": newton_steps,
     }
     return ReferencePlan(state.knots(), np.array(state.x), stats, removed, merged)
 
@@ -707,6 +1326,8 @@ def plan_quadratic(points: Any, vmax: Any, *, norm: str = "axis") -> tuple[np.nd
 
 
 __all__ = [
+    "METHODS",
+    "Barrier",
     "Contour",
     "Limits",
     "ReferencePlan",
@@ -717,11 +1338,14 @@ __all__ = [
     "first_derivative_point",
     "forward_kinematics",
     "greville",
+    "improve_jointly",
     "initial_intervals",
+    "optimize_intervals",
     "plan",
     "plan_quadratic",
     "relax_interval",
     "second_derivative_point",
+    "sweep_to_fixpoint",
     "touched_ratio",
     "try_remove",
 ]
