@@ -4,8 +4,9 @@
 "never longer than the sweep" for both.
 
 Tolerances. The reference repeats optimize.rs operation by operation in Rust's order (band
-Cholesky and the logarithms of running products included), and against the core as built when
-these tests were written (barrier of commit ae0d3d8: tau x100, tangent step) the two agreed bit
+Cholesky and the logarithms of running products included), and against the core of commit
+3959c5a (barrier with tau x100 and the tangent step, constant constraints left out; regula
+falsi in the polishing sweeps; no barrier where the sweeps reach (N - 2) eta) the two agreed bit
 for bit on every case here, Newton step counts included. The barrier's rounding is not part of
 the contract, though: a faster evaluation or solve in Rust moves the Newton iterates by
 rounding. To measure how far that goes, the reference was run with three reorderings of its
@@ -20,7 +21,7 @@ per product; both) on all cases below and compared with the core:
   flat along such directions, so where the barrier stops on that set depends on rounding;
 - removed points, knot counts and the choice between the barrier's and the sweeps' result
   (seeds 16, 36, 42, 55 keep the sweeps'; it is decided by margins of at least 1.1 %) were
-  always equal; Newton step counts differed in at most 2 of 82 cases (3 of 80, by up to 11
+  always equal; Newton step counts differed in at most 2 of 85 cases (3 of 80, by up to 11
   steps, with the previous barrier).
 
 So durations are held to DURATION_RTOL (17x the worst measured, 10x the barrier's gap), knots
@@ -55,8 +56,10 @@ ARM = knotshift.TwoLinkArm(1.0, 0.8)
 def _random_cases() -> dict:
     # Seeds 0..59 cover 1 to 6 dimensions, both norms, remove_knots on and off and the contour
     # tolerance on and off (tests/checks.py: random_case), and four fallbacks to the sweep.
+    # Rarer paths: 168, 336 run a second barrier round with intervals frozen next to guarded
+    # pieces (a removal under the tolerance); 468 skips the barrier (the sweeps reach (N-2) eta).
     out = {}
-    for seed in range(60):
+    for seed in [*range(60), 168, 336, 468]:
         case = random_case(seed)
         out[f"seed{seed}"] = case | {"label": f"seed {seed}"}
     return out
@@ -183,7 +186,11 @@ def test_interior_point_rust_matches_the_reference(name):
     assert np.array_equal(rust.control_points, spec.control_points), info
     assert rust.stats.initial_duration == spec.stats["initial_duration"], info
     assert rust.stats.knots_removed == spec.stats["knots_removed"], info
-    assert rust.stats.newton_steps > 0 and spec.stats["newton_steps"] > 0, info
+    # The barrier runs unless the sweeps reach (N - 2) eta, below which it cannot go.
+    floor = (len(pts) - len(spec.merged_points) + 1) * opts.get("eta", 0.005)
+    skipped = spec_sweep.stats["duration"] <= floor
+    assert (rust.stats.newton_steps == 0) == skipped, (rust.stats.newton_steps, skipped, info)
+    assert (spec.stats["newton_steps"] == 0) == skipped, (spec.stats["newton_steps"], info)
     # Both keep the sweeps' result in the same cases (then equal to it).
     fell_back = np.array_equal(spec.knots, spec_sweep.knots)
     assert np.array_equal(rust.knots, rust_sweep.knots) == fell_back, info

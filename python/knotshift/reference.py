@@ -363,16 +363,25 @@ class State:
 
 
 def relax_interval(
-    state: State, i: int, limits: Limits, eta: float, eps: float, contour: Contour | None = None
+    state: State,
+    i: int,
+    limits: Limits,
+    eta: float,
+    eps: float,
+    contour: Contour | None = None,
+    bracket: str = "bisection",
 ) -> str:
     """Section 3, (13): shrink ``h[i]`` (the paper's knot ``t_j``, ``j = i + 1``) by one-sided
     bisection (NOTES 7) until a touched constraint is within ``eps`` of its bound, or to ``eta``.
     Next to a removed knot (with a contour tolerance) the guarded pieces must stay within it.
+    With ``bracket="illinois"`` the bracket is searched by :func:`relax_illinois` instead (the
+    interior-point method's polishing sweeps).
 
     Returns ``"binding"`` (nothing to gain), ``"shrunk"`` or ``"floor"`` (at ``eta``).
     """
     h0 = state.h[i]
-    if state.ratio_with(i, h0, limits) >= 1.0 - eps:
+    r0 = state.ratio_with(i, h0, limits)
+    if r0 >= 1.0 - eps:
         return "binding"
     if h0 <= eta:
         return "floor"
@@ -382,9 +391,12 @@ def relax_interval(
         ok = r <= 1.0 and (contour is None or state.guarded_within(i, value, contour))
         return ok, r
 
-    if feasible(eta)[0]:
+    ok_eta, r_eta = feasible(eta)
+    if ok_eta:
         state.h[i] = eta
         return "floor"
+    if bracket == "illinois":
+        return relax_illinois(state, i, limits, eta, eps, contour, r0, r_eta)
     lo, hi = eta, h0  # hi is always feasible, lo never
     for _ in range(MAX_BISECTION_STEPS):
         mid = 0.5 * (lo + hi)
@@ -397,6 +409,65 @@ def relax_interval(
                 break
         else:
             lo = mid
+    state.h[i] = hi
+    return "shrunk"
+
+
+def relax_illinois(
+    state: State,
+    i: int,
+    limits: Limits,
+    eta: float,
+    eps: float,
+    contour: Contour | None,
+    r0: float,
+    r_eta: float,
+) -> str:
+    """shift.rs ``relax_illinois``: :func:`relax_interval`'s bracket ``[eta, h_i]`` (``h_i``
+    feasible with ratio ``r0 < 1 - eps``, ``eta`` not, with ratio ``r_eta``) searched by regula
+    falsi with the Illinois modification on ``f = ratio - (1 - eps / 2)``, safeguarded by
+    bisection: the midpoint unless the secant point lies inside the bracket by 1 % of its width,
+    and no secant after a step that failed to halve the bracket. A contour rejection or a
+    non-finite ratio gives no slope (bisect next). The guarantee is bisection's, one-sided."""
+    target = 1.0 - 0.5 * eps
+    lo, hi = eta, state.h[i]
+    flo = r_eta - target if math.isfinite(r_eta) and r_eta > 1.0 else math.nan
+    fhi = r0 - target
+    side = 0  # which end stayed twice in a row (Illinois halving)
+    width = hi - lo
+    for _ in range(MAX_BISECTION_STEPS):
+        if math.isfinite(flo) and flo > 0.0 and fhi < 0.0:
+            secant = hi - fhi * (hi - lo) / (fhi - flo)
+        else:
+            secant = math.nan
+        margin = 0.01 * (hi - lo)
+        if math.isfinite(secant) and lo + margin < secant < hi - margin:
+            mid = secant
+        else:
+            mid = 0.5 * (lo + hi)
+        if not (lo < mid < hi):
+            break
+        r = state.ratio_with(i, mid, limits)
+        ok = r <= 1.0 and (contour is None or state.guarded_within(i, mid, contour))
+        if ok:
+            hi = mid
+            fhi = r - target
+            if r >= 1.0 - eps:
+                break
+            if side == 1:
+                flo *= 0.5
+            side = 1
+        else:
+            lo = mid
+            flo = r - target if math.isfinite(r) and r > 1.0 else math.nan
+            if side == -1:
+                fhi *= 0.5
+            side = -1
+        # Bisection safeguard: the bracket must at least halve every two steps.
+        w = hi - lo
+        if w > 0.5 * width:
+            flo = math.nan
+        width = min(max(w, 0.0), width)
     state.h[i] = hi
     return "shrunk"
 
@@ -722,8 +793,9 @@ class Barrier:
     Variables: the intervals ``h_3..h_N`` not frozen (``free``). Constraint functions ``g >= 0``:
     velocity ``S_k - c_k`` (``c_k = |D_k| / (V/3)``, only where ``D_k != 0``), acceleration
     ``1 - r^2`` per axis (``= (1 - r)(1 + r)``) or ``1 - |r|^2`` (Euclidean) where ``D_{k-1}``
-    or ``D_k`` is non-zero, and the floor ``h_i - eta``. ``terms`` counts ``m`` as Rust does
-    (per axis ``2 d`` for every acceleration point that moves)."""
+    or ``D_k`` is non-zero, and the floor ``h_i - eta``; a constraint that reads no free
+    interval is left out (a constant). ``terms`` counts ``m`` as Rust does (per axis ``2 d``
+    for every acceleration point in the barrier)."""
 
     def __init__(self, state: State, limits: Limits, eta: float, frozen: list[bool]) -> None:
         big_n = state.big_n
@@ -733,18 +805,26 @@ class Barrier:
         self.d = d
         self.eta = eta
         self.axis = limits.norm == "axis"
-        self.vel = [0.0] * (big_n + 1)
-        terms = 0
-        for k in range(1, big_n + 1):
-            c = norm_ratio(state.x[k] - state.x[k - 1], limits.vlim, limits.norm)
-            self.vel[k] = c
-            if c > 0.0:
-                terms += 1
         self.free = [
             3 <= i <= big_n and not (frozen[i] if i < len(frozen) else False)
             for i in range(big_n + 4)
         ]
-        terms += sum(1 for f in self.free if f)
+        free = self.free
+
+        def touches(lo: int, hi: int) -> bool:
+            # A constraint on fixed intervals only is a constant: it stays out of the barrier
+            # (it may sit exactly at its bound, where its logarithm would be infinite).
+            return any(free[i] for i in range(lo, hi + 1))
+
+        terms = sum(1 for f in free if f)
+        self.vel = [0.0] * (big_n + 1)
+        for k in range(1, big_n + 1):
+            c = norm_ratio(state.x[k] - state.x[k - 1], limits.vlim, limits.norm)
+            if not touches(k, k + 2):
+                c = 0.0
+            self.vel[k] = c
+            if c > 0.0:
+                terms += 1
         # dl[k][a] = D_k / (A/6) per axis (the Euclidean bound for every axis), k = 1..N.
         alim = [float(v) for v in limits.alim]
         self.dl = [[0.0] * d for _ in range(big_n + 1)]
@@ -752,10 +832,12 @@ class Barrier:
             for a in range(d):
                 lim = alim[a] if self.axis else alim[0]
                 self.dl[k][a] = (x[k][a] - x[k - 1][a]) / lim
-        # accel[k], k = 2..N: the acceleration point moves at all.
+        # accel[k], k = 2..N: the acceleration point moves at all (D_{k-1} or D_k non-zero)
+        # and reads a free interval.
         self.accel = [False] * (big_n + 1)
         for k in range(2, big_n + 1):
-            self.accel[k] = any(self.dl[k][a] != 0.0 or self.dl[k - 1][a] != 0.0 for a in range(d))
+            moving = any(self.dl[k][a] != 0.0 or self.dl[k - 1][a] != 0.0 for a in range(d))
+            self.accel[k] = moving and touches(k - 1, k + 2)
             if self.accel[k]:
                 terms += 2 * d if self.axis else 1
         self.terms = terms
@@ -1080,12 +1162,14 @@ def sweep_to_fixpoint(
     remove_knots: bool,
     contour: Contour | None,
     max_sweeps: int,
+    bracket: str = "bisection",
 ) -> tuple[int, int, bool]:
     """Section 3: sweep ``i = 3..N`` (the paper's ``j = i + 1 = 4..N+1``; the last interval is
     shrunk too): relax each interval (13); where it reaches ``eta``, try knot removal (NOTES 8)
     and, if accepted, relax the merged interval again. Stop when a sweep removes nothing and
-    shortens the motion by ``<= 1e-9`` relative, or after ``max_sweeps``. Returns ``(sweeps,
-    knots removed, converged)``."""
+    shortens the motion by ``<= 1e-9`` relative, or after ``max_sweeps``. ``bracket``: how each
+    relaxation searches (:func:`relax_interval`). Returns ``(sweeps, knots removed,
+    converged)``."""
     duration = state.duration()
     sweeps = removed_total = 0
     converged = False
@@ -1093,7 +1177,7 @@ def sweep_to_fixpoint(
         removed_now = 0
         i = 3
         while i <= state.big_n:
-            outcome = relax_interval(state, i, limits, eta, eps, contour)
+            outcome = relax_interval(state, i, limits, eta, eps, contour, bracket)
             j = i + 1
             if (
                 outcome == "floor"
@@ -1141,8 +1225,9 @@ def improve_jointly(
 
     1. :func:`optimize_intervals` over every interval not within two of a guarded piece (the
        contour error of a guarded piece depends on ``h_{s-2..s+2}``);
-    2. sweeps from the result (:func:`sweep_to_fixpoint`), which push the constraints the
-       barrier left strictly inside to equality (``eps``) and may remove knots;
+    2. sweeps from the result (:func:`sweep_to_fixpoint`, brackets by regula falsi), which push
+       the constraints the barrier left strictly inside to equality (``eps``) and may remove
+       knots;
     3. with ``remove_knots``, a removal pass over every interval at the floor ``eta``;
 
     repeated while knots go, at most ``MAX_JOINT_ROUNDS`` times. Barrier evaluations count as
@@ -1158,8 +1243,9 @@ def improve_jointly(
         bo = optimize_intervals(state, limits, eta, frozen)
         state.evals += bo.evaluations
         out.newton_steps += bo.newton_steps
+        # The polishing sweeps search their brackets by regula falsi (plan.rs).
         sweeps, polished, converged = sweep_to_fixpoint(
-            state, limits, eta, eps, remove_knots, contour, max_sweeps
+            state, limits, eta, eps, remove_knots, contour, max_sweeps, bracket="illinois"
         )
         out.sweeps += sweeps
         out.removed += polished
@@ -1230,10 +1316,11 @@ def plan(
     1. Merge repeated points, triple the ends (NOTES 1).
     2. Uniform knots stretched until feasible (NOTES 2).
     3. ``method="sweep"``: sweeps to a fixpoint (:func:`sweep_to_fixpoint`).
-       ``method="interior-point"`` (the default): the sweeps run on a copy; the state itself
-       goes through :func:`improve_jointly` (barrier from the uniform stretch, polishing
-       sweeps, removal passes); the sweeps' result is kept where it is shorter (the problem is
-       not convex), so the motion is never longer than with ``method="sweep"``.
+       ``method="interior-point"`` (the default): the sweeps run on a copy; unless they reach
+       ``(N - 2) eta`` (the barrier cannot go below), the state itself goes through
+       :func:`improve_jointly` (barrier from the uniform stretch, polishing sweeps, removal
+       passes); the sweeps' result is kept where it is shorter (the problem is not convex), so
+       the motion is never longer than with ``method="sweep"``.
 
     An unknown ``method`` raises :class:`knotshift.ParameterError` (Rust's message).
     """
@@ -1276,14 +1363,22 @@ def plan(
         # The sweeps run on a copy; the barrier starts from the uniform stretch too.
         copy = State(list(state.x), list(state.h), list(state.origin), list(state.guarded))
         swept = sweep_to_fixpoint(copy, limits, eta, eps, remove_knots, contour, max_sweeps)
-        ip = improve_jointly(state, limits, eta, eps, remove_knots, contour, max_sweeps)
-        newton_steps = ip.newton_steps
-        sweeps, removed_total, converged = ip.sweeps, ip.removed, ip.converged
-        evals = state.evals + copy.evals  # one counter in Rust
-        if copy.duration() < state.duration():
-            # The problem is not convex: keep the sweeps' result where it is shorter.
+        # The barrier keeps every knot (h_3..h_N, each >= eta), so it cannot go below
+        # (N - 2) eta; where the sweeps (with their removals) are already there, skip it.
+        floor = float(state.big_n - 2) * eta
+        if copy.duration() <= floor:
+            evals = state.evals + copy.evals
             state = copy
             sweeps, removed_total, converged = swept
+        else:
+            ip = improve_jointly(state, limits, eta, eps, remove_knots, contour, max_sweeps)
+            newton_steps = ip.newton_steps
+            sweeps, removed_total, converged = ip.sweeps, ip.removed, ip.converged
+            evals = state.evals + copy.evals  # one counter in Rust
+            if copy.duration() < state.duration():
+                # The problem is not convex: keep the sweeps' result where it is shorter.
+                state = copy
+                sweeps, removed_total, converged = swept
     kept_rows = set(state.origin)
     removed = [index[r] for r in range(len(index)) if r not in kept_rows]
     stats = {
