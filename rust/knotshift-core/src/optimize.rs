@@ -97,6 +97,9 @@ struct Barrier<'a> {
     free: Vec<bool>,
     /// `D_k / (A/6)` per row `k = 1..=N` (row 0 unused), per axis (the Euclidean bound for all).
     dl: Vec<f64>,
+    /// The same, axis-major (`dlt[a * (N + 1) + k]`): contiguous over `k` for the derivative
+    /// pass, which runs over all `k` one axis at a time so that it vectorises.
+    dlt: Vec<f64>,
     /// Per `k = 2..=N`: the acceleration point moves at all (`D_{k-1}` or `D_k` nonzero).
     accel: Vec<bool>,
     /// With a jerk bound, `(J/6) / (A/6)` per axis (one for the Euclidean bound): the jerk
@@ -170,6 +173,26 @@ fn accel_form(dl0: f64, dl1: f64, ip: f64, i0: f64, i1: f64) -> (f64, [f64; 3], 
             -2.0 * rs1 * i1,
         ],
     )
+}
+
+/// Scratch space of the derivative pass (per acceleration point `k`).
+#[derive(Default)]
+struct Scratch {
+    ip: Vec<f64>,
+    i0: Vec<f64>,
+    i1: Vec<f64>,
+    g: Vec<[f64; 3]>,
+    hm: Vec<Sym3>,
+}
+
+impl Scratch {
+    fn resize(&mut self, n: usize) {
+        self.ip.resize(n, 0.0);
+        self.i0.resize(n, 0.0);
+        self.i1.resize(n, 0.0);
+        self.g.resize(n, [0.0; 3]);
+        self.hm.resize(n, [0.0; 6]);
+    }
 }
 
 /// `h += w1 * g g^T + w2 * hr` on the symmetric 3x3.
@@ -264,6 +287,12 @@ impl<'a> Barrier<'a> {
                 dl[k * d + a] = (x[k * d + a] - x[(k - 1) * d + a]) / lim;
             }
         }
+        let mut dlt = vec![0.0; (big_n + 1) * d];
+        for k in 1..=big_n {
+            for a in 0..d {
+                dlt[a * (big_n + 1) + k] = dl[k * d + a];
+            }
+        }
         // Whether the acceleration point moves at all (D_{k-1} or D_k nonzero).
         let moving: Vec<bool> = (0..=big_n)
             .map(|k| k >= 2 && (0..d).any(|a| dl[k * d + a] != 0.0 || dl[(k - 1) * d + a] != 0.0))
@@ -298,6 +327,7 @@ impl<'a> Barrier<'a> {
             vel,
             free,
             dl,
+            dlt,
             accel,
             beta,
             jerk,
@@ -434,7 +464,14 @@ impl<'a> Barrier<'a> {
 
     /// Gradient and Hessian of `phi = tau sum h + barrier` at a strictly feasible `h` (rows of
     /// fixed intervals left zero). Returns `false` if `h` is not strictly feasible.
-    fn derivs(&self, h: &[f64], tau: f64, grad: &mut [f64], hess: &mut SymBanded) -> bool {
+    fn derivs(
+        &self,
+        h: &[f64],
+        tau: f64,
+        grad: &mut [f64],
+        hess: &mut SymBanded,
+        scratch: &mut Scratch,
+    ) -> bool {
         let (d, big_n) = (self.d, self.big_n);
         grad.iter_mut().for_each(|v| *v = 0.0);
         hess.clear();
@@ -473,68 +510,56 @@ impl<'a> Barrier<'a> {
                 }
             }
         }
-        for k in 2..=big_n {
-            if !self.accel[k] {
-                continue;
+        if self.limits.norm == Norm::Axis {
+            if !self.accel_axis_derivs(h, scratch) {
+                return false;
             }
-            let ip = 1.0 / (h[k] + h[k + 1]);
-            let i0 = 1.0 / (h[k - 1] + h[k] + h[k + 1]);
-            let i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
-            let (r0, r1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
-            let mut g = [0.0; 3];
-            let mut hm: Sym3 = [0.0; 6];
-            match self.limits.norm {
-                Norm::Axis => {
-                    for a in 0..d {
-                        if r0[a] == 0.0 && r1[a] == 0.0 {
-                            continue;
-                        }
-                        let (r, rg, rh) = accel_form(r0[a], r1[a], ip, i0, i1);
-                        let q = 1.0 - r * r;
-                        if !(q > 0.0) {
-                            return false;
-                        }
-                        let iq = 1.0 / q;
-                        let d1p = 2.0 * r * iq; // d/dr of -ln(1 - r^2)
-                        let d2p = 2.0 * (1.0 + r * r) * iq * iq;
-                        for u in 0..3 {
-                            g[u] += d1p * rg[u];
-                        }
-                        accumulate(&mut hm, d2p, &rg, d1p, &rh);
-                    }
+            for k in 2..=big_n {
+                if self.accel[k] {
+                    self.add_accel_window(k, scratch.g[k], &scratch.hm[k], grad, hess);
                 }
-                Norm::Euclidean => {
-                    // psi = -ln q, q = 1 - sum r_a^2.
-                    let mut sum_sq = 0.0;
-                    let mut rsum = [0.0; 3]; // sum r grad r
-                    let mut rh2: Sym3 = [0.0; 6]; // sum (grad r grad r^T + r hess r)
-                    for a in 0..d {
-                        if r0[a] == 0.0 && r1[a] == 0.0 {
-                            continue;
-                        }
-                        let (r, rg, rh) = accel_form(r0[a], r1[a], ip, i0, i1);
-                        sum_sq += r * r;
-                        for u in 0..3 {
-                            rsum[u] += r * rg[u];
-                        }
-                        accumulate(&mut rh2, 1.0, &rg, r, &rh);
+            }
+        } else {
+            for k in 2..=big_n {
+                if !self.accel[k] {
+                    continue;
+                }
+                let ip = 1.0 / (h[k] + h[k + 1]);
+                let i0 = 1.0 / (h[k - 1] + h[k] + h[k + 1]);
+                let i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
+                let (r0, r1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
+                let mut g = [0.0; 3];
+                let mut hm: Sym3 = [0.0; 6];
+                // psi = -ln q, q = 1 - sum r_a^2.
+                let mut sum_sq = 0.0;
+                let mut rsum = [0.0; 3]; // sum r grad r
+                let mut rh2: Sym3 = [0.0; 6]; // sum (grad r grad r^T + r hess r)
+                for a in 0..d {
+                    if r0[a] == 0.0 && r1[a] == 0.0 {
+                        continue;
                     }
-                    let q = 1.0 - sum_sq;
-                    if !(q > 0.0) {
-                        return false;
-                    }
-                    let iq = 1.0 / q;
+                    let (r, rg, rh) = accel_form(r0[a], r1[a], ip, i0, i1);
+                    sum_sq += r * r;
                     for u in 0..3 {
-                        g[u] = 2.0 * rsum[u] * iq;
+                        rsum[u] += r * rg[u];
                     }
-                    let zero: Sym3 = [0.0; 6];
-                    accumulate(&mut hm, 4.0 * iq * iq, &rsum, 0.0, &zero);
-                    for (e, v) in hm.iter_mut().zip(rh2) {
-                        *e += 2.0 * v * iq;
-                    }
+                    accumulate(&mut rh2, 1.0, &rg, r, &rh);
                 }
+                let q = 1.0 - sum_sq;
+                if !(q > 0.0) {
+                    return false;
+                }
+                let iq = 1.0 / q;
+                for u in 0..3 {
+                    g[u] = 2.0 * rsum[u] * iq;
+                }
+                let zero: Sym3 = [0.0; 6];
+                accumulate(&mut hm, 4.0 * iq * iq, &rsum, 0.0, &zero);
+                for (e, v) in hm.iter_mut().zip(rh2) {
+                    *e += 2.0 * v * iq;
+                }
+                self.add_accel_window(k, g, &hm, grad, hess);
             }
-            self.add_accel_window(k, g, &hm, grad, hess);
         }
         if let Some(beta) = &self.beta {
             for k in 3..=big_n {
@@ -544,6 +569,57 @@ impl<'a> Barrier<'a> {
             }
         }
         true
+    }
+
+    /// The per-axis acceleration terms' form-space gradient and Hessian, summed over the axes
+    /// (axis 0 first, as the per-point loop would), into `scratch.g[k]`, `scratch.hm[k]`. Runs
+    /// over all `k` one axis at a time on contiguous arrays (it vectorises); points that are not
+    /// barrier terms get zero inverse forms, so `r = 0` and they add exact zeros. Returns `false`
+    /// if some `|r| >= 1`.
+    fn accel_axis_derivs(&self, h: &[f64], scratch: &mut Scratch) -> bool {
+        let (d, big_n) = (self.d, self.big_n);
+        let n1 = big_n + 1;
+        scratch.resize(n1);
+        for k in 0..n1 {
+            let on = k >= 2 && self.accel[k];
+            scratch.ip[k] = if on { 1.0 / (h[k] + h[k + 1]) } else { 0.0 };
+            scratch.i0[k] = if on {
+                1.0 / (h[k - 1] + h[k] + h[k + 1])
+            } else {
+                0.0
+            };
+            scratch.i1[k] = if on {
+                1.0 / (h[k] + h[k + 1] + h[k + 2])
+            } else {
+                0.0
+            };
+            scratch.g[k] = [0.0; 3];
+            scratch.hm[k] = [0.0; 6];
+        }
+        let mut ok = true;
+        for a in 0..d {
+            let dla = &self.dlt[a * n1..(a + 1) * n1];
+            for k in 2..n1 {
+                let (r, rg, rh) = accel_form(
+                    dla[k - 1],
+                    dla[k],
+                    scratch.ip[k],
+                    scratch.i0[k],
+                    scratch.i1[k],
+                );
+                let q = 1.0 - r * r;
+                ok &= q > 0.0;
+                let iq = 1.0 / q;
+                let d1p = 2.0 * r * iq; // d/dr of -ln(1 - r^2)
+                let d2p = 2.0 * (1.0 + r * r) * iq * iq;
+                let g = &mut scratch.g[k];
+                for u in 0..3 {
+                    g[u] += d1p * rg[u];
+                }
+                accumulate(&mut scratch.hm[k], d2p, &rg, d1p, &rh);
+            }
+        }
+        ok
     }
 
     /// Adds the barrier of the jerk constraint on span `k` (window `h_{k-2}..h_{k+2}`):
@@ -736,6 +812,7 @@ pub fn optimize_intervals(
         let mut factor = SymBanded::zeros(n, bw);
         let mut dir = vec![0.0; n];
         let mut trial = h.clone();
+        let mut scratch = Scratch::default();
         // The first weight puts the barrier's gap at INITIAL_GAP of the duration.
         let mut tau = m / (duration0 * INITIAL_GAP);
         let mut value = bar.value(&h);
@@ -753,7 +830,7 @@ pub fn optimize_intervals(
                 if out.newton_steps >= opts.max_newton {
                     break 'outer;
                 }
-                if !bar.derivs(&h, tau, &mut grad, &mut hess) {
+                if !bar.derivs(&h, tau, &mut grad, &mut hess, &mut scratch) {
                     break 'outer;
                 }
                 out.evaluations += 1;
@@ -903,7 +980,8 @@ mod tests {
             let tau = 3.0;
             let mut grad = vec![0.0; n];
             let mut hess = SymBanded::zeros(n, 4);
-            assert!(bar.derivs(&h, tau, &mut grad, &mut hess));
+            let mut sc = Scratch::default();
+            assert!(bar.derivs(&h, tau, &mut grad, &mut hess, &mut sc));
             for i in 3..n - 3 {
                 let step = 1e-6 * h[i];
                 let mut hp = h.clone();
@@ -919,8 +997,8 @@ mod tests {
                 let mut gp = vec![0.0; n];
                 let mut gm = vec![0.0; n];
                 let mut scratch = SymBanded::zeros(n, 4);
-                bar.derivs(&hp, tau, &mut gp, &mut scratch);
-                bar.derivs(&hm, tau, &mut gm, &mut scratch);
+                bar.derivs(&hp, tau, &mut gp, &mut scratch, &mut sc);
+                bar.derivs(&hm, tau, &mut gm, &mut scratch, &mut sc);
                 for j in 3..n - 3 {
                     let fd2 = (gp[j] - gm[j]) / (2.0 * step);
                     let an = hess.get(i, j);
