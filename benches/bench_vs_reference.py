@@ -141,7 +141,7 @@ def bench_path(label: str, key: str, points: np.ndarray, settings: Settings) -> 
         return knotshift.plan(points, vmax, amax, method="sweep")
 
     def ref() -> Any:
-        return reference.plan(points, vmax, amax)
+        return reference.plan(points, vmax, amax, method="sweep")
 
     rust()  # warm-up: first-call costs (imports, caches) are not planning time
     times, traj = time_runs(

@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from checks import check_trajectory
 
 import knotshift
 from knotshift import examples as ex
+
+from checks import check_trajectory
 
 CASES = [
     ("circle(12)", ex.circle(12), 0.5, 20.0),
