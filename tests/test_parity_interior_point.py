@@ -214,18 +214,25 @@ def test_newton_steps_agree_over_all_cases():
     assert len(differing) <= 0.1 * len(CASES), differing
 
 
-@pytest.mark.parametrize("seed", [16, 36, 42, 55])
-def test_the_fallback_to_the_sweep_is_exercised(seed):
-    # Where the sweep removes knots the barrier's rounds can end longer (by 1.6 % to 27 % on
-    # these seeds, measured with the reference): both must then return the sweeps' result.
+@pytest.mark.parametrize(("seed", "improves"), [(16, True), (36, True), (42, False), (55, True)])
+def test_where_the_sweep_wins_the_barrier_also_runs_from_its_result(seed, improves):
+    # Where the sweep removes knots, the barrier's rounds from the uniform start can end longer
+    # (by 1.6 % to 27 % on these seeds, measured with the reference); both then run the barrier
+    # from the sweeps' result too and keep the best: shorter than the sweep on seeds 16, 36 and
+    # 55 (by 11 %, 7 % and 3.6 %), the sweep's own result on seed 42.
     rust, spec, rust_sweep, spec_sweep = plans(f"seed{seed}")
-    assert np.array_equal(spec.knots, spec_sweep.knots), seed
-    assert np.array_equal(rust.knots, rust_sweep.knots), seed
-    assert spec.stats["knots_removed"] == spec_sweep.stats["knots_removed"] > 0, seed
-    assert spec.stats["sweeps"] == spec_sweep.stats["sweeps"], seed
-    assert spec.stats["newton_steps"] > 0 == spec_sweep.stats["newton_steps"], seed
-    assert rust.stats.knots_removed == rust_sweep.stats.knots_removed, seed
-    assert rust.stats.sweeps == rust_sweep.stats.sweeps, seed
+    for got, sweep in (
+        (rust.duration, rust_sweep.duration),
+        (spec.stats["duration"], spec_sweep.stats["duration"]),
+    ):
+        assert got <= sweep, seed
+        assert (got < sweep * (1 - 1e-3)) == improves, (seed, got, sweep)
+    assert spec.stats["knots_removed"] == rust.stats.knots_removed > 0, seed
+    assert spec.stats["sweeps"] == rust.stats.sweeps, seed
+    assert spec.stats["newton_steps"] == rust.stats.newton_steps > 0, seed
+    if not improves:
+        assert np.array_equal(spec.knots, spec_sweep.knots), seed
+        assert np.array_equal(rust.knots, rust_sweep.knots), seed
 
 
 def test_interior_point_is_the_reference_default():

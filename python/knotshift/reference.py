@@ -1376,9 +1376,19 @@ def plan(
             sweeps, removed_total, converged = ip.sweeps, ip.removed, ip.converged
             evals = state.evals + copy.evals  # one counter in Rust
             if copy.duration() < state.duration():
-                # The problem is not convex: keep the sweeps' result where it is shorter.
-                state = copy
+                # The problem is not convex, and the sweeps' removals can pay: the barrier from
+                # the sweeps' result too; keep the best.
+                again = State(list(copy.x), list(copy.h), list(copy.origin), list(copy.guarded))
+                ip2 = improve_jointly(again, limits, eta, eps, remove_knots, contour, max_sweeps)
+                newton_steps += ip2.newton_steps
+                evals += again.evals
                 sweeps, removed_total, converged = swept
+                state = copy
+                if again.duration() < copy.duration():
+                    state = again
+                    sweeps += ip2.sweeps
+                    removed_total += ip2.removed
+                    converged = converged and ip2.converged
     kept_rows = set(state.origin)
     removed = [index[r] for r in range(len(index)) if r not in kept_rows]
     stats = {

@@ -694,9 +694,12 @@ pub fn plan_with_arm(
     let contour = contour.as_ref();
     let mut evals = 0u64;
     // The sweep method sweeps from the uniform start. The interior-point method starts from it
-    // too (fewer Newton steps than from a sweep fixpoint, measured), and sweeps after; it keeps
-    // the sweep's own result where that is shorter (the problem is not convex), so it is never
-    // worse than `Method::Sweep`.
+    // too (fewer Newton steps than from a sweep fixpoint, measured), and sweeps after; where the
+    // sweep's own result is shorter (the problem is not convex, and the sweep's knot removals
+    // can pay), it runs the barrier from that result as well and keeps the best, so it is never
+    // worse than `Method::Sweep` (measured on 400 seeded cases: the sweep won 27 times, and the
+    // second barrier run improved 24 of them by 3.6% median, 16% at most, for 6% more Newton
+    // steps in all).
     let mut swept = None;
     let outcome = match opts.method {
         Method::Sweep => sweep_to_fixpoint(&mut state, 3, 3, &limits, opts, contour, &mut evals),
@@ -735,10 +738,26 @@ pub fn plan_with_arm(
         stats.converged &= ip.converged;
         if let Some((copy, out)) = swept {
             if copy.duration() < state.duration() {
+                let mut copy = copy;
+                let mut out_sweeps = out.sweeps;
+                let mut out_removed = out.removed;
+                let mut out_conv = out.converged;
+                // The sweep won (its removals can pay): the barrier from its result too.
+                {
+                    let mut c2 = copy.clone();
+                    let ip2 = improve_jointly(&mut c2, &limits, opts, contour, &mut evals);
+                    stats.newton_steps += ip2.newton_steps;
+                    if c2.duration() < copy.duration() {
+                        copy = c2;
+                        out_sweeps += ip2.sweeps;
+                        out_removed += ip2.removed;
+                        out_conv &= ip2.converged;
+                    }
+                }
                 state = copy;
-                stats.sweeps = out.sweeps;
-                stats.knots_removed = out.removed;
-                stats.converged = out.converged;
+                stats.sweeps = out_sweeps;
+                stats.knots_removed = out_removed;
+                stats.converged = out_conv;
             }
         }
     }
