@@ -14,10 +14,12 @@ On the named example paths of ``knotshift.examples`` with the per-axis bounds of
 - Ruckig stopping at every point,
 
 and reports each result's duration, its median planning time, its largest ``|v|/V`` and
-``|a|/A`` by dense evaluation and its continuity class; then the interior-point duration
-against TOPP-RA's for 30 to 480 control points; then planning time and peak memory of
-knotshift (and the TOPP-RA peers) for 100 to 100,000 points. The peers are optional: a missing
-one is reported and skipped.
+``|a|/A`` by dense evaluation and its continuity class; then, with a jerk bound, knotshift's two
+methods against COPP's jerk-limited solver (``copp.solver.topp3_socp``) and Ruckig; then the
+interior-point duration against TOPP-RA's for ever more control points on one curve, and for
+polylines resampled by ``knotshift.resample`` (with the contour error); then planning time and
+peak memory of knotshift (and the TOPP-RA peers) for 100 to 100,000 points. The peers are
+optional: a missing one is reported and skipped.
 
 Run from the repository root::
 
@@ -80,6 +82,31 @@ IP_TIME_POINTS = 1000
 IP_SLSQP_SPEEDUP = 100.0
 #: A per-decade exponent of time per sweep up to this counts as linear growth.
 LINEAR_EXPONENT = 1.2
+#: The jerk section: J = JERK_FACTOR A^2 / V on every axis, the smallest integer factor at which
+#: the velocity, acceleration and jerk bounds all bind (verify ratios 1) on every one of its
+#: paths with the interior-point method (at 1, the circle's acceleration stays below its bound).
+JERK_FACTOR = 2.0
+#: The paths of the jerk section (labels of CASES).
+JERK_LABELS = (
+    "triangle (Fig. 2)",
+    "circle",
+    "figure_eight",
+    "random_smooth s0",
+    "circle 1k",
+    "random_smooth 1k s0",
+)
+#: Issue 6's jerk target: duration within 2% of COPP's jerk-limited result (TOPP3-SOCP) at a
+#: hundredth of its planning time.
+JERK_DURATION_TARGET = 1.02
+JERK_SPEEDUP = 100.0
+#: COPP's jerk grid: each waypoint interval split in r, r the smallest of these for which its
+#: motion is within GRID_TOL of all three bounds by dense evaluation (else the largest).
+JERK_GRID_FACTORS = (1, 2, 4, 8)
+JERK_GRID_MAX_POINTS = 10_000
+#: COPP's jerk solver: SOCP iterations (sequential convex programming), as copp's example.
+COPP3_ITERATIONS = 2
+#: A knotshift jerk result passes if traj.verify() is ok and its jerk ratio is at most 1 + this.
+VERIFY_SLACK = 1e-9
 
 
 # --------------------------------------------------------------------------------------------
@@ -116,11 +143,30 @@ CASES = [
 ]
 
 #: The duration against the number of control points: one curve sampled with these many points.
-COUNT_SIZES = (30, 60, 120, 240, 480)
-COUNT_PATHS: list[tuple[str, str, Callable[[int], np.ndarray]]] = [
-    ("circle", "circle", lambda n: examples.circle(n)),
-    ("random_smooth", "random_smooth (6-D, seed 0)", lambda n: examples.random_smooth(n, 6, 0)),
+COUNT_PATHS: list[tuple[str, str, Callable[[int], np.ndarray], tuple[int, ...]]] = [
+    ("circle", "circle", lambda n: examples.circle(n), (15, 30, 60, 120, 240, 480)),
+    (
+        "random_smooth",
+        "random_smooth (6-D, seed 0)",
+        lambda n: examples.random_smooth(n, 6, 0),
+        (25, 50, 100, 200, 400, 800),
+    ),
+    (
+        "cam_like",
+        "cam_like",
+        lambda n: examples.cam_like(n),
+        (250, 500, 1_000, 2_000, 5_000, 10_000),
+    ),
 ]
+
+#: A programmed polyline resampled by knotshift.resample: (bounds key, label, the polyline,
+#: the point counts; None: as given).
+RESAMPLE_CASES: list[tuple[str, str, Callable[[], np.ndarray], tuple[int | None, ...]]] = [
+    ("cam_like", "cam_like", lambda: examples.cam_like(10_000), (None, 5_000, 2_000, 1_000, 500)),
+    ("triangle", "triangle corners", lambda: examples.triangle(4), (None, 10, 30, 100, 300)),
+]
+#: The thinned cam_like quoted in the cam_like duration target.
+RESAMPLE_NOTE_COUNT = 2_000
 
 SCALING_SIZES = (100, 1_000, 10_000, 100_000)
 SCALING_PATHS: list[tuple[str, str, Callable[[int], np.ndarray]]] = [
@@ -294,6 +340,8 @@ class Row:
     skipped: str = ""
     solver_time: float | None = None  # COPP: the solve alone (median)
     converged: bool | None = None  # SLSQP: stopped by its own test (not by time or failure)
+    j_ratio: float | None = None  # jerk section: largest |j_i| / J_i by dense evaluation
+    j_nodes: float | None = None  # COPP's jerk solver: the same at its grid nodes alone
 
     @property
     def median(self) -> float | None:
@@ -532,6 +580,349 @@ def bench_case(case: Case, s: Settings, log: Callable[[str], None]) -> PathResul
 
 
 # --------------------------------------------------------------------------------------------
+# With a jerk bound
+# --------------------------------------------------------------------------------------------
+
+M_IP_J = "knotshift interior-point, jmax"
+M_KS_J = "knotshift sweep (paper), jmax"
+M_IP_NOJ = "knotshift interior-point, no jerk bound"
+M_COPP3 = "COPP TOPP3-SOCP (jerk)"
+M_COPP3_W = "COPP TOPP3-SOCP, waypoint grid"
+M_COPP2_REF = "COPP TOPP2-RA, no jerk bound"
+M_RUCKIG_J = "Ruckig, stop at each point, jmax"
+
+
+@dataclass
+class JerkResult:
+    case: Case
+    shape: tuple[int, int]
+    jmax: float
+    rows: list[Row]
+    diag: dict[str, Any]
+
+    def row(self, method: str) -> Row | None:
+        for r in self.rows:
+            if r.method == method and not r.skipped:
+                return r
+        return None
+
+
+def jerk_bound(key: str) -> tuple[float, float, float]:
+    """V, A and the jerk bound J = JERK_FACTOR A^2 / V of a path's bounds."""
+    v0, a0 = examples.DEFAULT_BOUNDS[key]
+    return float(v0), float(a0), JERK_FACTOR * float(a0) ** 2 / float(v0)
+
+
+def choose_jerk_grid(
+    points: np.ndarray, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray
+) -> tuple[int, float, peers.Topp3Result, dict[int, peers.Topp3Result]]:
+    """Smallest ``r`` of :data:`JERK_GRID_FACTORS` for which COPP's TOPP3-SOCP motion, densely
+    evaluated, is within :data:`GRID_TOL` of all three bounds (else the largest tried); its
+    worst ratio, its result with one SOCP iteration more than the timed runs (to show the
+    iteration has converged), and every result tried, by ``r``."""
+    m = points.shape[0]
+    tried: dict[int, peers.Topp3Result] = {}
+    worst, r = math.inf, JERK_GRID_FACTORS[0]
+    for r in JERK_GRID_FACTORS:
+        grid = peers.refined_grid(m, r)
+        res = peers.copp3_plan(points, vmax, amax, jmax, grid, iterations=COPP3_ITERATIONS + 1)
+        tried[r] = res
+        jc = peers.topp3_check(res, vmax, amax, jmax)
+        worst = max(jc.check.v_ratio, jc.check.a_ratio, jc.j_ratio)
+        if worst <= 1.0 + GRID_TOL or (m - 1) * r * 2 + 1 > JERK_GRID_MAX_POINTS:
+            break
+    return r, worst, tried[r], tried
+
+
+def bench_jerk(case: Case, s: Settings, log: Callable[[str], None]) -> JerkResult:
+    """One path with the jerk bound of :func:`jerk_bound`: knotshift's two methods with
+    ``jmax`` (and the interior-point method without it, for reference), COPP's jerk-limited
+    TOPP3-SOCP on the chosen grid and on the waypoint grid, and Ruckig with the same ``jmax``
+    stopping at every point; timed in interleaved rounds."""
+    points = np.ascontiguousarray(case.make(), dtype=float)
+    m, d = points.shape
+    v0, a0, j0 = jerk_bound(case.key)
+    vmax, amax, jmax = np.full(d, v0), np.full(d, a0), np.full(d, j0)
+    rows: list[Row] = []
+    diag: dict[str, Any] = {}
+    jobs: list[Job] = []
+
+    def once(fn: Callable[[], Any], t: Timing) -> tuple[list[float], Any]:
+        gc.collect()
+        start = time.perf_counter()
+        result = fn()
+        first = time.perf_counter() - start
+        times: list[float] = []
+        if first >= t.single:
+            times.append(first)
+        else:
+            jobs.append(Job(fn, t, times))
+        return times, result
+
+    verified = []
+    for method, name in ((M_IP_J, "interior-point"), (M_KS_J, "sweep")):
+        times, traj = once(
+            partial(knotshift.plan, points, vmax, amax, jmax=jmax, method=name), s.fast
+        )
+        row = Row(method, float(traj.duration), times)
+        row.check = peers.bspline_check(traj.knots, traj.control_points, vmax, amax)
+        row.j_ratio = float(np.max(row.check.jerk / jmax))
+        rep = traj.verify()
+        ok = bool(rep.ok) and rep.jerk_ratio <= 1.0 + VERIFY_SLACK
+        verified.append((method, ok, rep))
+        st = traj.stats
+        steps = f"{st.newton_steps} Newton steps, " if name == "interior-point" else ""
+        row.note = (
+            f"{steps}{st.sweeps} sweeps, {st.knots_removed} knots removed; verify(): "
+            f"{'ok' if rep.ok else 'NOT ok ' + '; '.join(rep.problems)}, ratios v "
+            f"{rep.velocity_ratio:.9f}, a {rep.acceleration_ratio:.9f}, j {rep.jerk_ratio:.9f}"
+        )
+        rows.append(row)
+    diag["verified"] = verified
+    ref = knotshift.plan(points, vmax, amax, method="interior-point")
+    row = Row(M_IP_NOJ, float(ref.duration))
+    row.check = peers.bspline_check(ref.knots, ref.control_points, vmax, amax)
+    row.j_ratio = float(np.max(row.check.jerk / jmax))
+    row.note = "the headline's plan (timed there); its jerk over J shows that J binds"
+    rows.append(row)
+
+    if "copp_py" in peers.AVAILABLE:
+        r, worst, conv, tried = choose_jerk_grid(points, vmax, amax, jmax)
+        diag["grid_r"], diag["grid_worst"] = r, worst
+        diag["iterations"] = conv.durations
+        variants = [(M_COPP3, r)] + ([(M_COPP3_W, 1)] if r != 1 else [])
+        for method, rr in variants:
+            grid = peers.refined_grid(m, rr)
+            stages: list[list[float]] = []
+
+            def copp3_run(grid: np.ndarray = grid, stages: list = stages) -> Any:
+                res = peers.copp3_plan(points, vmax, amax, jmax, grid, COPP3_ITERATIONS)
+                stages.append(res.stage_times)
+                return res
+
+            times, res = once(copp3_run, s.medium)
+            row = Row(method, res.duration, times)
+            jc = peers.topp3_check(res, vmax, amax, jmax)
+            row.check, row.j_ratio, row.j_nodes = jc.check, jc.j_ratio, jc.j_ratio_nodes
+            row.note = (
+                f"{grid.size:,} grid points ({rr} per waypoint interval); "
+                f"{COPP3_ITERATIONS} SOCPs: T {', '.join(f'{t:.4f}' for t in res.durations)} s"
+            )
+            if method == M_COPP3:
+                it = conv.durations
+                row.note += f" (a third: {it[-1]:.4f} s, {abs(it[-1] - it[-2]) / it[-2]:.1e} rel.)"
+                diag["topp2"] = res.topp2_duration
+                diag["copp3_r1"] = tried.get(1)
+            row.solver_time = None
+            diag[f"stages {method}"] = stages
+            rows.append(row)
+        ref2 = Row(M_COPP2_REF, diag["topp2"])
+        ref2.note = (
+            "TOPP2-RA step of the COPP TOPP3 row (same spline and grid), without the jerk "
+            "bound; not timed on its own"
+        )
+        rows.append(ref2)
+    else:
+        rows.append(Row(M_COPP3, skipped=peers.MISSING["copp_py"]))
+
+    if "ruckig" in peers.AVAILABLE:
+        times, res = once(partial(peers.ruckig_plan, points, vmax, amax, jmax), s.medium)
+        row = Row(M_RUCKIG_J, res.duration, times)
+        row.check = peers.ruckig_check(res, vmax, amax)
+        row.j_ratio = float(np.max(row.check.jerk / jmax))
+        row.note = f"{m - 1:,} rest-to-rest segments, jerk from its profiles"
+        rows.append(row)
+    else:
+        rows.append(Row(M_RUCKIG_J, skipped=peers.MISSING["ruckig"]))
+
+    interleave(jobs, s.rounds)
+    for row in rows:
+        key = f"stages {row.method}"
+        if key in diag and diag[key]:
+            st = diag[key][1:] or diag[key]  # the first call is the result's, untimed
+            to_first = statistics.median(x[1] for x in st)
+            row.solver_time = to_first
+            row.note += f"; to the first SOCP {fmt_time(to_first)}"
+    for row in rows:
+        if not row.skipped and row.times:
+            log(f"  {row.method}: {fmt_time(row.median)} ({len(row.times)} runs)")
+    return JerkResult(case, (m, d), j0, rows, diag)
+
+
+def copp3_row(jr: JerkResult) -> Row | None:
+    return jr.row(M_COPP3)
+
+
+def jerk_target_cell(jr: JerkResult) -> tuple[bool | None, str]:
+    """Whether the interior-point result with jmax is within 2% of COPP's jerk-limited
+    duration at a hundredth of its planning time, and the numbers."""
+    ip, cp = jr.row(M_IP_J), copp3_row(jr)
+    if ip is None or cp is None:
+        return None, "-"
+    dur = ip.duration / cp.duration
+    speed = cp.median / ip.median
+    ok_d, ok_t = dur <= JERK_DURATION_TARGET, speed >= JERK_SPEEDUP
+    text = (
+        f"T_ip / T_COPP {dur:.4f} ({'within' if ok_d else 'NOT within'} "
+        f"{JERK_DURATION_TARGET - 1:.0%}), COPP time / ip time {fmt_x(speed)} "
+        f"({'>=' if ok_t else 'below'} {JERK_SPEEDUP:g}x"
+    )
+    if cp.solver_time:
+        text += f"; COPP up to its first SOCP {fmt_x(cp.solver_time / ip.median)}"
+    w = jr.row(M_COPP3_W)
+    if w is not None:
+        text += (
+            f"; COPP on the waypoint grid: T_ip / T {ip.duration / w.duration:.4f}, time "
+            f"{fmt_x(w.median / ip.median)}"
+        )
+    return ok_d and ok_t, text + ")"
+
+
+JERK_HEADERS = [
+    "path",
+    "points",
+    "J",
+    "T interior-point",
+    "T sweep (paper)",
+    "T COPP TOPP3",
+    "T Ruckig (stops)",
+    "interior-point / COPP",
+    "sweep / COPP",
+    "Ruckig / COPP",
+    "plan: interior-point",
+    "sweep",
+    "COPP TOPP3",
+    "Ruckig",
+    "COPP / interior-point time",
+    "target: 2% at 1/100 of the time",
+]
+
+
+def jerk_cells(jr: JerkResult) -> list[str]:
+    ip, ks, cp, rk = (jr.row(m) for m in (M_IP_J, M_KS_J, M_COPP3, M_RUCKIG_J))
+
+    def dur(r: Row | None) -> str:
+        return "-" if r is None else f"{r.duration:.3f} s"
+
+    def over(r: Row | None) -> str:
+        return "-" if r is None or cp is None else f"{r.duration / cp.duration:.4f}"
+
+    ok, _ = jerk_target_cell(jr)
+    return [
+        jr.case.label,
+        f"{jr.shape[0]:,} x {jr.shape[1]}",
+        f"{jr.jmax:g}",
+        dur(ip),
+        dur(ks),
+        dur(cp),
+        dur(rk),
+        over(ip),
+        over(ks),
+        over(rk),
+        fmt_time(ip.median if ip else None),
+        fmt_time(ks.median if ks else None),
+        fmt_time(cp.median if cp else None),
+        fmt_time(rk.median if rk else None),
+        "-" if cp is None or ip is None else fmt_x(cp.median / ip.median),
+        "-" if ok is None else _status(ok),
+    ]
+
+
+JERK_FULL_HEADERS = [
+    "method",
+    "T [s]",
+    "T / COPP TOPP3",
+    "planning time",
+    "runs",
+    "max|v|/V",
+    "max|a|/A",
+    "max|j|/J",
+    "max|j|/J at grid nodes",
+    "class",
+    "notes",
+]
+JERK_FULL_LEFT = {0, 9, 10}
+
+
+def jerk_full_cells(jr: JerkResult, r: Row) -> list[str]:
+    if r.skipped:
+        return [r.method, *["-"] * 9, r.skipped]
+    cp = copp3_row(jr)
+    ck = r.check
+    return [
+        r.method,
+        f"{r.duration:.4f}",
+        "-" if cp is None else f"{r.duration / cp.duration:.4f}",
+        fmt_time(r.median),
+        str(len(r.times)),
+        "-" if ck is None else ratio_cell(ck.v_ratio),
+        "-" if ck is None else ratio_cell(ck.a_ratio),
+        "-" if r.j_ratio is None else ratio_cell(r.j_ratio),
+        "-" if r.j_nodes is None else ratio_cell(r.j_nodes),
+        class_cell(ck),
+        r.note
+        + ("" if ck is None or ck.at_rest else f"; NOT at rest at an end ({ck.v_end:.2g} V)"),
+    ]
+
+
+def jerk_targets(jerk: list[JerkResult]) -> list[tuple[str, str, str, str]]:
+    """Issue 6's jerk target and the verification of every knotshift jerk result: (target,
+    where it stands, met?, in short)."""
+    if not jerk:
+        return []
+    out = []
+    cells, all_ok, any_m = [], True, False
+    durs, speeds = [], []
+    for jr in jerk:
+        ok, text = jerk_target_cell(jr)
+        if ok is None:
+            continue
+        any_m = True
+        all_ok = all_ok and ok
+        cells.append(f"{jr.case.label}: {text}: {_status(ok)}")
+        ip, cp = jr.row(M_IP_J), copp3_row(jr)
+        durs.append((ip.duration / cp.duration, jr.case.label))
+        speeds.append((cp.median / ip.median, jr.case.label))
+    if any_m:
+        (dmax, dl), (smin, sl), (smax, su) = max(durs), min(speeds), max(speeds)
+        met_n = sum(1 for jr in jerk if jerk_target_cell(jr)[0])
+        short = (
+            f"met on {met_n} of {len(cells)} paths; T_ip / T_COPP at most {dmax:.4f} ({dl}); "
+            f"COPP time / ip time {fmt_x(smin)} ({sl}) to {fmt_x(smax)} ({su})"
+        )
+        out.append(
+            (
+                f"interior-point with a jerk bound (J = {JERK_FACTOR:g} A^2 / V): duration within "
+                f"{JERK_DURATION_TARGET - 1:.0%} of COPP's jerk-limited result (TOPP3-SOCP) at a "
+                f"hundredth of its planning time (T_ip / T_COPP <= {JERK_DURATION_TARGET:g} and "
+                f"COPP time / ip time >= {JERK_SPEEDUP:g}, medians), per path",
+                "; ".join(cells),
+                _status(all_ok),
+                short,
+            )
+        )
+    cells, ok_all, worst = [], True, 0.0
+    for jr in jerk:
+        for method, ok, rep in jr.diag["verified"]:
+            ok_all = ok_all and ok
+            worst = max(worst, rep.jerk_ratio)
+            if not ok:
+                cells.append(f"{jr.case.label} {method}: {rep.problems} j {rep.jerk_ratio:.12f}")
+    n = sum(len(jr.diag["verified"]) for jr in jerk)
+    out.append(
+        (
+            f"knotshift with jmax (both methods): every result passes traj.verify() (ok, "
+            f"jerk_ratio <= 1 + {VERIFY_SLACK:g})",
+            f"{n} results, largest jerk_ratio {worst:.12f}"
+            + ("; " + "; ".join(cells) if cells else ""),
+            _status(ok_all),
+            f"{n} results, largest jerk_ratio {worst:.12f}",
+        )
+    )
+    return out
+
+
+# --------------------------------------------------------------------------------------------
 # Scaling
 # --------------------------------------------------------------------------------------------
 
@@ -610,7 +1001,7 @@ def bench_scaling(s: Settings, log: Callable[[str], None]) -> list[ScaleRow]:
 
 @dataclass
 class CountRow:
-    """One curve sampled with ``n`` points: durations only (deterministic, not timed)."""
+    """One curve sampled with ``n`` points: durations, and the interior-point planning time."""
 
     path: str
     n: int
@@ -622,21 +1013,26 @@ class CountRow:
     newton: int
     at_floor: int
     intervals: int
+    ip_time: float | None = None
+    ip_runs: int = 0
 
 
-def bench_counts(log: Callable[[str], None]) -> list[CountRow]:
+def bench_counts(s: Settings, log: Callable[[str], None]) -> list[CountRow]:
     """Interior-point (and sweep) duration against TOPP-RA's on the spline through the same
-    points, for :data:`COUNT_SIZES` points of each curve of :data:`COUNT_PATHS`."""
+    points, for the point counts of each curve of :data:`COUNT_PATHS`, and the interior-point
+    planning time (median, :attr:`Settings.fast` runs)."""
     out: list[CountRow] = []
     have_copp = "copp_py" in peers.AVAILABLE
     have_topp = have_copp or "toppra" in peers.AVAILABLE
-    for key, label, make in COUNT_PATHS:
-        for n in COUNT_SIZES:
+    for key, label, make, sizes in COUNT_PATHS:
+        for n in sizes:
             points = np.ascontiguousarray(make(n), dtype=float)
             d = points.shape[1]
             v0, a0 = examples.DEFAULT_BOUNDS[key]
             vmax, amax = np.full(d, float(v0)), np.full(d, float(a0))
-            traj_ip = knotshift.plan(points, vmax, amax, method="interior-point")
+            times, traj_ip = measure(
+                partial(knotshift.plan, points, vmax, amax, method="interior-point"), s.fast
+            )
             traj_sw = knotshift.plan(points, vmax, amax, method="sweep")
             topp, r = None, 1
             if have_topp:
@@ -657,9 +1053,11 @@ def bench_counts(log: Callable[[str], None]) -> list[CountRow]:
                     traj_ip.stats.newton_steps,
                     int(np.sum(h <= ETA * (1 + 1e-9))),
                     int(h.size),
+                    statistics.median(times),
+                    len(times),
                 )
             )
-            log(f"  {label} {n:>4} points: interior-point {out[-1].ip:.4f} s, TOPP {topp}")
+            log(f"  {label} {n:>6,} points: interior-point {out[-1].ip:.4f} s, TOPP {topp}")
     return out
 
 
@@ -675,6 +1073,7 @@ def count_table(rows: list[CountRow]) -> tuple[list[str], list[list[str]]]:
         "interior-point / TOPP-RA at the most points",
         "Newton steps",
         "intervals at eta",
+        "plan: interior-point",
     ]
     body = []
     for r in rows:
@@ -690,7 +1089,125 @@ def count_table(rows: list[CountRow]) -> tuple[list[str], list[list[str]]]:
                 "-" if r.topp is None else f"{r.sweep / r.topp:.4f}",
                 "-" if dense.topp is None else f"{r.ip / dense.topp:.4f}",
                 str(r.newton),
-                f"{r.at_floor} of {r.intervals}",
+                f"{r.at_floor:,} of {r.intervals:,}",
+                fmt_time(r.ip_time),
+            ]
+        )
+    return headers, body
+
+
+# --------------------------------------------------------------------------------------------
+# A programmed polyline resampled (knotshift.resample)
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class ResampleRow:
+    key: str  # bounds key (examples.DEFAULT_BOUNDS)
+    path: str
+    count: int | None  # asked of knotshift.resample; None: the points as given
+    n: int  # points planned
+    duration: float
+    at_floor: int
+    intervals: int
+    removed: int
+    contour_error: float
+    median: float
+    runs: int
+    resample_time: float | None
+    topp: float | None  # TOPP-RA (COPP) on the spline through the programmed points
+
+
+def curve_samples(traj: Any, per_span: int = 32, least: int = 20_001) -> np.ndarray:
+    """Positions of a planned motion: ``per_span`` samples per knot span and at least
+    ``least`` evenly in time."""
+    k = np.unique(traj.knots)
+    t = (k[:-1, None] + np.diff(k)[:, None] * np.linspace(0, 1, per_span, endpoint=False)).ravel()
+    t = np.union1d(np.append(t, k[-1]), np.linspace(0.0, traj.duration, least))
+    return np.asarray(traj(t))
+
+
+def bench_resample(
+    s: Settings, log: Callable[[str], None], results: list[PathResult]
+) -> list[ResampleRow]:
+    """:data:`RESAMPLE_CASES`: the polyline as given and resampled by ``knotshift.resample`` to
+    fewer or more points, each planned by ``knotshift.plan`` (defaults: interior-point), its
+    duration, the contour error against the programmed polyline and the planning time."""
+    out: list[ResampleRow] = []
+    have_copp = "copp_py" in peers.AVAILABLE
+    for key, label, make, counts in RESAMPLE_CASES:
+        poly = np.ascontiguousarray(make(), dtype=float)
+        d = poly.shape[1]
+        v0, a0 = examples.DEFAULT_BOUNDS[key]
+        vmax, amax = np.full(d, float(v0)), np.full(d, float(a0))
+        topp = None
+        same = next((pr for pr in results if pr.case.key == key and pr.shape == poly.shape), None)
+        if same is not None and topp_duration(same):
+            topp = topp_duration(same)  # the headline's: the same points, the same run
+        elif have_copp and poly.shape[0] >= 10:
+            r, _ = choose_grid(poly, vmax, amax)
+            topp = peers.copp_plan(poly, vmax, amax, peers.refined_grid(poly.shape[0], r)).duration
+        for count in counts:
+            rs_time = None
+            if count is None:
+                pts = poly
+            else:
+                rs_times, pts = measure(partial(knotshift.resample, poly, count), s.fast)
+                rs_time = statistics.median(rs_times)
+            pts = np.ascontiguousarray(pts, dtype=float)
+            times, traj = measure(partial(knotshift.plan, pts, vmax, amax), s.fast)
+            h = np.diff(traj.knots)[3:-3]
+            err = peers.polyline_hausdorff(curve_samples(traj), poly)
+            out.append(
+                ResampleRow(
+                    key,
+                    label,
+                    count,
+                    pts.shape[0],
+                    float(traj.duration),
+                    int(np.sum(h <= ETA * (1 + 1e-9))),
+                    int(h.size),
+                    traj.stats.knots_removed,
+                    err,
+                    statistics.median(times),
+                    len(times),
+                    rs_time,
+                    topp,
+                )
+            )
+            log(f"  {label} {pts.shape[0]:>6,} points: T {traj.duration:.4f} s, error {err:.3g}")
+    return out
+
+
+def resample_table(rows: list[ResampleRow]) -> tuple[list[str], list[list[str]]]:
+    headers = [
+        "polyline",
+        "points planned",
+        "T [s]",
+        "T / TOPP-RA (programmed points)",
+        "eta floor (M + 1) eta [s]",
+        "intervals at eta",
+        "knots removed",
+        "contour error",
+        "plan",
+        "runs",
+        "resample",
+    ]
+    body = []
+    for r in rows:
+        body.append(
+            [
+                r.path,
+                f"{r.n:,} (as given)" if r.count is None else f"{r.n:,}",
+                f"{r.duration:.4f}",
+                "-" if r.topp is None else f"{r.duration / r.topp:.4f}",
+                f"{(r.n + 1) * ETA:.3f}",
+                f"{r.at_floor:,} of {r.intervals:,}",
+                f"{r.removed:,}",
+                f"{r.contour_error:.3g}",
+                fmt_time(r.median),
+                str(r.runs),
+                fmt_time(r.resample_time),
             ]
         )
     return headers, body
@@ -887,7 +1404,32 @@ def _status(ok: bool) -> str:
     return "met" if ok else "NOT met"
 
 
-def ip_targets(results: list[PathResult]) -> list[tuple[str, str, str, str]]:
+def resample_note(pr: PathResult, resample: list[ResampleRow] | None) -> str:
+    """What thinning the programmed points with knotshift.resample does to a path on the eta
+    floor (from the resampling rows of this run), or nothing."""
+    rows = [r for r in resample or [] if r.key == pr.case.key and r.count is not None]
+    pick = next((r for r in rows if r.count == RESAMPLE_NOTE_COUNT), None)
+    if pick is None or not topp_duration(pr):
+        return ""
+    bound = topp_duration(pr)
+    others = ", ".join(
+        f"{r.n:,}: {r.duration:.3f} s ({r.duration / bound:.4f}, {r.contour_error:.2g})"
+        for r in rows
+        if r is not pick
+    )
+    return (
+        f"; thinning the programmed points with knotshift.resample removes the floor: "
+        f"resampled to {pick.n:,} points, T = {pick.duration:.3f} s, T / TOPP-RA "
+        f"{pick.duration / bound:.4f}, contour error {pick.contour_error:.3f} (units of the "
+        f"points) against the programmed polyline, {pick.at_floor:,} intervals at eta "
+        f"(other counts, T, T / TOPP-RA, contour error: {others}); the target is on the "
+        "programmed points, so it stays NOT met"
+    )
+
+
+def ip_targets(
+    results: list[PathResult], resample: list[ResampleRow] | None = None
+) -> list[tuple[str, str, str, str]]:
     """Issue 6's targets of the interior-point method: (target, where it stands, met?, where it
     stands in short: the worst case)."""
     out = []
@@ -952,6 +1494,7 @@ def ip_targets(results: list[PathResult]) -> list[tuple[str, str, str, str]]:
                         f"(M + 1) eta = {floor:.3f} s with {at_floor:,} of its {n_int:,} "
                         f"intervals at eta = {ETA:g} s, whatever the optimiser; TOPP-RA's "
                         f"{topp_duration(pr):.3f} s is below that floor"
+                        + resample_note(pr, resample)
                     )
                 else:
                     why.append(
@@ -964,8 +1507,24 @@ def ip_targets(results: list[PathResult]) -> list[tuple[str, str, str, str]]:
             reverse=True,
         )
         above = [f"{lab} {r:.4f}" for r, lab in ratios if r > IP_TOPP_TARGET]
+        above_keys = {
+            pr.case.key
+            for pr in smooth
+            if pr.row(M_IP).duration / topp_duration(pr) > IP_TOPP_TARGET
+        }
         inside = [(r, lab) for r, lab in ratios if r <= IP_TOPP_TARGET]
         short = ", ".join(above) + (" (the eta floor)" if why and above else "")
+        thin = [
+            r
+            for r in resample or []
+            if r.count == RESAMPLE_NOTE_COUNT and r.topp and r.key in above_keys
+        ]
+        if thin:
+            r = thin[0]
+            short += (
+                f"; resampled by knotshift.resample to {r.n:,} points: {r.duration:.3f} s, "
+                f"{r.duration / r.topp:.4f} (contour error {r.contour_error:.3f})"
+            )
         if inside:
             r, lab = inside[0]
             short += ("; " if above else "") + (
@@ -1043,10 +1602,34 @@ def ip_targets(results: list[PathResult]) -> list[tuple[str, str, str, str]]:
     return out
 
 
-def targets(results: list[PathResult], scale: list[ScaleRow]) -> list[tuple[str, str, str]]:
-    """(target, where it stands, met?) rows: issue 6's for the interior-point method, then the
-    earlier ones of the sweep."""
-    out = [t[:3] for t in ip_targets(results)]
+def targets(
+    results: list[PathResult],
+    scale: list[ScaleRow],
+    jerk: list[JerkResult] | None = None,
+    resample: list[ResampleRow] | None = None,
+) -> list[tuple[str, str, str]]:
+    """(target, where it stands, met?) rows: issue 6's for the interior-point method (with the
+    jerk bound among them), then the earlier ones of the sweep."""
+    out = [t[:3] for t in ip_targets(results, resample)]
+    out += [t[:3] for t in jerk_targets(jerk or [])]
+    if jerk:
+        cells = []
+        for jr in jerk:
+            cp = copp3_row(jr)
+            if cp is not None:
+                cells.append(
+                    f"{jr.case.label} {cp.j_ratio:.4f} (at the grid nodes {cp.j_nodes:.4f}; "
+                    f"v {cp.check.v_ratio:.4f}, a {cp.check.a_ratio:.4f})"
+                )
+        if cells:
+            out.append(
+                (
+                    "(COPP's jerk-limited motion against its bounds by dense evaluation: "
+                    "largest |j|/J, COPP imposes the jerk at its grid nodes only)",
+                    ", ".join(cells),
+                    "for reference",
+                )
+            )
 
     def speed(pr: PathResult, method: str, other: str) -> float | None:
         ks, r = pr.row(method), pr.row(other)
@@ -1202,8 +1785,120 @@ def _series(scale: list[ScaleRow], path: str, method: str) -> list[ScaleRow]:
     return sorted((r for r in scale if r.path == path and r.method == method), key=lambda r: r.n)
 
 
+def jerk_observations(jerk: list[JerkResult]) -> list[str]:
+    """Findings of the jerk section."""
+    obs: list[str] = []
+    have = [jr for jr in jerk if jr.row(M_IP_J) and copp3_row(jr)]
+    if not have:
+        return obs
+    parts, cost = [], []
+    for jr in have:
+        ip, ks, cp, noj = (jr.row(m) for m in (M_IP_J, M_KS_J, M_COPP3, M_IP_NOJ))
+        parts.append(
+            f"{jr.case.label} {ip.duration / cp.duration:.4f} (sweep "
+            f"{ks.duration / cp.duration:.3f})"
+        )
+        if noj is not None:
+            cost.append(
+                f"{jr.case.label} {ip.duration / noj.duration - 1:+.1%} (its jerk without the "
+                f"bound {noj.j_ratio:.1f} J)"
+            )
+    speeds = [(copp3_row(jr).median / jr.row(M_IP_J).median, jr.case.label) for jr in have]
+    lo, hi = min(speeds), max(speeds)
+    obs.append(
+        f"**With a jerk bound (J = {JERK_FACTOR:g} A^2 / V).** Interior-point duration over "
+        "COPP TOPP3-SOCP's: " + ", ".join(parts) + ". COPP's planning time is "
+        f"{fmt_x(lo[0])} ({lo[1]}) to {fmt_x(hi[0])} ({hi[1]}) the interior-point method's. The "
+        "jerk bound lengthens the interior-point motion by " + ", ".join(cost) + "."
+    )
+    grid = []
+    for jr in have:
+        cp = copp3_row(jr)
+        w = jr.row(M_COPP3_W)
+        text = (
+            f"{jr.case.label}: grid r = {jr.diag['grid_r']}, |j|/J {cp.j_ratio:.4f} densely, "
+            f"{cp.j_nodes:.4f} at the nodes"
+        )
+        if w is not None:
+            text += (
+                f"; on the waypoint grid T {w.duration:.4f} s ({w.duration / cp.duration:.4f}x), "
+                f"{fmt_time(w.median)}, |j|/J {w.j_ratio:.4f}"
+            )
+        grid.append(text)
+    worst_j, worst_l = max((copp3_row(jr).j_ratio, jr.case.label) for jr in have)
+    nodes = max(copp3_row(jr).j_nodes for jr in have)
+    if worst_j > 1.0 + 1e-6:
+        between = (
+            f"the jerk exceeds J between the nodes, by up to {worst_j:.4f} J ({worst_l}), while "
+            f"at the nodes it is at most {nodes:.4f} J"
+        )
+    else:
+        between = f"the jerk stays within {worst_j:.6f} J between the nodes too"
+    obs.append(
+        "**COPP's jerk bound holds at its grid nodes only.** TOPP3-SOCP imposes sqrt(a) (q3 a + "
+        "3 q2 b + q1 c) <= J (q1, q2, q3 the path derivatives, a = (ds/dt)^2, b = d2s/dt2, c = "
+        "db/ds) at each node, linearised in a (conservatively there), with b linear and a "
+        "quadratic in s between the nodes; evaluated densely as copp's own interpolation "
+        f"defines the motion, {between}. Its duration also depends on the grid: each "
+        "rest-to-rest end is one stationary grid interval moved at constant d3s/dt3, so a "
+        "coarse grid makes the start and the stop slow. " + "; ".join(grid) + "."
+    )
+    rk = [
+        f"{jr.case.label} {jr.row(M_RUCKIG_J).duration / copp3_row(jr).duration:.2f}"
+        for jr in have
+        if jr.row(M_RUCKIG_J)
+    ]
+    if rk:
+        obs.append(
+            "**Ruckig with the same bounds, stopping at every point** (along the straight "
+            "segments between the points, rest to rest): duration over COPP TOPP3's "
+            + ", ".join(rk)
+            + "."
+        )
+    return obs
+
+
+def resample_observations(resample: list[ResampleRow], counts: list[CountRow] | None) -> list[str]:
+    """Findings of the resampling and of the cam_like point counts."""
+    obs: list[str] = []
+    cam = [r for r in resample if r.key == "cam_like" and r.topp]
+    given = next((r for r in cam if r.count is None), None)
+    thin = [r for r in cam if r.count is not None]
+    if given is not None and thin:
+        obs.append(
+            "**Thinning dense programmed points escapes the eta floor.** cam_like as given, "
+            f"{given.n:,} points: T {given.duration:.3f} s ({given.duration / given.topp:.4f}x "
+            f"TOPP-RA, {given.at_floor:,} intervals at eta, contour error "
+            f"{given.contour_error:.2g}); resampled by knotshift.resample to "
+            + ", ".join(
+                f"{r.n:,} points: {r.duration:.3f} s ({r.duration / r.topp:.4f}x, "
+                f"{r.at_floor:,} at eta, contour error {r.contour_error:.2g}, planning "
+                f"{fmt_time(r.median)})"
+                for r in thin
+            )
+            + ". Fewer points lower the floor (M + 1) eta below TOPP-RA's duration; the price is "
+            "the contour error, the distance of the motion from the programmed polyline."
+        )
+    cam_c = sorted((c for c in counts or [] if c.path == "cam_like" and c.topp), key=lambda c: c.n)
+    if cam_c:
+        obs.append(
+            "**cam_like sampled denser meets the eta floor.** The floor (M + 1) eta is "
+            + ", ".join(f"{(c.n + 1) * ETA:.2f}" for c in cam_c)
+            + f" s at {', '.join(f'{c.n:,}' for c in cam_c)} points, against TOPP-RA's "
+            + ", ".join(f"{c.topp:.2f}" for c in cam_c)
+            + " s; intervals of the interior-point result at eta: "
+            + ", ".join(f"{c.at_floor:,} of {c.intervals:,}" for c in cam_c)
+            + "."
+        )
+    return obs
+
+
 def observations(
-    results: list[PathResult], scale: list[ScaleRow], counts: list[CountRow] | None = None
+    results: list[PathResult],
+    scale: list[ScaleRow],
+    counts: list[CountRow] | None = None,
+    jerk: list[JerkResult] | None = None,
+    resample: list[ResampleRow] | None = None,
 ) -> list[str]:
     """Findings, stated from the measured numbers."""
     obs = []
@@ -1299,6 +1994,8 @@ def observations(
                 "spline can get: " + "; ".join(parts) + ". TOPP-RA here runs on the spline "
                 "through the same points, so both sides see the same sampling of the curve."
             )
+    obs += jerk_observations(jerk or [])
+    obs += resample_observations(resample or [], counts)
     # Knot removal: duration (the sweep).
     longer = [
         pr.case.label
@@ -1483,8 +2180,14 @@ COLORS = {
 }
 
 
-def plot(results: list[PathResult], scale: list[ScaleRow], out: str) -> str | None:
-    """Duration relative to TOPP-RA and planning time per method and path, and the scaling."""
+def plot(
+    results: list[PathResult],
+    scale: list[ScaleRow],
+    out: str,
+    jerk: list[JerkResult] | None = None,
+) -> str | None:
+    """Duration relative to TOPP-RA and planning time per method and path, with a jerk bound
+    relative to COPP's TOPP3 and its planning time, and the scaling."""
     try:
         import matplotlib
 
@@ -1496,7 +2199,8 @@ def plot(results: list[PathResult], scale: list[ScaleRow], out: str) -> str | No
 
     labels = [f"{pr.case.label}\n{pr.shape[0]:,} x {pr.shape[1]}" for pr in results]
     xs = np.arange(len(results))
-    fig, axes = plt.subplots(3, 1, figsize=(12, 14))
+    jerk = [jr for jr in jerk or [] if copp3_row(jr) is not None]
+    fig, axes = plt.subplots(5 if jerk else 3, 1, figsize=(12, 23 if jerk else 14))
     plain = FuncFormatter(lambda y, _: f"{y:g}")
 
     best_slsqp = slsqp_best
@@ -1561,7 +2265,67 @@ def plot(results: list[PathResult], scale: list[ScaleRow], out: str) -> str | No
     ax.legend(fontsize=8, ncol=4)
     ax.grid(axis="y", which="both", alpha=0.3)
 
-    ax = axes[2]
+    if jerk:
+        jlabels = [
+            f"{jr.case.label}\n{jr.shape[0]:,} x {jr.shape[1]}, J {jr.jmax:g}" for jr in jerk
+        ]
+        jx = np.arange(len(jerk))
+        j_methods = [
+            (M_IP_J, COLORS[M_IP]),
+            (M_KS_J, COLORS[M_KS]),
+            (M_COPP3_W, "#c5b0d5"),
+            (M_RUCKIG_J, COLORS[M_RUCKIG]),
+        ]
+        ax = axes[2]
+        width = 0.8 / len(j_methods)
+        for k, (name, color) in enumerate(j_methods):
+            vals = []
+            for jr in jerk:
+                r = jr.row(name)
+                vals.append(np.nan if r is None else r.duration / copp3_row(jr).duration)
+            offset = (k - len(j_methods) / 2 + 0.5) * width
+            ax.bar(jx + offset, vals, width, label=name, color=color)
+        ax.axhline(1.0, color="k", lw=0.8)
+        ax.axhline(JERK_DURATION_TARGET, color="k", lw=0.8, ls=":")
+        ax.set_yscale("log")
+        ax.yaxis.set_major_locator(FixedLocator([0.9, 1, 1.25, 1.5, 2, 3, 5, 10, 20, 50]))
+        ax.yaxis.set_major_formatter(plain)
+        ax.yaxis.set_minor_formatter(NullFormatter())
+        ax.set_ylabel("duration / COPP TOPP3's")
+        ax.set_title(
+            "With a jerk bound: duration over COPP TOPP3-SOCP's (1; dotted: "
+            f"{JERK_DURATION_TARGET:g}, the target)",
+            fontsize=10,
+        )
+        ax.set_xticks(jx, jlabels, fontsize=7)
+        ax.legend(fontsize=8, ncol=2)
+        ax.grid(axis="y", which="both", alpha=0.3)
+        ax = axes[3]
+        t_methods = [
+            (M_IP_J, COLORS[M_IP]),
+            (M_KS_J, COLORS[M_KS]),
+            (M_COPP3, COLORS[M_COPP]),
+            (M_COPP3_W, "#c5b0d5"),
+            (M_RUCKIG_J, COLORS[M_RUCKIG]),
+        ]
+        width = 0.8 / len(t_methods)
+        for k, (name, color) in enumerate(t_methods):
+            vals = []
+            for jr in jerk:
+                r = jr.row(name)
+                vals.append(np.nan if r is None or r.median is None else r.median)
+            offset = (k - len(t_methods) / 2 + 0.5) * width
+            ax.bar(jx + offset, vals, width, label=name, color=color)
+        ax.set_yscale("log")
+        lo, hi = ax.get_ylim()
+        ax.set_ylim(lo, hi * 30)
+        ax.set_ylabel("planning time [s] (median)")
+        ax.set_title("With a jerk bound: planning time (lower is faster)", fontsize=10)
+        ax.set_xticks(jx, jlabels, fontsize=7)
+        ax.legend(fontsize=8, ncol=3)
+        ax.grid(axis="y", which="both", alpha=0.3)
+
+    ax = axes[-1]
     for curve in dict.fromkeys(r.path for r in scale):
         style = "-" if curve.startswith("cam") else "--"
         for method in (M_IP, M_KS, M_KS_NR, M_COPP, M_TOPPRA):
@@ -1716,10 +2480,33 @@ def method_text(s: Settings) -> list[str]:
         "moves along the straight segments and stops at every point), velocity and "
         "acceleration bounds as above, jerk bounded by the knotshift sweep's peak |jerk| per "
         "axis on that path (so both are C2 and Ruckig is no jerkier than the sweep).",
-        "Duration against the number of control points: the circle and random_smooth (6-D, "
-        f"seed 0) sampled with {', '.join(map(str, COUNT_SIZES))} points, planned by both "
-        "knotshift methods, and TOPP-RA (COPP) on the spline through the same points with its "
-        "grid chosen as above; durations only.",
+        "Duration against the number of control points: "
+        + "; ".join(
+            f"{label} sampled with {', '.join(f'{n:,}' for n in sizes)} points"
+            for _, label, _, sizes in COUNT_PATHS
+        )
+        + ", planned by both knotshift methods, and TOPP-RA (COPP) on the spline through the "
+        "same points with its grid chosen as above; the interior-point planning time timed as "
+        "knotshift's above (not interleaved).",
+        "With a jerk bound: knotshift.plan(..., jmax=J) with both methods; each result is "
+        "checked by traj.verify() (exact maxima of v, a and the piecewise constant jerk) and by "
+        "the dense evaluation above. COPP: benches/peers.py copp3_plan, copp-py's TOPP3-SOCP "
+        "(Clarabel) as in copp's examples/topp3_socp.rs: the path derivatives up to the third "
+        "at the grid points, symmetric per-axis V, A, J limits, TOPP2-RA for the reference "
+        "profile, amax_substitute with its a, then TOPP3-SOCP linearised at it, rest to rest "
+        "with one stationary interval at each end (copp's default), and "
+        f"{COPP3_ITERATIONS - 1} more SOCP linearised at the previous result (with "
+        "b_linearization), integrated by s_to_t_topp3; timed as toppra above; 'to the first "
+        "SOCP' is the median time up to the end of the first SOCP. Its dense evaluation "
+        "(peers.topp3_check) follows copp's interpolation: b = d2s/dt2 linear and a = "
+        "(ds/dt)^2 quadratic in s on each segment, s ~ t^3 on the stationary end intervals; "
+        "v = q1 sqrt(a), acceleration q2 a + q1 b, jerk sqrt(a) (q3 a + 3 q2 b + q1 c) with c = "
+        "db/ds, 32 samples per segment; 'at grid nodes' is the jerk as COPP constrains it there. "
+        "Ruckig: as above with max_jerk = J, its jerk read from its profiles.",
+        "Resampling: knotshift.resample(points, count) (default corner angle 30 degrees), then "
+        "knotshift.plan with its defaults; contour error by benches/peers.py "
+        "polyline_hausdorff (sampled, both directions; knotshift.contour.deviation certifies "
+        "the same distance but takes minutes on 10,000 segments).",
         "Geometry: knotshift, uniform scaling and SLSQP move along the B-spline whose control "
         "points are the programmed points (it does not pass through them); TOPP-RA and COPP "
         "along the interpolating cubic spline; Ruckig along the polyline.",
@@ -1737,6 +2524,38 @@ HEADLINE_TEXT = (
 )
 
 
+JERK_TEXT = (
+    "The interior-point method and the sweep with `jmax` (the jerk of the cubic is constant on "
+    "each knot span, so knotshift bounds it exactly), against COPP's jerk-limited "
+    f"time-optimal solver (`copp.solver.topp3_socp`, {COPP3_ITERATIONS} SOCP iterations after "
+    "TOPP2-RA, as copp's example does) on the spline through the points that TOPP-RA and COPP "
+    "use in the headline, and Ruckig stopping at every point, all with the same per-axis V, A "
+    "and J (the geometries differ as in the headline: knotshift's B-spline has the points as "
+    "control points and cuts the triangle's corners, COPP's spline passes through them). "
+    f"J = {JERK_FACTOR:g} A^2 / V: the smallest integer factor at which the "
+    "velocity, acceleration and jerk ratios of the interior-point results are all 1 on these "
+    "paths (when it was chosen, with 1 the circle's acceleration stayed below its bound), so "
+    "that all three bounds matter. COPP's grid: each waypoint interval split in r, r the "
+    f"smallest of {', '.join(map(str, JERK_GRID_FACTORS))} for which its motion is within "
+    f"{GRID_TOL:.0%} of all three bounds by dense evaluation, else the largest; the "
+    "waypoint grid (r = 1) as well where that differs. The target column: the "
+    f"interior-point duration within {JERK_DURATION_TARGET - 1:.0%} of COPP's (TOPP3 row) and "
+    f"its planning time at most 1/{JERK_SPEEDUP:g} of COPP's (medians). The planning-time "
+    "columns: points in, motion out (COPP: spline, sampling, TOPP2-RA and both SOCPs)."
+)
+
+RESAMPLE_TEXT = (
+    "The programmed polyline as given and resampled by `knotshift.resample(points, count)` "
+    "(even arc length on the polyline, corners over 30 degrees kept), each planned by "
+    "`knotshift.plan` with its defaults (interior-point). T / TOPP-RA: over TOPP-RA's on the "
+    "spline through the programmed points (for cam_like the headline's). Contour error: the "
+    "Hausdorff distance between the motion's path and the programmed polyline, sampled (32 "
+    "samples per knot span and at least 20,001 in time; exact point-to-segment distances, "
+    "both directions), in the units of the points (mm for cam_like). Plan and resample: "
+    "medians of the planning call and of the resampling call."
+)
+
+
 def markdown(
     results: list[PathResult],
     scale: list[ScaleRow],
@@ -1745,6 +2564,8 @@ def markdown(
     elapsed: float,
     missing: list[str],
     counts: list[CountRow] | None = None,
+    jerk: list[JerkResult] | None = None,
+    resample: list[ResampleRow] | None = None,
 ) -> str:
     lines = [
         "# Benchmarks: knotshift against the planners you would use instead",
@@ -1754,9 +2575,11 @@ def markdown(
             "methods (the interior-point method, the default, and the paper's sweep), against "
             "TOPP-RA, COPP, a general NLP solver (SLSQP on the paper's problem (8)), uniform "
             "scaling, Ruckig stopping at every point and knotshift's own NumPy reference, on "
-            "the same points "
-            "and the same per-axis bounds, in one run. Every number below was written by that "
-            "run of `benches/compare.py`; to rerun it (from the repository root):"
+            "the same points and the same per-axis bounds; with a jerk bound against COPP's "
+            "jerk-limited solver (TOPP3-SOCP) and Ruckig; and the duration against the number "
+            "of points, also for points resampled by `knotshift.resample`; in one run. Every "
+            "number below was written by that run of `benches/compare.py`; to rerun it (from "
+            "the repository root):"
         ),
         "",
         "```sh",
@@ -1794,17 +2617,45 @@ def markdown(
         "## Targets",
         "",
         para(
-            "Issue 6's targets of the interior-point method first, then the earlier ones of the "
-            "sweep. 'met' / 'NOT met' are computed from the numbers in this run."
+            "Issue 6's targets of the interior-point method first (against SLSQP, TOPP-RA, "
+            "COPP, and with a jerk bound against COPP's jerk-limited solver), then the earlier "
+            "ones of the sweep. 'met' / 'NOT met' are computed from the numbers in this run."
         ),
         "",
         md_table(
             ["target", "measured", "status"],
-            [list(t) for t in targets(results, scale)],
+            [list(t) for t in targets(results, scale, jerk, resample)],
             {0, 1},
         ),
         "",
     ]
+    if jerk:
+        lines += [
+            "## With a jerk bound",
+            "",
+            para(JERK_TEXT),
+            "",
+            md_table(JERK_HEADERS, [jerk_cells(jr) for jr in jerk], {0, 1}),
+            "",
+        ]
+        for jr in jerk:
+            v0, a0, j0 = jerk_bound(jr.case.key)
+            d = jr.diag
+            grid = (
+                f" COPP's grid: r = {d['grid_r']} (worst bound ratio on it {d['grid_worst']:.4f})."
+                if "grid_r" in d
+                else ""
+            )
+            lines += [
+                f"### {jr.case.label} with J = {j0:g} ({jr.shape[0]:,} points, {jr.shape[1]}-D)",
+                "",
+                para(f"Bounds per axis: V = {v0:g}, A = {a0:g}, J = {j0:g}.{grid}"),
+                "",
+                md_table(
+                    JERK_FULL_HEADERS, [jerk_full_cells(jr, r) for r in jr.rows], JERK_FULL_LEFT
+                ),
+                "",
+            ]
     if counts:
         headers, body = count_table(counts)
         lines += [
@@ -1821,10 +2672,20 @@ def markdown(
             md_table(headers, body, {0}),
             "",
         ]
+    if resample:
+        headers, body = resample_table(resample)
+        lines += [
+            "## A polyline resampled (knotshift.resample)",
+            "",
+            para(RESAMPLE_TEXT),
+            "",
+            md_table(headers, body, {0}),
+            "",
+        ]
     lines += [
         "## Findings",
         "",
-        *[bullet(o) for o in observations(results, scale, counts)],
+        *[bullet(o) for o in observations(results, scale, counts, jerk, resample)],
         "",
         "## Every method on every path",
         "",
@@ -1879,7 +2740,12 @@ def markdown(
     return "\n".join(lines)
 
 
-def readme_section(results: list[PathResult], env: list[tuple[str, str]]) -> str:
+def readme_section(
+    results: list[PathResult],
+    env: list[tuple[str, str]],
+    jerk: list[JerkResult] | None = None,
+    resample: list[ResampleRow] | None = None,
+) -> str:
     machine = dict(env)["machine"]
     return "\n".join(
         [
@@ -1898,15 +2764,18 @@ def readme_section(results: list[PathResult], env: list[tuple[str, str]]) -> str
             "",
             *[
                 bullet(f"**{status}**: {target}: {short}")
-                for target, _, status, short in ip_targets(results)
+                for target, _, status, short in ip_targets(results, resample)
+                + jerk_targets(jerk or [])
                 if status in ("met", "NOT met")
             ],
             "",
             para(
                 "Every method (also uniform scaling, SLSQP on (8) from two starts, Ruckig, "
                 "toppra's defaults) with its bound checks and continuity class, the targets "
-                "with their numbers, the duration against the number of control points, the "
-                "findings, the scaling to 100,000 points, the machine and how to rerun: "
+                "with their numbers, the jerk-bounded comparison with COPP's TOPP3-SOCP and "
+                "Ruckig, the duration against the number of control points and for points "
+                "resampled by knotshift.resample, the findings, the scaling to 100,000 points, "
+                "the machine and how to rerun: "
                 "[BENCHMARKS.md](BENCHMARKS.md). The criterion bench and the Rust-vs-reference "
                 "script: [benches/README.md](benches/README.md)."
             ),
@@ -1942,6 +2811,10 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="skip the duration against the number of control points",
     )
+    parser.add_argument(
+        "--no-jerk", action="store_true", help="skip the comparison with a jerk bound"
+    )
+    parser.add_argument("--no-resample", action="store_true", help="skip the resampled polylines")
     parser.add_argument("--peak-of", nargs=3, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.peak_of:  # one peak-memory measurement, in this fresh process
@@ -1975,10 +2848,29 @@ def main(argv: list[str] | None = None) -> int:
         print(f"== {case.label} ({pr.shape[0]:,} x {pr.shape[1]})")
         print(text_table(FULL_HEADERS, [full_cells(pr, r) for r in pr.rows], FULL_LEFT))
         print()
+    jerk: list[JerkResult] = []
+    if not args.no_jerk:
+        for case in cases:
+            if case.label not in JERK_LABELS:
+                continue
+            log(f"{case.label}, jerk bound")
+            jr = bench_jerk(case, s, log)
+            jerk.append(jr)
+            print(f"== {case.label} ({jr.shape[0]:,} x {jr.shape[1]}), J = {jr.jmax:g}")
+            print(
+                text_table(
+                    JERK_FULL_HEADERS, [jerk_full_cells(jr, r) for r in jr.rows], JERK_FULL_LEFT
+                )
+            )
+            print()
     counts: list[CountRow] = []
     if not args.no_counts:
         log("control points")
-        counts = bench_counts(log)
+        counts = bench_counts(s, log)
+    resample: list[ResampleRow] = []
+    if not args.no_resample:
+        log("resampled polylines")
+        resample = bench_resample(s, log, results)
     scale: list[ScaleRow] = []
     if not args.no_scaling:
         log("scaling")
@@ -1994,12 +2886,21 @@ def main(argv: list[str] | None = None) -> int:
     print(text_table(HEAD_HEADERS, [head_cells(pr) for pr in results], HEAD_LEFT))
     print()
     print("== targets")
-    for target, measured, status in targets(results, scale):
+    for target, measured, status in targets(results, scale, jerk, resample):
         print(textwrap.fill(f"[{status}] {target}: {measured}", 100, subsequent_indent="    "))
     print()
+    if jerk:
+        print("== with a jerk bound")
+        print(text_table(JERK_HEADERS, [jerk_cells(jr) for jr in jerk], {0, 1}))
+        print()
     if counts:
         headers, body = count_table(counts)
         print("== duration against the number of control points")
+        print(text_table(headers, body, {0}))
+        print()
+    if resample:
+        headers, body = resample_table(resample)
+        print("== a polyline resampled (knotshift.resample)")
         print(text_table(headers, body, {0}))
         print()
     if scale:
@@ -2010,28 +2911,28 @@ def main(argv: list[str] | None = None) -> int:
             print("  " + f)
         print()
     print("== findings")
-    for o in observations(results, scale, counts):
+    for o in observations(results, scale, counts, jerk, resample):
         print(textwrap.fill("- " + o.replace("**", ""), 100, subsequent_indent="  "))
     print()
     print(f"total benchmark time {elapsed:.0f} s")
 
     if args.write:
-        if args.paths or args.no_scaling or args.no_counts:
+        if args.paths or args.no_scaling or args.no_counts or args.no_jerk or args.no_resample:
             print(
-                "--write needs the full set of paths, the control-point counts and the scaling "
-                "runs; nothing written"
+                "--write needs the full set of paths, the jerk bound, the control-point counts, "
+                "the resampled polylines and the scaling runs; nothing written"
             )
             return 2
-        problem = plot(results, scale, os.path.join(REPO, PLOT))
+        problem = plot(results, scale, os.path.join(REPO, PLOT), jerk)
         if problem:
             print(problem)
         with open(os.path.join(REPO, "BENCHMARKS.md"), "w", encoding="utf-8") as f:
-            f.write(markdown(results, scale, env, s, elapsed, missing, counts))
+            f.write(markdown(results, scale, env, s, elapsed, missing, counts, jerk, resample))
         readme = os.path.join(REPO, "README.md")
         with open(readme, encoding="utf-8") as f:
             text = f.read()
         with open(readme, "w", encoding="utf-8") as f:
-            f.write(replace_readme_section(text, readme_section(results, env)))
+            f.write(replace_readme_section(text, readme_section(results, env, jerk, resample)))
         print("wrote BENCHMARKS.md, README.md (Performance)" + ("" if problem else f", {PLOT}"))
     differ = [pr.case.label for pr in results if "DIFFERS" in (pr.row(M_REF) or Row("")).note]
     if differ:

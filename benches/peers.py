@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import BSpline, CubicSpline
 from scipy.optimize import minimize
+from scipy.spatial import cKDTree
 
 from knotshift import reference
 
@@ -506,6 +507,209 @@ def copp_plan(
 
 
 # --------------------------------------------------------------------------------------------
+# COPP's jerk-limited solver (TOPP3-SOCP) on the same spline
+# --------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Topp3Result:
+    """A TOPP3 profile on the grid: ``a = (ds/dt)^2`` and ``b = d2s/dt2`` at the nodes, the
+    stationary boundary blocks ``(start, end)``, the durations after each SOCP iteration and
+    the cumulative wall times of the stages (spline and sampling plus TOPP2-RA, then each
+    SOCP with its integration to time)."""
+
+    duration: float
+    gridpoints: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    num_stationary: tuple[int, int]
+    path: Any  # scipy CubicSpline, path(s, nu)
+    durations: list[float]  # after SOCP iteration 1, 2, ...
+    stage_times: list[float]  # cumulative: TOPP2-RA done, SOCP 1 done, SOCP 2 done, ...
+    topp2_duration: float  # the TOPP2-RA profile it started from (no jerk bound)
+
+
+def copp3_plan(
+    points: np.ndarray,
+    vmax: np.ndarray,
+    amax: np.ndarray,
+    jmax: np.ndarray,
+    gridpoints: np.ndarray,
+    iterations: int = 2,
+) -> Topp3Result:
+    """copp-py's jerk-limited time-optimal solver, ``copp.solver.topp3_socp``, on the path of
+    :func:`copp_plan` (scipy's not-a-knot ``CubicSpline`` through the points at
+    :func:`path_parameter`) and the grid ``gridpoints``, the way copp's own example
+    (``examples/topp3_socp.rs``) runs it:
+
+    1. the path derivatives up to the third at the grid points into a ``copp.Robot`` with
+       symmetric per-axis velocity, acceleration and jerk limits;
+    2. TOPP2-RA (velocity and acceleration only) for a feasible reference profile; its ``a``
+       replaces the first-order bounds (``amax_substitute``, copp's optional step for a less
+       conservative TOPP3);
+    3. TOPP3-SOCP (Clarabel) with the jerk rows linearised at that profile, rest to rest
+       (``a = b = 0`` at both ends, one stationary interval each: copp's default), then
+       ``iterations - 1`` more SOCPs linearised at the previous result (``b_linearization``
+       too, as copp recommends): sequential convex programming;
+    4. ``s_to_t_topp3`` for the duration.
+
+    COPP's third-order constraint is ``sqrt(a) (q3 a + 3 q2 b + q1 c) <= J`` (``q1, q2, q3``
+    the path derivatives, ``c = db/ds``), imposed at the grid nodes only (with ``c`` of both
+    adjacent segments), its tangent in ``a`` conservative there; between the nodes the jerk is
+    not constrained (:func:`topp3_check` measures it)."""
+    copp = AVAILABLE["copp_py"]
+    start = time.perf_counter()
+    spline = CubicSpline(path_parameter(points.shape[0]), points)
+    ss = gridpoints
+    n = ss.size
+    robot = copp.Robot(points.shape[1], capacity=n)
+    robot.append_s(ss)
+    robot.set_q(spline(ss), spline(ss, 1), spline(ss, 2), 0, dddq=spline(ss, 3))
+    robot.add_velocity_limits(vmax, -vmax, start_idx_s=0, length=n)
+    robot.add_acceleration_limits(amax, -amax, start_idx_s=0, length=n)
+    robot.add_jerk_limits(jmax, -jmax, start_idx_s=0, length=n)
+    problem2 = copp.solver.topp2_ra.Problem(
+        robot.constraints, idx_s_interval=(0, n - 1), a_boundary=(0.0, 0.0)
+    )
+    a2 = np.asarray(copp.solver.topp2_ra.solve(problem2), float)
+    t2, _ = copp.interpolation.s_to_t_topp2(ss, a2, 0.0)
+    robot.constraints.amax_substitute(a2, 0)
+    stages = [time.perf_counter() - start]
+    a_lin, b_lin = a2, None
+    durations: list[float] = []
+    profile = None
+    for _ in range(iterations):
+        extra = {} if b_lin is None else {"b_linearization": b_lin}
+        problem3 = copp.solver.topp3_socp.Problem(
+            robot.constraints,
+            a_lin,
+            idx_s_start=0,
+            a_boundary=(0.0, 0.0),
+            b_boundary=(0.0, 0.0),
+            num_stationary_max=1,
+            **extra,
+        )
+        profile = copp.solver.topp3_socp.solve(problem3)
+        t_final, _ = copp.interpolation.s_to_t_topp3(ss, profile, 0.0)
+        durations.append(float(t_final))
+        stages.append(time.perf_counter() - start)
+        a_lin, b_lin = profile.a, profile.b
+    assert profile is not None
+    return Topp3Result(
+        durations[-1],
+        ss,
+        np.asarray(profile.a, float),
+        np.asarray(profile.b, float),
+        tuple(profile.num_stationary),
+        spline,
+        durations,
+        stages,
+        float(t2),
+    )
+
+
+@dataclass
+class JerkCheck:
+    """Dense evaluation with the jerk: the :class:`Check`, and the largest ``|j_i| / J_i``
+    everywhere and at the grid nodes alone (where a TOPP3 solver imposes it)."""
+
+    check: Check
+    j_ratio: float
+    j_ratio_nodes: float | None = None
+
+
+def topp3_check(
+    res: Topp3Result, vmax: np.ndarray, amax: np.ndarray, jmax: np.ndarray
+) -> JerkCheck:
+    """Dense evaluation of a TOPP3 profile, with the motion between the nodes exactly as
+    copp's own interpolation defines it (``copp3/interpolation.rs``, ``s_to_t_topp3``):
+
+    - on a moving segment ``[s_k, s_k+1]`` the path acceleration ``b`` is linear in ``s``, so
+      ``a(s) = a_k + 2 b_k x + c_k x^2`` with ``x = s - s_k``, ``c_k = (b_k+1 - b_k) / ds``;
+      then ``ds/dt = sqrt(a)``, ``d2s/dt2 = b(s)``, ``d3s/dt3 = c_k sqrt(a)``;
+    - on a stationary boundary block ``s = s_0 + k t^3`` (constant ``d3s/dt3 = 6 k``), ``k =
+      a_m^(3/2) / (27 (s_m - s_0)^2)`` with ``m`` the block's inner node (mirrored at the end).
+
+    The motion is ``v = q1 sd``, ``a = q2 sd^2 + q1 sdd``, ``j = q3 sd^3 + 3 q2 sd sdd + q1
+    sddd`` (``q1, q2, q3`` the path derivatives), at :data:`SAMPLES` points of every segment,
+    just inside its ends, so that the piecewise constant ``q3`` of the cubic spline is the
+    segment's own. ``j_ratio_nodes`` is the jerk at the nodes as COPP constrains it (``q3``
+    sampled at the node, the exact ``sqrt(a)``, ``c`` of either adjacent segment); what
+    ``j_ratio`` exceeds it by lies between the grid points. Velocity and acceleration jumps
+    at the nodes are the differences of the adjacent segments' end values."""
+    ss, a, b = res.gridpoints, np.maximum(res.a, 0.0), res.b
+    h0, h1 = res.num_stationary
+    n = ss.size - 1
+    spl = res.path
+    frac = np.linspace(1e-9, 1.0 - 1e-9, SAMPLES)
+    vs, accs, jerks, firsts, lasts = [], [], [], [], []
+
+    def motion(s: np.ndarray, sd: np.ndarray, sdd: np.ndarray, sddd: np.ndarray) -> None:
+        """Samples ``(segments, SAMPLES)`` of s and its time derivatives, in the order of s."""
+        q1, q2, q3 = (spl(s.ravel(), k).reshape(*s.shape, -1) for k in (1, 2, 3))
+        sd, sdd, sddd = sd[..., None], sdd[..., None], sddd[..., None]
+        v = q1 * sd
+        acc = q2 * sd * sd + q1 * sdd
+        jerk = q3 * sd**3 + 3.0 * q2 * sd * sdd + q1 * sddd
+        vs.append(v.reshape(-1, v.shape[-1]))
+        accs.append(acc.reshape(-1, acc.shape[-1]))
+        jerks.append(jerk.reshape(-1, jerk.shape[-1]))
+        firsts.append((v[:, 0], acc[:, 0]))
+        lasts.append((v[:, -1], acc[:, -1]))
+
+    def stationary(nodes: np.ndarray, inner: int, outer: int) -> None:
+        """The block between ``outer`` (an end of the path) and ``inner``: ``s = s_outer +- k
+        tau^3``, ``tau`` the time from (start) or to (end) the path's end; ``nodes`` in the
+        order of s."""
+        k = a[inner] ** 1.5 / (27.0 * (ss[inner] - ss[outer]) ** 2)
+        sign = 1.0 if inner > outer else -1.0  # start: s grows with tau; end: tau runs down
+        tau_nodes = np.cbrt(np.abs(ss[nodes] - ss[outer]) / k)
+        tau = tau_nodes[:-1, None] + np.diff(tau_nodes)[:, None] * frac[None, :]
+        s = np.clip(ss[outer] + sign * k * tau**3, ss[0], ss[-1])
+        motion(s, 3.0 * k * tau**2, sign * 6.0 * k * tau, np.full_like(tau, 6.0 * k))
+
+    if h0:
+        stationary(np.arange(0, h0 + 1), h0, 0)
+    seg = np.arange(h0, n - h1)
+    ds = ss[seg + 1] - ss[seg]
+    c = (b[seg + 1] - b[seg]) / ds
+    x = ds[:, None] * frac[None, :]
+    sd = np.sqrt(np.maximum(a[seg, None] + 2.0 * b[seg, None] * x + c[:, None] * x * x, 0.0))
+    motion(ss[seg, None] + x, sd, b[seg, None] + c[:, None] * x, c[:, None] * sd)
+    if h1:
+        stationary(np.arange(n - h1, n + 1), n - h1, n)
+    v_first = np.concatenate([f[0] for f in firsts])
+    a_first = np.concatenate([f[1] for f in firsts])
+    v_last = np.concatenate([f[0] for f in lasts])
+    a_last = np.concatenate([f[1] for f in lasts])
+    jerk = np.concatenate(jerks)
+    ck = _make_check(
+        np.concatenate(vs),
+        np.concatenate(accs),
+        (v_first[0], a_first[0], v_last[-1], a_last[-1]),
+        v_last[:-1] - v_first[1:],
+        a_last[:-1] - a_first[1:],
+        vmax,
+        amax,
+        np.max(np.abs(jerk), axis=0),
+    )
+    # The jerk at the nodes of the moving segments, as COPP constrains it.
+    k_nodes = np.arange(h0, n - h1 + 1)
+    sk = np.sqrt(a[k_nodes])[:, None]
+    q1, q2, q3 = (spl(ss[k_nodes], k) for k in (1, 2, 3))
+    c_all = (b[1:] - b[:-1]) / np.diff(ss)
+    worst = 0.0
+    for side in (-1, 0):  # c of the segment left of the node, then right of it
+        idx = k_nodes + side
+        ok = (idx >= h0) & (idx < n - h1)
+        cc = c_all[np.clip(idx, 0, n - 1)][:, None]
+        jn = sk * (q3 * sk * sk + 3.0 * q2 * b[k_nodes, None] + q1 * cc)
+        if ok.any():
+            worst = max(worst, float(np.max(np.abs(jn[ok]) / jmax)))
+    return JerkCheck(ck, float(np.max(np.abs(jerk) / jmax)), worst)
+
+
+# --------------------------------------------------------------------------------------------
 # Ruckig, stopping at every point
 # --------------------------------------------------------------------------------------------
 
@@ -564,4 +768,64 @@ def ruckig_check(result: RuckigResult, vmax: np.ndarray, amax: np.ndarray) -> Ch
     v_jumps = np.array([last[k][0] - first[k + 1][0] for k in range(len(vs) - 1)])
     a_jumps = np.array([last[k][1] - first[k + 1][1] for k in range(len(vs) - 1)])
     ends = (first[0][0], first[0][1], last[-1][0], last[-1][1])
-    return _make_check(v, a, ends, v_jumps, a_jumps, vmax, amax)
+    return _make_check(v, a, ends, v_jumps, a_jumps, vmax, amax, ruckig_jerk(result))
+
+
+def ruckig_jerk(result: RuckigResult) -> np.ndarray:
+    """Peak |jerk| per axis of Ruckig's segments, exactly: the jerk of every phase of positive
+    length in its profiles (``Trajectory.profiles[section][axis].j`` and ``.t``)."""
+    peak = None
+    for traj in result.segments:
+        for section in traj.profiles:
+            js = np.array(
+                [max((abs(j) for j, t in zip(pr.j, pr.t) if t > 0), default=0.0) for pr in section]
+            )
+            peak = js if peak is None else np.maximum(peak, js)
+    return np.zeros(0) if peak is None else peak
+
+
+# --------------------------------------------------------------------------------------------
+# Contour error against a polyline
+# --------------------------------------------------------------------------------------------
+
+
+def _to_polyline(points: np.ndarray, poly: np.ndarray, tree: cKDTree, k: int) -> np.ndarray:
+    """Distance of every point to the polyline ``poly``: exact point-to-segment distances to
+    the segments at the ``k`` vertices nearest to it (``tree`` holds the vertices)."""
+    m = poly.shape[0]
+    _, idx = tree.query(points, k=min(k, m))
+    idx = np.asarray(idx).reshape(points.shape[0], -1)
+    seg = np.clip(np.concatenate([idx - 1, idx], axis=1), 0, m - 2)
+    out = np.empty(points.shape[0])
+    for lo in range(0, points.shape[0], 20_000):
+        p = points[lo : lo + 20_000, None, :]
+        a, b = poly[seg[lo : lo + 20_000]], poly[seg[lo : lo + 20_000] + 1]
+        ab = b - a
+        u = np.clip(
+            np.einsum("pkd,pkd->pk", p - a, ab)
+            / np.maximum(np.einsum("pkd,pkd->pk", ab, ab), 1e-300),
+            0.0,
+            1.0,
+        )
+        out[lo : lo + 20_000] = np.min(np.linalg.norm(p - a - u[..., None] * ab, axis=-1), axis=1)
+    return out
+
+
+def polyline_hausdorff(curve: np.ndarray, poly: np.ndarray, k: int = 8) -> float:
+    """Sampled Hausdorff distance (both directions) between a curve given by dense samples
+    ``curve`` (taken as the polyline through them) and the polyline ``poly``: the largest
+    distance of a curve sample from ``poly`` and of a point of ``poly`` (its vertices and three
+    points inside every segment) from the curve's polyline. Exact point-to-segment distances
+    to the segments at the ``k`` nearest vertices (a k-d tree), so it runs in O(n log n);
+    ``knotshift.contour.deviation`` certifies the same quantity but takes minutes on 10,000
+    segments."""
+    curve = np.asarray(curve, float)
+    poly = np.asarray(poly, float)
+    fwd = _to_polyline(curve, poly, cKDTree(poly), k)
+    inner = (
+        poly[:-1, None, :]
+        + (poly[1:] - poly[:-1])[:, None, :] * np.array([0.25, 0.5, 0.75])[None, :, None]
+    )
+    probe = np.concatenate([poly, inner.reshape(-1, poly.shape[1])])
+    back = _to_polyline(probe, curve, cKDTree(curve), k)
+    return float(max(np.max(fwd), np.max(back)))
