@@ -18,8 +18,14 @@ intervals jointly, :func:`optimize_intervals` and :func:`improve_jointly`, after
 ``optimize.rs`` and ``plan.rs``). The barrier's Newton steps are written as scalar loops in the
 same order of operations as Rust (banded Cholesky included), so they too agree to rounding.
 
+Beyond the paper, as in Rust: a jerk bound ``jmax`` (``6 |x^(3)_k| <= J`` on every span, exact:
+:func:`jerk_ratio_in`; a fifth interval in the barrier's window) and ``exact_velocity`` (the
+velocity's exact maximum on each span, :func:`exact_velocity_in`, instead of the control
+polygon of (5)); tests/test_parity_options.py holds both to the core.
+
 This module needs NumPy only (no native code), except :meth:`ReferencePlan.to_trajectory` and
-the :class:`knotshift.ParameterError` raised for an unknown ``method``.
+the error classes of :mod:`knotshift` it raises for an unknown ``method``, a bad ``jmax`` or
+``exact_velocity`` (Rust's messages).
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -37,6 +44,10 @@ CONVERGENCE_TOL = 1e-9
 MAX_BISECTION_STEPS = 200
 #: Samples per changed curve piece in the removal's tolerance check (ends included).
 SAMPLES_PER_PIECE = 16
+#: How far left of the lowest changed interval plan.rs starts the next sweep (see
+#: :func:`sweep_to_fixpoint`); with a jerk or exact velocity bound ``SWEEP_REACH_JERK``.
+SWEEP_REACH = 6
+SWEEP_REACH_JERK = 8
 
 
 # --------------------------------------------------------------------------------------------
@@ -132,14 +143,26 @@ def greville(knots: Any, degree: int = 3) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Limits:
-    """Bounds divided by the factors of (8): ``vlim = V / 3``, ``alim = A / 6``."""
+    """Bounds divided by the factors of (8): ``vlim = V / 3``, ``alim = A / 6`` and, with a jerk
+    bound, ``jlim = J / 6`` (constraints.rs ``Limits``). ``exact_velocity``: bound the velocity
+    by its exact maximum on each span (:func:`exact_velocity_in`) instead of the control
+    polygon of (5)."""
 
     norm: str
     vlim: np.ndarray
     alim: np.ndarray
+    jlim: np.ndarray | None = None
+    exact_velocity: bool = False
 
     @staticmethod
-    def make(vmax: Any, amax: Any, norm: str, d: int) -> Limits:
+    def make(
+        vmax: Any,
+        amax: Any,
+        norm: str,
+        d: int,
+        jmax: Any = None,
+        exact_velocity: bool = False,
+    ) -> Limits:
         v = np.atleast_1d(np.asarray(vmax, dtype=np.float64))
         a = np.atleast_1d(np.asarray(amax, dtype=np.float64))
         if norm == "axis":
@@ -151,7 +174,91 @@ class Limits:
             np.all(np.isfinite(v)) and np.all(v > 0) and np.all(np.isfinite(a)) and np.all(a > 0)
         ):
             raise ValueError("bounds must be positive finite numbers")
-        return Limits(norm, v / 3.0, a / 6.0)
+        jlim = None
+        if jmax is not None:
+            jlim = check_bound("jmax", as_bound(jmax, "jmax"), norm, d) / 6.0
+        return Limits(norm, v / 3.0, a / 6.0, jlim, bool(exact_velocity))
+
+    def scaled(self, factor: float) -> Limits:
+        """The same limits times ``factor`` (elementwise; constraints.rs ``Limits::scaled``)."""
+        jlim = None if self.jlim is None else self.jlim * factor
+        return Limits(self.norm, self.vlim * factor, self.alim * factor, jlim, self.exact_velocity)
+
+    def without_exact_velocity(self) -> Limits:
+        """The same limits with the control-polygon velocity bound of (5)."""
+        return Limits(self.norm, self.vlim, self.alim, self.jlim, False)
+
+
+#: Smallest and largest bound the core accepts (constraints.rs ``MIN_BOUND``, ``MAX_BOUND``).
+MIN_BOUND = 1e-290
+MAX_BOUND = 1e290
+
+
+def rust_debug(value: float) -> str:
+    """A float as Rust's ``{:?}`` prints it (the core's error messages): the shortest digits,
+    as Python's ``repr``, with Rust's exponent form (``1e300``, ``1.5e-7``) and ``NaN``/``inf``."""
+    if math.isnan(value):
+        return "NaN"
+    if math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    text = repr(float(value))
+    if "e" in text:
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    return text
+
+
+def as_bound(value: Any, name: str) -> np.ndarray:
+    """``knotshift._inputs.as_bound``: a scalar or 1-D bound as a 1-D float64 array, with the
+    same :class:`knotshift.ShapeError` for complex, non-numeric and higher-rank input."""
+    from ._core import ShapeError
+
+    try:
+        raw = np.asarray(value)
+        if np.iscomplexobj(raw):
+            raise ShapeError(f"{name}: complex values are not allowed; pass real numbers")
+        arr = np.asarray(raw, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        if isinstance(exc, ShapeError):
+            raise
+        raise ShapeError(f"{name}: cannot be read as an array of floats ({exc})") from None
+    if arr.ndim == 0:
+        arr = arr.reshape(1)
+    if arr.ndim != 1:
+        raise ShapeError(f"{name}: must be a scalar or a 1-D array, got shape {arr.shape}")
+    return arr
+
+
+def check_bound(arg: str, values: np.ndarray, norm: str, d: int) -> np.ndarray:
+    """constraints.rs ``check_bound``: lengths (a scalar or ``d`` entries per axis, a scalar
+    Euclidean), every entry positive, finite and in ``[MIN_BOUND, MAX_BOUND]``; the same
+    :class:`knotshift.ShapeError` / :class:`knotshift.BoundError` messages. A scalar is
+    broadcast to ``d`` entries per axis."""
+    from ._core import BoundError, ShapeError
+
+    n = values.size
+    if norm == "axis":
+        if n != 1 and n != d:
+            raise ShapeError(
+                f"{arg}: has length {n}; with norm='axis' it must be a scalar or have one "
+                f"entry per axis (d = {d})"
+            )
+    elif n != 1:
+        raise ShapeError(f"{arg}: has length {n}; with norm='euclidean' it must be a scalar")
+    for index, value in enumerate(values.tolist()):
+        if not (math.isfinite(value) and value > 0.0):
+            raise BoundError(
+                f"{arg}[{index}] = {rust_debug(value)}: bounds must be positive finite numbers"
+            )
+        if not MIN_BOUND <= value <= MAX_BOUND:
+            raise BoundError(
+                f"{arg}[{index}] = {rust_debug(value)}: bounds must lie between 1e-290 and "
+                "1e290 (beyond, double precision cannot hold the constraints exactly; rescale "
+                "the units)"
+            )
+    if norm == "axis" and n == 1:
+        return np.full(d, values[0])
+    return values.copy()
 
 
 def _speed_bound(self: Limits) -> float:
@@ -215,34 +322,255 @@ def second_derivative_point(
     return (x1_k - x1_prev) / span(h, k, k + 2)
 
 
-def all_ratios(x: list[np.ndarray], h: list[float], limits: Limits) -> tuple[float, float]:
-    """Largest velocity ratio (``k = 1..N``) and acceleration ratio (``k = 2..N``)."""
+def third_derivative_point(
+    x2_prev: np.ndarray, x2_k: np.ndarray, h: list[float], k: int
+) -> np.ndarray:
+    """The jerk coefficient ``x^(3)_k = (x^(2)_k - x^(2)_{k-1}) / h_k``: the jerk ``6 x^(3)_k``
+    on span ``[t_k, t_{k+1}]`` (the jerk of a cubic is constant there)."""
+    return (x2_k - x2_prev) / h[k]
+
+
+def _fmax(a: float, b: float) -> float:
+    """Rust's ``f64::max``: the other operand where one is NaN."""
+    if a != a:
+        return b
+    if b != b:
+        return a
+    return b if b > a else a
+
+
+def _take(m: float, r: float) -> float:
+    """The core's running maximum ``if r > m || r.is_nan() { m = r (NaN as inf) }``."""
+    if r != r:
+        return math.inf
+    return r if r > m else m
+
+
+def jerk_ratio_in(x: list[np.ndarray], h: list[float], limits: Limits, lo: int, hi: int) -> float:
+    """Largest jerk ratio ``6 |x^(3)_k| / J`` for ``k = lo..hi`` clipped to ``3..N``
+    (constraints.rs ``jerk_ratio_in``); 0 without a jerk bound. ``x^(3)_k`` reads
+    ``h_{k-2..k+2}``."""
+    if limits.jlim is None:
+        return 0.0
     big_n = len(x) - 1
+    lo, hi = max(lo, 3), min(hi, big_n)
+    if lo > hi:
+        return 0.0
+    x1a = first_derivative_point(x, h, lo - 2)
+    x1b = first_derivative_point(x, h, lo - 1)
+    x2p = second_derivative_point(x1a, x1b, h, lo - 1)
+    m = 0.0
+    for k in range(lo, hi + 1):
+        x1a, x1b = x1b, first_derivative_point(x, h, k)
+        x2 = second_derivative_point(x1a, x1b, h, k)
+        x3 = third_derivative_point(x2p, x2, h, k)
+        m = _take(m, norm_ratio(x3, limits.jlim, limits.norm))
+        x2p = x2
+    return m
+
+
+def cbrt(v: float) -> float:
+    """The cube root correctly rounded to nearest, as Rust's ``f64::cbrt`` (the core links the
+    CORE-MATH port of compiler-builtins' libm, which is correctly rounded; glibc's ``cbrt``
+    behind :func:`math.cbrt` is not): glibc's result moved by an ulp while a rounding midpoint,
+    cubed exactly, lies on the wrong side of ``v``."""
+    if v == 0.0 or not math.isfinite(v):
+        return math.cbrt(v)
+    a = abs(v)
+    exact = Fraction(a)
+    y = math.cbrt(a)
+    while True:
+        below = math.nextafter(y, 0.0)
+        if ((Fraction(y) + Fraction(below)) / 2) ** 3 > exact:
+            y = below
+            continue
+        above = math.nextafter(y, math.inf)
+        if ((Fraction(y) + Fraction(above)) / 2) ** 3 < exact:
+            y = above
+            continue
+        return y if v > 0 else -y
+
+
+def _signum(v: float) -> float:
+    """Rust's ``f64::signum`` (``-1.0`` for ``-0.0``, NaN for NaN)."""
+    return v if v != v else math.copysign(1.0, v)
+
+
+def _dot(x: list[float], y: list[float]) -> float:
+    s = 0.0
+    for a, b in zip(x, y):
+        s += a * b
+    return s
+
+
+#: Bisection steps for a root of the Euclidean stationarity cubic (extrema.rs ``ROOT_STEPS``).
+ROOT_STEPS = 100
+
+
+def stationary_points(a: list[float], b: list[float], c: list[float]) -> list[float]:
+    """extrema.rs ``stationary_points``: the roots in ``(0, 1)`` of ``g(u) = (a + b u + c u^2) .
+    (b + 2 c u)`` (half the derivative of ``|a + b u + c u^2|^2``), each by 100 bisection steps
+    on a piece of ``[0, 1]`` where ``g`` is monotone (split at the roots of ``g'``)."""
+    g0 = _dot(a, b)
+    g1 = _dot(b, b) + 2.0 * _dot(a, c)
+    g2 = 3.0 * _dot(b, c)
+    g3 = 2.0 * _dot(c, c)
+
+    def g(u: float) -> float:
+        return ((g3 * u + g2) * u + g1) * u + g0
+
+    cuts = [0.0, 1.0]
+    qa, qb, qc = 3.0 * g3, 2.0 * g2, g1
+    if qa != 0.0:
+        disc = qb * qb - 4.0 * qa * qc
+        if disc >= 0.0:
+            r = math.sqrt(disc)
+            for u in ((-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)):
+                if 0.0 < u < 1.0:
+                    cuts.append(u)
+    elif qb != 0.0:
+        u = -qc / qb
+        if 0.0 < u < 1.0:
+            cuts.append(u)
+    cuts.sort()
+    out = []
+    for lo, hi in zip(cuts, cuts[1:]):
+        glo, ghi = g(lo), g(hi)
+        if glo == 0.0:
+            out.append(lo)
+            continue
+        if _signum(glo) == _signum(ghi):
+            continue
+        for _ in range(ROOT_STEPS):
+            mid = 0.5 * (lo + hi)
+            if _signum(g(mid)) == _signum(glo):
+                lo = mid
+            else:
+                hi = mid
+        out.append(0.5 * (lo + hi))
+    return out
+
+
+def _bezier_at(u: float, b0: list[float], b1: list[float], b2: list[float]) -> np.ndarray:
+    """The quadratic Bezier curve ``(1-u)^2 b0 + 2 u (1-u) b1 + u^2 b2``, per axis."""
+    w = 1.0 - u
+    return np.array([w * w * p + 2.0 * u * w * q + u * u * r for p, q, r in zip(b0, b1, b2)])
+
+
+def exact_velocity_in(
+    x: list[np.ndarray], h: list[float], limits: Limits, slo: int, shi: int
+) -> float:
+    """Exact ``max |x'(t)| / V`` over the spans ``[t_s, t_{s+1}]``, ``s = slo..shi`` clipped to
+    ``3..N`` (constraints.rs ``exact_velocity_in``). On span ``s`` the velocity is the quadratic
+    Bezier curve ``3 (b0, b1, b2)``, ``b0 = (h_s x^(1)_{s-2} + h_{s-1} x^(1)_{s-1}) / (h_{s-1} +
+    h_s)``, ``b1 = x^(1)_{s-1}``, ``b2 = (h_{s+1} x^(1)_{s-1} + h_s x^(1)_s) / (h_s +
+    h_{s+1})``; its maximum is at an end or at a stationary point (closed form per axis,
+    :func:`stationary_points` for the Euclidean norm; beyond 8 axes the Euclidean bound falls
+    back to the span's control polygon). Span ``s`` reads ``h_{s-2..s+2}``."""
+    big_n = len(x) - 1
+    slo, shi = max(slo, 3), min(shi, big_n)
+    if slo > shi:
+        return 0.0
+    d = len(x[0])
+    vlim = limits.vlim
+    lims = vlim.tolist()
+    p0 = first_derivative_point(x, h, slo - 2).tolist()
+    p1 = first_derivative_point(x, h, slo - 1).tolist()
+    m = 0.0
+    for s in range(slo, shi + 1):
+        p2 = first_derivative_point(x, h, s).tolist()
+        hl, hs, hr = h[s - 1], h[s], h[s + 1]
+        wl, wr = 1.0 / (hl + hs), 1.0 / (hs + hr)
+        if limits.norm == "axis":
+            for a in range(d):
+                b0 = (hs * p0[a] + hl * p1[a]) * wl
+                b1 = p1[a]
+                b2 = (hr * p1[a] + hs * p2[a]) * wr
+                v = _fmax(abs(b0), abs(b2))
+                den = b0 - 2.0 * b1 + b2
+                if den != 0.0:
+                    u = (b0 - b1) / den
+                    if 0.0 < u < 1.0:
+                        w = 1.0 - u
+                        v = _fmax(v, abs(w * w * b0 + 2.0 * u * w * b1 + u * u * b2))
+                m = _take(m, v / lims[a])
+        else:
+            # The Bezier points of each axis (Rust recomputes them per use: the same values).
+            b0s = [(hs * p0[a] + hl * p1[a]) * wl for a in range(d)]
+            b2s = [(hr * p1[a] + hs * p2[a]) * wr for a in range(d)]
+            best = 0.0
+            for u in (0.0, 1.0):
+                best = _fmax(best, norm_ratio(_bezier_at(u, b0s, p1, b2s), vlim, "euclidean"))
+            if d <= 8:
+                ca, cb, cc = [0.0] * d, [0.0] * d, [0.0] * d
+                scale = 0.0
+                for a in range(d):
+                    ca[a] = b0s[a]
+                    cb[a] = 2.0 * (p1[a] - b0s[a])
+                    cc[a] = b0s[a] - 2.0 * p1[a] + b2s[a]
+                    scale = _fmax(_fmax(_fmax(scale, abs(ca[a])), abs(cb[a])), abs(cc[a]))
+                if scale > 0.0 and math.isfinite(scale):
+                    for a in range(d):
+                        ca[a] /= scale
+                        cb[a] /= scale
+                        cc[a] /= scale
+                    for u in stationary_points(ca, cb, cc)[:5]:
+                        q = _bezier_at(u, b0s, p1, b2s)
+                        best = _fmax(best, norm_ratio(q, vlim, "euclidean"))
+            else:
+                # Beyond 8 axes: the control polygon (conservative) for this span.
+                for q in (p0, p1, p2):
+                    best = _fmax(best, norm_ratio(np.array(q), vlim, "euclidean"))
+            m = _take(m, best)
+        p0, p1 = p1, p2
+    return m
+
+
+def ratios_between(
+    x: list[np.ndarray], h: list[float], limits: Limits, lo: int, hi: int
+) -> tuple[float, float]:
+    """Largest velocity ratio of ``x^(1)_k`` and acceleration ratio of ``x^(2)_k`` for ``k =
+    lo..hi`` (acceleration from ``k = 2``); with the exact velocity bound, the velocity instead
+    over the spans reading ``x^(1)_lo..x^(1)_hi`` (``lo..hi + 2``)."""
     rv = ra = 0.0
-    prev = None
-    for k in range(1, big_n + 1):
+    prev = first_derivative_point(x, h, lo - 1) if lo >= 2 else None
+    if limits.exact_velocity:
+        rv = exact_velocity_in(x, h, limits, lo, hi + 2)
+    for k in range(lo, hi + 1):
         cur = first_derivative_point(x, h, k)
-        rv = max(rv, norm_ratio(cur, limits.vlim, limits.norm))
+        if not limits.exact_velocity:
+            rv = _fmax(rv, norm_ratio(cur, limits.vlim, limits.norm))
         if k >= 2:
             acc = second_derivative_point(prev, cur, h, k)
-            ra = max(ra, norm_ratio(acc, limits.alim, limits.norm))
+            ra = _fmax(ra, norm_ratio(acc, limits.alim, limits.norm))
         prev = cur
     return rv, ra
 
 
+def all_ratios(x: list[np.ndarray], h: list[float], limits: Limits) -> tuple[float, float]:
+    """Largest velocity ratio (``k = 1..N``, or the exact span maxima) and acceleration ratio
+    (``k = 2..N``), the jerk ratio (``k = 3..N``) folded into the second."""
+    big_n = len(x) - 1
+    rv, ra = ratios_between(x, h, limits, 1, big_n)
+    return rv, _fmax(ra, jerk_ratio_in(x, h, limits, 3, big_n))
+
+
 def touched_ratio(x: list[np.ndarray], h: list[float], i: int, limits: Limits) -> float:
     """Largest ratio among the constraints interval ``h[i]`` touches (NOTES 4): ``x^(1)_k`` for
-    ``k = i-2..i`` and ``x^(2)_k`` for ``k = i-2..i+1``, clipped to ``1..N`` and ``2..N``."""
+    ``k = i-2..i`` and ``x^(2)_k`` for ``k = i-2..i+1``, clipped to ``1..N`` and ``2..N``. With
+    the exact velocity bound the polygon part is left out (:meth:`State.ratio_with` checks the
+    spans ``i-2..i+2`` instead)."""
     big_n = len(x) - 1
     lo1 = i - 3 if i >= 4 else 1
     hi1 = min(i + 1, big_n)
     x1 = {k: first_derivative_point(x, h, k) for k in range(lo1, hi1 + 1)}
     m = 0.0
-    for k in range(max(i - 2, 1), min(i, big_n) + 1):
-        m = max(m, norm_ratio(x1[k], limits.vlim, limits.norm))
+    if not limits.exact_velocity:
+        for k in range(max(i - 2, 1), min(i, big_n) + 1):
+            m = _fmax(m, norm_ratio(x1[k], limits.vlim, limits.norm))
     for k in range(max(i - 2, 2, lo1 + 1), min(i + 1, big_n) + 1):
         acc = second_derivative_point(x1[k - 1], x1[k], h, k)
-        m = max(m, norm_ratio(acc, limits.alim, limits.norm))
+        m = _fmax(m, norm_ratio(acc, limits.alim, limits.norm))
     return m
 
 
@@ -291,11 +619,12 @@ def rounding_margin(h: list[float], eta: float) -> float:
 def initial_intervals(x: list[np.ndarray], limits: Limits, eta: float) -> list[float]:
     """NOTES 2 and section 3: clamped uniform knots ``h_3 = ... = h_N = lambda`` with the smallest
     ``lambda`` making the bounds hold (velocity scales with ``1/lambda``, acceleration with
-    ``1/lambda^2``) and every interval at least ``eta``."""
+    ``1/lambda^2``, jerk with ``1/lambda^3``) and every interval at least ``eta``."""
     big_n = len(x) - 1
     h = [0.0] * 3 + [1.0] * (big_n - 2) + [0.0] * 3
-    rv, ra = all_ratios(x, h, limits)
-    lam = max(max(rv, math.sqrt(ra)), eta)
+    rv, ra = ratios_between(x, h, limits, 1, big_n)
+    rj = jerk_ratio_in(x, h, limits, 3, big_n)
+    lam = _fmax(_fmax(_fmax(rv, math.sqrt(ra)), cbrt(rj)), eta)
     for _ in range(64):
         if not math.isfinite(lam):
             break
@@ -334,10 +663,16 @@ class State:
         return s
 
     def ratio_with(self, i: int, value: float, limits: Limits) -> float:
-        """Touched ratio if ``h[i]`` were ``value``."""
+        """Touched ratio if ``h[i]`` were ``value`` (shift.rs ``ratio_with``): with the exact
+        velocity bound also the velocity on spans ``i-2..i+2``, with a jerk bound the jerk on
+        spans ``i-2..i+2`` (each reads ``h_{s-2..s+2}``)."""
         old = self.h[i]
         self.h[i] = value
         r = touched_ratio(self.x, self.h, i, limits)
+        if limits.exact_velocity:
+            r = _fmax(r, exact_velocity_in(self.x, self.h, limits, max(i - 2, 0), i + 2))
+        if limits.jlim is not None:
+            r = _fmax(r, jerk_ratio_in(self.x, self.h, limits, max(i - 2, 0), i + 2))
         self.h[i] = old
         self.evals += 1
         return r
@@ -620,13 +955,24 @@ def try_remove(state: State, j: int, limits: Limits, contour: Contour | None) ->
     prev = None
     for k in range(k_lo, min(j + 1, n_new) + 1):
         x1 = first_derivative_point(x, h, k)
-        if j - 3 <= k <= j and norm_ratio(x1, limits.vlim, limits.norm) > 1.0:
+        if (
+            not limits.exact_velocity
+            and j - 3 <= k <= j
+            and norm_ratio(x1, limits.vlim, limits.norm) > 1.0
+        ):
             return False
         if k > k_lo and k >= 2 and k >= j - 3:
             x2 = second_derivative_point(prev, x1, h, k)
             if norm_ratio(x2, limits.alim, limits.norm) > 1.0:
                 return False
         prev = x1
+    # With the exact velocity bound, the velocity on spans s = j-3..j+2 (it reads the changed
+    # x^(1) or the merged interval); with a jerk bound, the jerk on the same spans.
+    lo, hi = max(j - 3, 3), min(j + 2, n_new)
+    if limits.exact_velocity and lo <= hi and exact_velocity_in(x, h, limits, lo, hi) > 1.0:
+        return False
+    if limits.jlim is not None and lo <= hi and jerk_ratio_in(x, h, limits, lo, hi) > 1.0:
+        return False
     changed = range(max(j - 3, 3), min(j + 2, n_new) + 1)
     if contour is not None:
         if not all(contour.piece_within(x, h, origin, s) for s in changed):
@@ -669,8 +1015,9 @@ BARRIER_GAP = 1e-8
 #: Cap on the Newton steps of one barrier solve.
 MAX_NEWTON = 500
 #: Half-bandwidth of the barrier's Hessian: every constraint touches at most four consecutive
-#: intervals.
+#: intervals (five with a jerk bound: ``BAND_JERK``).
 BAND = 3
+BAND_JERK = 4
 #: Most rounds of barrier solve and knot removal in :func:`improve_jointly`.
 MAX_JOINT_ROUNDS = 4
 
@@ -787,15 +1134,36 @@ class LogSum:
         return self.sum + _ln(self.prod)
 
 
+def window4(g: Any, hm: Any) -> tuple[tuple[float, ...], tuple[tuple[float, ...], ...]]:
+    """optimize.rs ``window4``: a form-space gradient ``g`` and Hessian ``hm`` of an
+    acceleration point ``k`` mapped to its four intervals ``h_{k-1}..h_{k+2}`` (``P = {k,
+    k+1}``, ``S_{k-1} = {k-1, k, k+1}``, ``S_k = {k, k+1, k+2}``): the 0/1 sums."""
+    gsum = g[0] + g[1] + g[2]
+    # Row sums of the full symmetric [[PP, PS0, PS1], [PS0, S0S0, S0S1], [PS1, S0S1, S1S1]].
+    rs = (hm[0] + hm[1] + hm[2], hm[1] + hm[3] + hm[4], hm[2] + hm[4] + hm[5])
+    tot = rs[0] + rs[1] + rs[2]
+    return (g[1], gsum, gsum, g[2]), (
+        (hm[3], rs[1], rs[1], hm[4]),
+        (rs[1], tot, tot, rs[2]),
+        (rs[1], tot, tot, rs[2]),
+        (hm[4], rs[2], rs[2], hm[5]),
+    )
+
+
 class Barrier:
     """The barrier problem over one state's control points (optimize.rs ``Barrier``).
 
     Variables: the intervals ``h_3..h_N`` not frozen (``free``). Constraint functions ``g >= 0``:
     velocity ``S_k - c_k`` (``c_k = |D_k| / (V/3)``, only where ``D_k != 0``), acceleration
     ``1 - r^2`` per axis (``= (1 - r)(1 + r)``) or ``1 - |r|^2`` (Euclidean) where ``D_{k-1}``
-    or ``D_k`` is non-zero, and the floor ``h_i - eta``; a constraint that reads no free
-    interval is left out (a constant). ``terms`` counts ``m`` as Rust does (per axis ``2 d``
-    for every acceleration point in the barrier)."""
+    or ``D_k`` is non-zero, and the floor ``h_i - eta``; with a jerk bound also ``w^2 -
+    dr^2`` per axis or ``w^2 - |dr|^2`` (Euclidean) on span ``k = 3..N``, ``w = (J/A) h_k``,
+    ``dr = r_k - r_{k-1}``, where ``D_{k-2..k}`` is not all zero; a constraint that reads no
+    free interval is left out (a constant). The velocity stays the polygon bound of (5) also
+    with ``exact_velocity`` (:func:`optimize_intervals` stretches the start until it holds).
+    ``terms`` counts ``m`` as Rust does (per axis ``2 d`` for every acceleration and jerk
+    point in the barrier). The Hessian's half-bandwidth ``bw`` is 3, or 4 with a jerk bound
+    (the jerk on span ``k`` reads ``h_{k-2..k+2}``)."""
 
     def __init__(self, state: State, limits: Limits, eta: float, frozen: list[bool]) -> None:
         big_n = state.big_n
@@ -834,32 +1202,36 @@ class Barrier:
                 self.dl[k][a] = (x[k][a] - x[k - 1][a]) / lim
         # accel[k], k = 2..N: the acceleration point moves at all (D_{k-1} or D_k non-zero)
         # and reads a free interval.
+        per_point = 2 * d if self.axis else 1
+        moving = [
+            k >= 2 and any(self.dl[k][a] != 0.0 or self.dl[k - 1][a] != 0.0 for a in range(d))
+            for k in range(big_n + 1)
+        ]
         self.accel = [False] * (big_n + 1)
         for k in range(2, big_n + 1):
-            moving = any(self.dl[k][a] != 0.0 or self.dl[k - 1][a] != 0.0 for a in range(d))
-            self.accel[k] = moving and touches(k - 1, k + 2)
+            self.accel[k] = moving[k] and touches(k - 1, k + 2)
             if self.accel[k]:
-                terms += 2 * d if self.axis else 1
+                terms += per_point
+        # With a jerk bound: beta = (J/6) / (A/6) per axis (one for the Euclidean bound), so
+        # the jerk on span k in the units of r is |r_k - r_{k-1}| <= beta h_k.
+        self.beta = None
+        self.jerk = [False] * (big_n + 1)
+        if limits.jlim is not None:
+            self.beta = [float(j / a) for j, a in zip(limits.jlim, limits.alim)]
+            for k in range(3, big_n + 1):
+                self.jerk[k] = (moving[k] or moving[k - 1]) and touches(k - 2, k + 2)
+                if self.jerk[k]:
+                    terms += per_point
+        self.bw = BAND_JERK if self.beta is not None else BAND
         self.terms = terms
 
     def _add_accel_window(
         self, k: int, g: list[float], hm: list[float], grad: list[float], hess: list[float]
     ) -> None:
         """Adds the form-space gradient and Hessian of the acceleration term at ``k`` to the
-        window ``h_{k-1}..h_{k+2}`` (``P = {k, k+1}``, ``S_{k-1} = {k-1, k, k+1}``, ``S_k =
-        {k, k+1, k+2}``): the 0/1 sums (optimize.rs ``window4``)."""
-        gsum = g[0] + g[1] + g[2]
-        gw = (g[1], gsum, gsum, g[2])
-        # Row sums of the full symmetric [[PP, PS0, PS1], [PS0, S0S0, S0S1], [PS1, S0S1, S1S1]].
-        rs = (hm[0] + hm[1] + hm[2], hm[1] + hm[3] + hm[4], hm[2] + hm[4] + hm[5])
-        tot = rs[0] + rs[1] + rs[2]
-        hw = (
-            (hm[3], rs[1], rs[1], hm[4]),
-            (rs[1], tot, tot, rs[2]),
-            (rs[1], tot, tot, rs[2]),
-            (hm[4], rs[2], rs[2], hm[5]),
-        )
-        w1 = BAND + 1
+        window ``h_{k-1}..h_{k+2}`` (:func:`window4`)."""
+        gw, hw = window4(g, hm)
+        w1 = self.bw + 1
         for w in range(4):
             iw = k - 1 + w
             if not self.free[iw]:
@@ -913,15 +1285,145 @@ class Barrier:
                 if not q > 0.0:
                     return math.inf
                 logs.push(q)
+        if self.beta is not None:
+            beta = self.beta
+            for k in range(3, big_n + 1):
+                if not self.jerk[k]:
+                    continue
+                if self.axis:
+                    for a in range(d):
+                        w = beta[a] * h[k]
+                        dr = self.r(h, k, a) - self.r(h, k - 1, a)
+                        q = (w - dr) * (w + dr)
+                        if not (q > 0.0 and w > abs(dr)):
+                            return math.inf
+                        logs.push(q)
+                else:
+                    w = beta[0] * h[k]
+                    sq = 0.0
+                    for a in range(d):
+                        dr = self.r(h, k, a) - self.r(h, k - 1, a)
+                        sq += dr * dr
+                    q = w * w - sq
+                    if not q > 0.0:
+                        return math.inf
+                    logs.push(q)
         v = -logs.ln()
         return math.inf if math.isnan(v) else v
+
+    def r(self, h: list[float], k: int, a: int) -> float:
+        """``r_{k,a}``: acceleration point ``k`` over its bound on axis ``a`` (signed)."""
+        ip = 1.0 / (h[k] + h[k + 1])
+        i0 = 1.0 / (h[k - 1] + h[k] + h[k + 1])
+        i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2])
+        return (self.dl[k][a] * i1 - self.dl[k - 1][a] * i0) * ip
+
+    def _add_jerk(self, h: list[float], k: int, grad: list[float], hess: list[float]) -> bool:
+        """Adds the barrier of the jerk on span ``k`` (window ``h_{k-2}..h_{k+2}``, optimize.rs
+        ``add_jerk``): ``-ln(w^2 - dr^2)`` per axis or ``-ln(w^2 - |dr|^2)``, ``w = beta h_k``,
+        ``dr = r_k - r_{k-1}``; gradient and lower triangle of the Hessian (packed ``(u, v)``,
+        ``v <= u``, at ``u (u + 1) / 2 + v``). ``False`` if not strictly feasible."""
+        d, beta = self.d, self.beta
+        ip1 = 1.0 / (h[k] + h[k + 1])
+        i01 = 1.0 / (h[k - 1] + h[k] + h[k + 1])
+        i11 = 1.0 / (h[k] + h[k + 1] + h[k + 2])
+        ip0 = 1.0 / (h[k - 1] + h[k])
+        i00 = 1.0 / (h[k - 2] + h[k - 1] + h[k])
+        i10 = 1.0 / (h[k - 1] + h[k] + h[k + 1])
+        g = [0.0] * 5
+        hw = [0.0] * 15
+        # Euclidean: sum dr grad dr, sum (grad dr grad dr^T + dr hess dr), sum dr^2.
+        eg = [0.0] * 5
+        eh = [0.0] * 15
+        esum = 0.0
+        for a in range(d):
+            dl0, dl1, dl2 = self.dl[k - 2][a], self.dl[k - 1][a], self.dl[k][a]
+            if dl0 == 0.0 and dl1 == 0.0 and dl2 == 0.0:
+                continue
+            r1, rg1, rh1 = accel_form(dl1, dl2, ip1, i01, i11)
+            r0, rg0, rh0 = accel_form(dl0, dl1, ip0, i00, i10)
+            g1, h1 = window4(rg1, rh1)
+            g0, h0 = window4(rg0, rh0)
+            # dr = r_k - r_{k-1}: r_k on window positions 1..4, r_{k-1} on 0..3.
+            dr = r1 - r0
+            gd = [0.0] * 5
+            for w in range(4):
+                gd[w + 1] += g1[w]
+                gd[w] -= g0[w]
+
+            def hd(u: int, v: int, h1: Any = h1, h0: Any = h0) -> float:
+                x = 0.0
+                if u >= 1 and v >= 1:
+                    x += h1[u - 1][v - 1]
+                if u <= 3 and v <= 3:
+                    x -= h0[u][v]
+                return x
+
+            if self.axis:
+                w = beta[a] * h[k]
+                q = (w - dr) * (w + dr)
+                if not (q > 0.0 and w > abs(dr)):
+                    return False
+                iq = 1.0 / q
+                # q = w^2 - dr^2: grad q = 2 w beta e2 - 2 dr gd, hess q = 2 beta^2 e2 e2^T -
+                # 2 gd gd^T - 2 dr hd; -ln q adds -grad q / q and -hess q / q + grad q grad
+                # q^T / q^2.
+                gq = [-2.0 * dr * gd[u] for u in range(5)]
+                gq[2] += 2.0 * w * beta[a]
+                idx = 0
+                for u in range(5):
+                    g[u] -= gq[u] * iq
+                    for v in range(u + 1):
+                        hq = -2.0 * (gd[u] * gd[v] + dr * hd(u, v))
+                        if u == 2 and v == 2:
+                            hq += 2.0 * beta[a] * beta[a]
+                        hw[idx] += (gq[u] * gq[v] * iq - hq) * iq
+                        idx += 1
+            else:
+                esum += dr * dr
+                idx = 0
+                for u in range(5):
+                    eg[u] += dr * gd[u]
+                    for v in range(u + 1):
+                        eh[idx] += gd[u] * gd[v] + dr * hd(u, v)
+                        idx += 1
+        if not self.axis:
+            w = beta[0] * h[k]
+            q = w * w - esum
+            if not q > 0.0:
+                return False
+            iq = 1.0 / q
+            gq = [-2.0 * eg[u] for u in range(5)]
+            gq[2] += 2.0 * w * beta[0]
+            idx = 0
+            for u in range(5):
+                g[u] = -gq[u] * iq
+                for v in range(u + 1):
+                    hq = -2.0 * eh[idx]
+                    if u == 2 and v == 2:
+                        hq += 2.0 * beta[0] * beta[0]
+                    hw[idx] = (gq[u] * gq[v] * iq - hq) * iq
+                    idx += 1
+        w1 = self.bw + 1
+        idx = 0
+        for u in range(5):
+            iu = k - 2 + u
+            fu = self.free[iu]
+            if fu:
+                grad[iu] += g[u]
+            for v in range(u + 1):
+                iv = k - 2 + v
+                if fu and self.free[iv]:
+                    hess[iu * w1 + (iu - iv)] += hw[idx]
+                idx += 1
+        return True
 
     def derivs(self, h: list[float], tau: float, grad: list[float], hess: list[float]) -> bool:
         """Gradient and band Hessian of ``phi = tau sum h + barrier`` at a strictly feasible
         ``h`` into ``grad``, ``hess`` (zeroed here; rows of fixed intervals left zero), in the
         order of optimize.rs ``derivs``. ``False`` if ``h`` is not strictly feasible."""
         big_n, free, d = self.big_n, self.free, self.d
-        w1 = BAND + 1
+        w1 = self.bw + 1
         for i in range(len(grad)):
             grad[i] = 0.0
         for i in range(len(hess)):
@@ -997,18 +1499,22 @@ class Barrier:
                 for e in range(6):
                     hm[e] += 2.0 * rh2[e] * iq
             self._add_accel_window(k, g, hm, grad, hess)
+        if self.beta is not None:
+            for k in range(3, big_n + 1):
+                if self.jerk[k] and not self._add_jerk(h, k, grad, hess):
+                    return False
         return True
 
 
 def newton_direction(
-    hess: list[float], grad: list[float], n: int, last_delta: list[float]
+    hess: list[float], grad: list[float], n: int, last_delta: list[float], bw: int = BAND
 ) -> list[float] | None:
     """``-H^{-1} g``. An indefinite ``H`` is shifted to ``H + delta diag(|H|)``, ``delta``
     growing fourfold from a quarter of the last shift that worked (``last_delta[0]``, updated),
     at least ``1e-10``; ``None`` beyond ``delta = 1e6`` or for a non-finite direction."""
     delta = 0.0
     while True:
-        factor = cholesky_banded(hess, n, BAND, 0.0, delta)
+        factor = cholesky_banded(hess, n, bw, 0.0, delta)
         if factor is not None:
             break
         delta = max(0.25 * last_delta[0], 1e-10) if delta == 0.0 else delta * 4.0
@@ -1016,7 +1522,7 @@ def newton_direction(
             return None
     last_delta[0] = delta
     direction = [-g for g in grad]
-    solve_banded(factor, n, BAND, direction)
+    solve_banded(factor, n, bw, direction)
     if not all(math.isfinite(v) for v in direction):
         return None
     return direction
@@ -1069,7 +1575,15 @@ def optimize_intervals(
     big_n = state.big_n
     n = big_n + 4
     duration0 = state.duration()
-    h = [v * (1.0 + START_SLACK) for v in state.h]
+    # The barrier bounds the velocity through the control polygon (conservative). With the
+    # exact velocity bound the state may exceed that: stretch the start until it holds.
+    stretch = 1.0
+    if limits.exact_velocity:
+        rv, _ = all_ratios(state.x, state.h, limits.without_exact_velocity())
+        if not math.isfinite(rv) or (rv > 1.0 and any(frozen)):
+            return out
+        stretch = _fmax(rv, 1.0)
+    h = [v * stretch * (1.0 + START_SLACK) for v in state.h]
     bar = Barrier(state, limits, eta, frozen)
     if not any(bar.free):
         return out
@@ -1078,7 +1592,8 @@ def optimize_intervals(
             h[i] = state.h[i]
     m = float(bar.terms)
     grad = [0.0] * n
-    hess = [0.0] * (n * (BAND + 1))
+    bw = bar.bw
+    hess = [0.0] * (n * (bw + 1))
     # The first weight puts the barrier's gap at INITIAL_GAP of the duration.
     tau = m / (duration0 * INITIAL_GAP)
     value = bar.value(h)
@@ -1100,9 +1615,9 @@ def optimize_intervals(
             out.evaluations += 1
             for i in range(n):
                 if not bar.free[i]:
-                    hess[i * (BAND + 1)] += 1.0
+                    hess[i * (bw + 1)] += 1.0
                     grad[i] = 0.0
-            direction = newton_direction(hess, grad, n, last_delta)
+            direction = newton_direction(hess, grad, n, last_delta, bw)
             if direction is None:
                 done = True
                 break
@@ -1169,23 +1684,40 @@ def sweep_to_fixpoint(
     and, if accepted, relax the merged interval again. Stop when a sweep removes nothing and
     shortens the motion by ``<= 1e-9`` relative, or after ``max_sweeps``. ``bracket``: how each
     relaxation searches (:func:`relax_interval`). Returns ``(sweeps, knots removed,
-    converged)``."""
+    converged)``.
+
+    Every sweep here runs in full. plan.rs starts a later sweep ``SWEEP_REACH`` intervals
+    (``SWEEP_REACH_JERK`` with a jerk or exact velocity bound) left of the lowest interval the
+    previous one changed, claiming that the intervals further left find exactly what they found
+    before; the full sweep checks that claim (if one of them changed anything, the knots would
+    differ from Rust's), and its constraint evaluations there are not counted, so that
+    ``state.evals`` counts what Rust counts."""
     duration = state.duration()
     sweeps = removed_total = 0
     converged = False
+    reach = SWEEP_REACH_JERK if limits.jlim is not None or limits.exact_velocity else SWEEP_REACH
+    start = 3
     for sweep in range(1, max_sweeps + 1):
         removed_now = 0
+        lowest_changed = math.inf
         i = 3
         while i <= state.big_n:
+            before, evals = state.h[i], state.evals
             outcome = relax_interval(state, i, limits, eta, eps, contour, bracket)
+            if state.h[i] != before:
+                lowest_changed = min(lowest_changed, i)
             j = i + 1
-            if (
+            removed = (
                 outcome == "floor"
                 and remove_knots
                 and removable(state, j)
                 and try_remove(state, j, limits, contour)
-            ):
+            )
+            if i < start:
+                state.evals = evals  # Rust does not visit interval i in this sweep
+            if removed:
                 removed_now += 1
+                lowest_changed = min(lowest_changed, i)
                 continue
             i += 1
         sweeps = sweep
@@ -1196,6 +1728,7 @@ def sweep_to_fixpoint(
         if removed_now == 0 and decrease <= CONVERGENCE_TOL * now:
             converged = True
             break
+        start = max(lowest_changed - reach, 3)
     return sweeps, removed_total, converged
 
 
@@ -1306,6 +1839,8 @@ def plan(
     max_sweeps: int = 1000,
     arm: Any = None,
     method: str = "interior-point",
+    jmax: Any = None,
+    exact_velocity: bool = False,
 ) -> ReferencePlan:
     """The same algorithm and signature as :func:`knotshift.plan`, in NumPy.
 
@@ -1322,7 +1857,15 @@ def plan(
        passes); the sweeps' result is kept where it is shorter (the problem is not convex), so
        the motion is never longer than with ``method="sweep"``.
 
-    An unknown ``method`` raises :class:`knotshift.ParameterError` (Rust's message).
+    ``jmax`` (a scalar, or one per axis with ``norm="axis"``): the jerk bound ``6 |x^(3)_k| <=
+    J`` on every span ``k = 3..N`` (exact: the jerk of a cubic is constant on a span), in every
+    check beside velocity and acceleration. ``exact_velocity``: the velocity is bounded by its
+    exact maximum on each span (:func:`exact_velocity_in`) instead of the control polygon of
+    (5); the barrier keeps the polygon bound (:func:`optimize_intervals`).
+
+    An unknown ``method`` raises :class:`knotshift.ParameterError` (Rust's message), so does an
+    ``exact_velocity`` without a truth value; a bad ``jmax`` raises the
+    :class:`knotshift.ShapeError` or :class:`knotshift.BoundError` of :func:`knotshift.plan`.
     """
     started = time.perf_counter()
     if not isinstance(method, str) or method not in METHODS:
@@ -1332,13 +1875,21 @@ def plan(
         raise ValueError("points must be a finite (M, d) array with M >= 2")
     if not (eta > 0 and 0 < eps < 1 and max_sweeps >= 1):
         raise ValueError("eta > 0, 0 < eps < 1, max_sweeps >= 1")
-    limits = Limits.make(vmax, amax, norm, pts.shape[1])
+    try:
+        exact = bool(exact_velocity)
+    except (TypeError, ValueError):
+        from ._core import ParameterError
+
+        raise ParameterError(
+            f"exact_velocity = {exact_velocity!r}: must be True or False"
+        ) from None
+    limits = Limits.make(vmax, amax, norm, pts.shape[1], jmax, exact)
     kept, index, merged = dedupe_points(pts)
     x, origin = tripled_control_points(kept)
     # The result's absolute knots round each interval by up to 2 eps T / eta relative: plan
     # against bounds shrunk by 16 eps T0 / eta so that they hold on the returned knots.
     margin = rounding_margin(initial_intervals(x, limits, eta), eta)
-    limits = Limits(limits.norm, limits.vlim * (1.0 - margin), limits.alim * (1.0 - margin))
+    limits = limits.scaled(1.0 - margin)
     state = State(x, initial_intervals(x, limits, eta), origin)
     lengths = None
     if arm is not None:
@@ -1440,17 +1991,21 @@ __all__ = [
     "de_boor",
     "derivative_control_points",
     "evaluate",
+    "exact_velocity_in",
     "first_derivative_point",
     "forward_kinematics",
     "greville",
     "improve_jointly",
     "initial_intervals",
+    "jerk_ratio_in",
     "optimize_intervals",
     "plan",
     "plan_quadratic",
+    "ratios_between",
     "relax_interval",
     "second_derivative_point",
     "sweep_to_fixpoint",
+    "third_derivative_point",
     "touched_ratio",
     "try_remove",
 ]
