@@ -626,8 +626,9 @@ pub fn plan_many(
 ///
 /// Guarantee: the returned spline satisfies `3 |x^(1)_k| <= V` and `6 |x^(2)_k| <= A` for every
 /// `k` (so the velocity, by the convex hull property, and the acceleration, exactly by (7), hold
-/// their bounds everywhere), starts and ends at rest, and its duration is at most the initial
-/// uniform duration.
+/// their bounds everywhere; with `opts.exact_velocity` the velocity's exact maximum on every span
+/// holds instead of the polygon bound, and with `opts.jmax` also `6 |x^(3)_k| <= J`), starts and
+/// ends at rest, and its duration is at most the initial uniform duration.
 pub fn plan(
     points: &[f64],
     dim: usize,
