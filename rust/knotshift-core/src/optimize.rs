@@ -183,6 +183,10 @@ struct Scratch {
     i1: Vec<f64>,
     g: Vec<[f64; 3]>,
     hm: Vec<Sym3>,
+    /// Per point and axis (`k * d + a`), for the jerk terms: `r` and its window derivatives.
+    jr: Vec<f64>,
+    jg: Vec<[f64; 4]>,
+    jh: Vec<[[f64; 4]; 4]>,
 }
 
 impl Scratch {
@@ -422,6 +426,13 @@ impl<'a> Barrier<'a> {
             }
         }
         if let Some(beta) = &self.beta {
+            // r_{k,a} for every k once (each jerk term reads two consecutive points).
+            let mut rr = vec![0.0; (big_n + 1) * d];
+            for k in 2..=big_n {
+                for a in 0..d {
+                    rr[k * d + a] = self.r(h, k, a);
+                }
+            }
             for k in 3..=big_n {
                 if !self.jerk[k] {
                     continue;
@@ -430,7 +441,7 @@ impl<'a> Barrier<'a> {
                     Norm::Axis => {
                         for a in 0..d {
                             let w = beta[a] * h[k];
-                            let dr = self.r(h, k, a) - self.r(h, k - 1, a);
+                            let dr = rr[k * d + a] - rr[(k - 1) * d + a];
                             let q = (w - dr) * (w + dr);
                             if !(q > 0.0 && w > dr.abs()) {
                                 return f64::INFINITY;
@@ -442,7 +453,7 @@ impl<'a> Barrier<'a> {
                         let w = beta[0] * h[k];
                         let mut s = 0.0;
                         for a in 0..d {
-                            let dr = self.r(h, k, a) - self.r(h, k - 1, a);
+                            let dr = rr[k * d + a] - rr[(k - 1) * d + a];
                             s += dr * dr;
                         }
                         let q = w * w - s;
@@ -562,8 +573,24 @@ impl<'a> Barrier<'a> {
             }
         }
         if let Some(beta) = &self.beta {
+            // Each acceleration point's r and its window derivatives once: the jerk terms on
+            // spans k and k + 1 both read point k.
+            scratch.jr.resize((big_n + 1) * d, 0.0);
+            scratch.jg.resize((big_n + 1) * d, [0.0; 4]);
+            scratch.jh.resize((big_n + 1) * d, [[0.0; 4]; 4]);
+            for k in 2..=big_n {
+                let (ip, i0, i1) = Self::inv_forms(h, k);
+                for a in 0..d {
+                    let (r, rg, rh) =
+                        accel_form(self.dl[(k - 1) * d + a], self.dl[k * d + a], ip, i0, i1);
+                    let (g4, h4) = window4(&rg, &rh);
+                    scratch.jr[k * d + a] = r;
+                    scratch.jg[k * d + a] = g4;
+                    scratch.jh[k * d + a] = h4;
+                }
+            }
             for k in 3..=big_n {
-                if self.jerk[k] && !self.add_jerk(h, k, beta, grad, hess) {
+                if self.jerk[k] && !self.add_jerk(h, k, beta, grad, hess, scratch) {
                     return false;
                 }
             }
@@ -632,10 +659,9 @@ impl<'a> Barrier<'a> {
         beta: &[f64],
         grad: &mut [f64],
         hess: &mut SymBanded,
+        cache: &Scratch,
     ) -> bool {
         let d = self.d;
-        let (ip1, i01, i11) = Self::inv_forms(h, k);
-        let (ip0, i00, i10) = Self::inv_forms(h, k - 1);
         let mut g = [0.0; 5];
         let mut hw: L5 = [0.0; 15];
         // Euclidean accumulators: sum dr grad dr, sum (grad dr grad dr^T + dr hess dr), sum dr^2.
@@ -651,10 +677,16 @@ impl<'a> Barrier<'a> {
             if dl0 == 0.0 && dl1 == 0.0 && dl2 == 0.0 {
                 continue;
             }
-            let (r1, rg1, rh1) = accel_form(dl1, dl2, ip1, i01, i11);
-            let (r0, rg0, rh0) = accel_form(dl0, dl1, ip0, i00, i10);
-            let (g1, h1) = window4(&rg1, &rh1);
-            let (g0, h0) = window4(&rg0, &rh0);
+            let (r1, g1, h1) = (
+                cache.jr[k * d + a],
+                &cache.jg[k * d + a],
+                &cache.jh[k * d + a],
+            );
+            let (r0, g0, h0) = (
+                cache.jr[(k - 1) * d + a],
+                &cache.jg[(k - 1) * d + a],
+                &cache.jh[(k - 1) * d + a],
+            );
             // dr = r_k - r_{k-1}: r_k on window positions 1..=4, r_{k-1} on 0..=3.
             let dr = r1 - r0;
             let mut gd = [0.0; 5];
