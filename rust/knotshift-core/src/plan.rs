@@ -601,6 +601,61 @@ pub fn improve_jointly(
     out
 }
 
+/// [`Method::InteriorPoint`] from the uniform stretch `uniform`: the paper's sweep on a copy,
+/// the barrier rounds of [`improve_jointly`] from the uniform start, and where the sweep's result
+/// is shorter (the problem is not convex, and the sweep's knot removals can pay) the barrier
+/// rounds from that result too; the shortest wins, so it is never worse than [`Method::Sweep`]
+/// (measured on 400 seeded cases: the sweep won 27 times, and the second barrier run improved 24
+/// of them by 3.6% median, 16% at most, for 6% more Newton steps in all). Starting from the
+/// uniform stretch takes fewer Newton steps than from a sweep fixpoint (measured). The barrier
+/// keeps every knot (`h_3..h_N`, each `>= eta`), so it cannot go below `(N - 2) eta`: where the
+/// sweep is already there, it is skipped.
+fn interior_point(
+    uniform: KnotState,
+    limits: &Limits,
+    opts: &PlanOptions,
+    contour: Option<&Contour>,
+    evals: &mut u64,
+) -> (KnotState, JointOutcome) {
+    let mut swept = uniform.clone();
+    let sw = sweep_to_fixpoint(&mut swept, 3, 3, limits, opts, contour, evals);
+    let sweep_outcome = JointOutcome {
+        newton_steps: 0,
+        sweeps: sw.sweeps,
+        removed: sw.removed,
+        converged: sw.converged,
+    };
+    let floor = (uniform.big_n() - 2) as f64 * opts.eta;
+    if swept.duration() <= floor {
+        return (swept, sweep_outcome);
+    }
+    let mut ip = uniform;
+    let ip_out = improve_jointly(&mut ip, limits, opts, contour, evals);
+    if ip.duration() <= swept.duration() {
+        return (ip, ip_out);
+    }
+    let mut again = swept.clone();
+    let again_out = improve_jointly(&mut again, limits, opts, contour, evals);
+    let newton_steps = ip_out.newton_steps + again_out.newton_steps;
+    if again.duration() < swept.duration() {
+        let out = JointOutcome {
+            newton_steps,
+            sweeps: sw.sweeps + again_out.sweeps,
+            removed: sw.removed + again_out.removed,
+            converged: sw.converged && again_out.converged,
+        };
+        (again, out)
+    } else {
+        (
+            swept,
+            JointOutcome {
+                newton_steps,
+                ..sweep_outcome
+            },
+        )
+    }
+}
+
 /// [`plan`] for many paths at once, in parallel on all cores (rayon), with the same bounds and
 /// options. The result holds each path's plan or error, in input order: one bad path does not
 /// fail the others. Paths are `(row-major points, dim)`.
@@ -694,74 +749,26 @@ pub fn plan_with_arm(
     });
     let contour = contour.as_ref();
     let mut evals = 0u64;
-    // The sweep method sweeps from the uniform start. The interior-point method starts from it
-    // too (fewer Newton steps than from a sweep fixpoint, measured), and sweeps after; where the
-    // sweep's own result is shorter (the problem is not convex, and the sweep's knot removals
-    // can pay), it runs the barrier from that result as well and keeps the best, so it is never
-    // worse than `Method::Sweep` (measured on 400 seeded cases: the sweep won 27 times, and the
-    // second barrier run improved 24 of them by 3.6% median, 16% at most, for 6% more Newton
-    // steps in all).
-    let mut swept = None;
     let outcome = match opts.method {
-        Method::Sweep => sweep_to_fixpoint(&mut state, 3, 3, &limits, opts, contour, &mut evals),
-        Method::InteriorPoint => {
-            let mut copy = state.clone();
-            let out = sweep_to_fixpoint(&mut copy, 3, 3, &limits, opts, contour, &mut evals);
-            swept = Some((copy, out));
-            SweepOutcome {
-                converged: true,
-                ..Default::default()
+        Method::Sweep => {
+            let out = sweep_to_fixpoint(&mut state, 3, 3, &limits, opts, contour, &mut evals);
+            JointOutcome {
+                newton_steps: 0,
+                sweeps: out.sweeps,
+                removed: out.removed,
+                converged: out.converged,
             }
+        }
+        Method::InteriorPoint => {
+            let (best, out) = interior_point(state, &limits, opts, contour, &mut evals);
+            state = best;
+            out
         }
     };
     stats.sweeps = outcome.sweeps;
     stats.knots_removed = outcome.removed;
     stats.converged = outcome.converged;
-    // The barrier keeps every knot (h_3..h_N, each >= eta), so it cannot go below
-    // (N - 2) eta; where the sweep (with its removals) is already there, skip it.
-    let floor = (state.big_n() - 2) as f64 * opts.eta;
-    let sweep_at_floor = swept
-        .as_ref()
-        .is_some_and(|(copy, _)| copy.duration() <= floor);
-    if sweep_at_floor {
-        if let Some((copy, out)) = swept.take() {
-            state = copy;
-            stats.sweeps = out.sweeps;
-            stats.knots_removed = out.removed;
-            stats.converged = out.converged;
-        }
-    }
-    if opts.method == Method::InteriorPoint && !sweep_at_floor {
-        let ip = improve_jointly(&mut state, &limits, opts, contour, &mut evals);
-        stats.newton_steps = ip.newton_steps;
-        stats.sweeps += ip.sweeps;
-        stats.knots_removed += ip.removed;
-        stats.converged &= ip.converged;
-        if let Some((copy, out)) = swept {
-            if copy.duration() < state.duration() {
-                let mut copy = copy;
-                let mut out_sweeps = out.sweeps;
-                let mut out_removed = out.removed;
-                let mut out_conv = out.converged;
-                // The sweep won (its removals can pay): the barrier from its result too.
-                {
-                    let mut c2 = copy.clone();
-                    let ip2 = improve_jointly(&mut c2, &limits, opts, contour, &mut evals);
-                    stats.newton_steps += ip2.newton_steps;
-                    if c2.duration() < copy.duration() {
-                        copy = c2;
-                        out_sweeps += ip2.sweeps;
-                        out_removed += ip2.removed;
-                        out_conv &= ip2.converged;
-                    }
-                }
-                state = copy;
-                stats.sweeps = out_sweeps;
-                stats.knots_removed = out_removed;
-                stats.converged = out_conv;
-            }
-        }
-    }
+    stats.newton_steps = outcome.newton_steps;
     let duration = state.duration();
     stats.duration = duration;
     stats.constraint_evaluations = evals;
