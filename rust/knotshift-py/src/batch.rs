@@ -1,6 +1,6 @@
 //! Binding of batch planning (`plan_many`, rayon) and of output verification.
 
-use crate::{matrix, parse_method, parse_norm, plan_result, to_py, vector, PyBSpline};
+use crate::{matrix, parse_norm, plan_options, plan_result, to_py, vector, PyBSpline};
 use knotshift_core as core;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
@@ -27,20 +27,18 @@ fn plan_many(
     exact_velocity: bool,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let norm = parse_norm(norm)?;
-    let method = parse_method(method)?;
-    let owned: Vec<(Vec<f64>, usize)> = paths.iter().map(matrix).collect();
-    let (vmax, amax) = (vector(&vmax), vector(&amax));
-    let opts = core::PlanOptions {
+    let opts = plan_options(
         eta,
         eps,
         remove_knots,
         tolerance,
         max_sweeps,
         method,
-        jmax: jmax.as_ref().map(vector),
+        jmax.as_ref(),
         exact_velocity,
-        ..Default::default()
-    };
+    )?;
+    let owned: Vec<(Vec<f64>, usize)> = paths.iter().map(matrix).collect();
+    let (vmax, amax) = (vector(&vmax), vector(&amax));
     // Options shared by every path are checked once, up front.
     opts.validate().map_err(to_py)?;
     let jlen = opts.jmax.as_ref().map_or(0, Vec::len);

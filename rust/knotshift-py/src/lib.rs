@@ -93,6 +93,31 @@ pub(crate) fn parse_method(method: &str) -> PyResult<core::Method> {
     method.parse::<core::Method>().map_err(to_py)
 }
 
+/// The planner's options from the arguments `_core.plan` and `_core.plan_many` share.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn plan_options(
+    eta: f64,
+    eps: f64,
+    remove_knots: bool,
+    tolerance: Option<f64>,
+    max_sweeps: usize,
+    method: &str,
+    jmax: Option<&PyReadonlyArray1<'_, f64>>,
+    exact_velocity: bool,
+) -> PyResult<core::PlanOptions> {
+    Ok(core::PlanOptions {
+        eta,
+        eps,
+        remove_knots,
+        tolerance,
+        max_sweeps,
+        method: parse_method(method)?,
+        jmax: jmax.map(vector),
+        exact_velocity,
+        ..Default::default()
+    })
+}
+
 /// A validated clamped B-spline owned by Rust.
 #[pyclass(module = "knotshift._core", name = "BSpline", frozen)]
 pub(crate) struct PyBSpline {
@@ -208,21 +233,19 @@ fn plan<'py>(
     exact_velocity: bool,
 ) -> PyResult<PlanResult<'py>> {
     let norm = parse_norm(norm)?;
-    let method = parse_method(method)?;
-    let arm = arm.map(|a| a.inner);
-    let (pts, d) = matrix(&points);
-    let (vmax, amax) = (vector(&vmax), vector(&amax));
-    let opts = core::PlanOptions {
+    let opts = plan_options(
         eta,
         eps,
         remove_knots,
         tolerance,
         max_sweeps,
         method,
-        jmax: jmax.as_ref().map(vector),
+        jmax.as_ref(),
         exact_velocity,
-        ..Default::default()
-    };
+    )?;
+    let arm = arm.map(|a| a.inner);
+    let (pts, d) = matrix(&points);
+    let (vmax, amax) = (vector(&vmax), vector(&amax));
     let result = py
         .detach(|| core::plan_with_arm(&pts, d, &vmax, &amax, norm, &opts, arm.as_ref()))
         .map_err(to_py)?;
