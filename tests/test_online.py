@@ -42,11 +42,15 @@ CASES = {
 }
 
 
+METHODS = ["interior-point", "sweep"]
+
+
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_all_at_once_equals_offline_plan(name):
+def test_all_at_once_equals_offline_plan(name, method):
     points, v, a = CASES[name]
-    off = knotshift.plan(points, v, a, method="sweep")
-    on = knotshift.OnlinePlanner(v, a, dim=points.shape[1])
+    off = knotshift.plan(points, v, a, method=method)
+    on = knotshift.OnlinePlanner(v, a, dim=points.shape[1], method=method)
     segs = on.push(points) + on.finish()
     c = on.committed
     assert c.duration == pytest.approx(off.duration, rel=1e-9)
@@ -56,9 +60,10 @@ def test_all_at_once_equals_offline_plan(name):
         segment_matches(s, off)
 
 
+@pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("name", sorted(CASES))
 @pytest.mark.parametrize("chunking", ["one", "random", "halves"])
-def test_invariants_under_chunking(name, chunking):
+def test_invariants_under_chunking(name, chunking, method):
     points, v, a = CASES[name]
     m = len(points)
     rng = np.random.default_rng(7)
@@ -70,7 +75,7 @@ def test_invariants_under_chunking(name, chunking):
         chunks = []
         while sum(chunks) < m:
             chunks.append(int(min(rng.integers(1, 9), m - sum(chunks))))
-    on = knotshift.OnlinePlanner(v, a, dim=points.shape[1])
+    on = knotshift.OnlinePlanner(v, a, dim=points.shape[1], method=method)
     segs, history = stream(on, points, chunks)
     # Invariant 2: after every push, committed + provisional is one C2 rest-to-rest motion
     # within the bounds, through the points received so far.
@@ -95,9 +100,10 @@ def test_invariants_under_chunking(name, chunking):
             segment_matches(s, final)
 
 
-def test_starvation_stops_at_the_last_point_and_resumes_from_rest():
+@pytest.mark.parametrize("method", METHODS)
+def test_starvation_stops_at_the_last_point_and_resumes_from_rest(method):
     points, v, a = CASES["circle"]
-    on = knotshift.OnlinePlanner(v, a, dim=2)
+    on = knotshift.OnlinePlanner(v, a, dim=2, method=method)
     on.push(points[:30])
     end = on.end_time
     on.advance(end + 1.0)  # the clock ran past the plan: commit the stopping tail
@@ -146,6 +152,8 @@ def test_errors():
         knotshift.OnlinePlanner(0.0, 1.0, dim=2)
     with pytest.raises(knotshift.ParameterError, match="horizon"):
         knotshift.OnlinePlanner(1.0, 1.0, dim=2, horizon=-1.0)
+    with pytest.raises(knotshift.ParameterError, match="method = 'newton'.*'sweep'"):
+        knotshift.OnlinePlanner(1.0, 1.0, dim=2, method="newton")
     on = knotshift.OnlinePlanner(1.0, 1.0, dim=2)
     with pytest.raises(knotshift.ShapeError, match=r"shape \(2,\)"):
         on.push([1.0, 2.0, 3.0])
@@ -170,13 +178,14 @@ def test_errors():
     m=st.integers(2, 40),
     d=st.integers(1, 4),
     horizon=st.sampled_from([None, 0.05, 0.3, 2.0]),
+    method=st.sampled_from(METHODS),
     data=st.data(),
 )
-def test_random_streams_chunkings_and_clocks(seed, m, d, horizon, data):
+def test_random_streams_chunkings_and_clocks(seed, m, d, horizon, method, data):
     rng = np.random.default_rng(seed)
     points = np.cumsum(rng.normal(size=(m, d)) * 0.2, axis=0)
     v, a = rng.uniform(0.5, 2.0, d), rng.uniform(1.0, 5.0, d)
-    on = knotshift.OnlinePlanner(v, a, dim=d, horizon=horizon)
+    on = knotshift.OnlinePlanner(v, a, dim=d, horizon=horizon, method=method)
     chunks = []
     while sum(chunks) < m:
         chunks.append(data.draw(st.integers(1, m - sum(chunks))))
@@ -194,12 +203,12 @@ def test_random_streams_chunkings_and_clocks(seed, m, d, horizon, data):
         history.append(list(segs))
         prov = on.provisional()
         if prov is not None:
-            check_trajectory(prov, points[:i], v, a, label=f"seed {seed} after {i}")
+            check_trajectory(prov, points[:i], v, a, label=f"seed {seed} {method} after {i}")
     if np.all(points == points[0]):
         return
     segs += on.finish()
     final = on.committed
-    check_trajectory(final, points, v, a, label=f"seed {seed} final")
+    check_trajectory(final, points, v, a, label=f"seed {seed} {method} final")
     for segs_then in history:
         for s in segs_then:
             segment_matches(s, final)

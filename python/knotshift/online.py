@@ -18,7 +18,7 @@ import numpy as np
 
 from . import _core
 from ._bspline import BSpline
-from ._inputs import as_bound, as_count, as_flag, as_float_array, as_norm, as_real
+from ._inputs import as_bound, as_count, as_flag, as_float_array, as_method, as_norm, as_real
 from ._trajectory import PlanStats, Trajectory
 
 
@@ -130,6 +130,7 @@ class OnlinePlanner:
         tolerance: float | None = None,
         max_sweeps: int = 1000,
         keep_history: bool = True,
+        method: str = "interior-point",
     ) -> None:
         self._dim = as_count(dim, "dim", 1)
         self._norm = as_norm(norm)
@@ -151,7 +152,9 @@ class OnlinePlanner:
             None if horizon is None else as_real(horizon, "horizon"),
             None if lead is None else as_real(lead, "lead"),
             self._keep_history,
+            as_method(method),
         )
+        self._method = as_method(method)
         self._received: list[np.ndarray] = []
         self._wall = 0.0
 

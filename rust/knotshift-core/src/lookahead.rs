@@ -26,11 +26,14 @@ use crate::bspline::{restrict, BSpline};
 use crate::constraints::{ratios_between, Limits, Norm};
 use crate::contour::{Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
-use crate::plan::{
-    initial_intervals, rounding_margin, sweep_to_fixpoint, tripled_control_points, PlanOptions,
-    MAX_ROUNDING_MARGIN, SWEEP_REACH,
+use crate::optimize::{
+    optimize_intervals, track_intervals, BarrierOptions, START_SLACK,
 };
-use crate::shift::KnotState;
+use crate::plan::{
+    initial_intervals, interior_point, rounding_margin, sweep_to_fixpoint, tripled_control_points,
+    Method, PlanOptions, MAX_ROUNDING_MARGIN, SWEEP_REACH,
+};
+use crate::shift::{Bracket, KnotState};
 
 /// Drain the window once this many entries left of it are no longer needed.
 const DRAIN_CHUNK: usize = 64;
@@ -38,13 +41,29 @@ const DRAIN_CHUNK: usize = 64;
 const CONTEXT: usize = 8;
 /// Stretch attempts of the continuation before falling back to stop-and-go.
 const STRETCH_STEPS: usize = 48;
+/// Interior-point mode: the barrier's relative gap per interval at the floor, `m_i / (tau eta)`
+/// (`m_i` barrier terms per interval): the committed motion is at most this fraction of each
+/// interval longer than the centre of the barrier problem it tracks.
+pub const ONLINE_GAP: f64 = 1e-3;
+/// Interior-point mode: the Newton steps of one push run on at most this many of the last free
+/// intervals (the others keep their values; constraints are local).
+pub const TRACK_WINDOW: usize = 64;
+/// Interior-point mode: Newton steps per push (fewer when centred).
+pub const TRACK_STEPS: usize = 2;
+/// Interior-point mode: doublings of the appended intervals tried before stop-and-go.
+const STRICT_DOUBLINGS: usize = 64;
 
 /// Options of the online planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OnlineOptions {
-    /// The offline planner's options (eta, eps, removal, tolerance, max_sweeps). `plan.method` is
-    /// not used: the online planner always continues its plan by sweeps (a barrier solve per push
-    /// would cost milliseconds, against a push budget of 20 us).
+    /// The offline planner's options (eta, eps, removal, tolerance, max_sweeps, method).
+    /// `plan.method` picks how the plan is continued: [`Method::Sweep`] by the paper's sweeps
+    /// from a continuation that restarts the junction at the running uniform stretch;
+    /// [`Method::InteriorPoint`] (the default) by a warm-started barrier: the plan is always a
+    /// barrier iterate strictly inside every bound, appended points start from long intervals
+    /// (where the changed constraints tend to their old, strictly feasible values), and each
+    /// push takes at most [`TRACK_STEPS`] Newton steps at one weight on the last
+    /// [`TRACK_WINDOW`] free intervals. Knots are removed only by `finish` (offline at the end).
     pub plan: PlanOptions,
     /// Seconds of plan before its end that stay free (re-plannable); earlier pieces are
     /// committed when points arrive.
@@ -107,6 +126,10 @@ pub struct OnlineStats {
     pub knots_removed: usize,
     pub constraint_evaluations: u64,
     pub segments: usize,
+    /// Newton steps of the interior-point mode (warm-started tracking and the final solve).
+    pub newton_steps: usize,
+    /// Pushes whose tracking could not run (the plan was not strictly inside every bound).
+    pub tracking_skipped: usize,
 }
 
 /// The online look-ahead planner (see the module docs). Not shareable across threads while in
@@ -139,6 +162,8 @@ pub struct OnlinePlanner {
     /// Sampler cursor: a committed piece and its start time, and scratch space.
     cursor: Option<(usize, f64)>,
     work: Vec<f64>,
+    /// Interior-point mode: the barrier weight tracked by every push.
+    tau: f64,
 }
 
 impl OnlinePlanner {
@@ -195,6 +220,7 @@ impl OnlinePlanner {
             lambda: 0.0,
             cursor: None,
             work: vec![0.0; 13 * dim],
+            tau: 0.0,
         })
     }
 
@@ -295,10 +321,12 @@ impl OnlinePlanner {
             return Ok(Vec::new());
         }
         self.stats.points += fresh.len() / d;
-        let had_plan = self.state.is_some();
+        let first_plan = self.state.is_none();
         let old_len = self.points.len() / d;
         self.points.extend_from_slice(&fresh);
         let mut evals = 0;
+        let ip = self.opts.plan.method == Method::InteriorPoint;
+        let had_plan = !first_plan;
         if !had_plan {
             if self.points.len() / d < 2 {
                 return Ok(Vec::new());
@@ -312,18 +340,29 @@ impl OnlinePlanner {
             let h = initial_intervals(&x, d, &self.limits, self.opts.plan.eta)?;
             self.lambda = h[3];
             let mut st = KnotState::new(x, h, d, origin);
-            let contour = self.contour_owned();
-            let out = sweep_to_fixpoint(
-                &mut st,
-                3,
-                3,
-                &self.limits,
-                &self.opts.plan,
-                borrow(&contour).as_ref(),
-                &mut evals,
-            );
-            self.record(out);
+            if ip {
+                self.first_plan_ip(&mut st, &mut evals);
+            } else {
+                let contour = self.contour_owned();
+                let out = sweep_to_fixpoint(
+                    &mut st,
+                    3,
+                    3,
+                    &self.limits,
+                    &self.opts.plan,
+                    borrow(&contour).as_ref(),
+                    &mut evals,
+                );
+                self.record(out);
+            }
             self.state = Some(st);
+            if ip {
+                // Centre the first plan at the tracked weight before the next push continues it.
+                self.track(crate::optimize::MAX_CENTRING, &mut evals);
+            }
+        } else if ip {
+            self.extend_ip(old_len, fresh.len() / d)?;
+            self.track(TRACK_STEPS, &mut evals);
         } else {
             let ext = self.extend(old_len, fresh.len() / d)?;
             let out = match ext.swept {
@@ -362,6 +401,11 @@ impl OnlinePlanner {
             }
             self.margin = m;
             self.limits = self.base_limits.scaled(1.0 - m);
+        }
+        if ip && first_plan {
+            // The first plan commits nothing in interior-point mode, so that a path pushed whole
+            // and finished is the offline plan (finish replans while nothing is committed).
+            return Ok(Vec::new());
         }
         let until = self.end_time() - self.opts.horizon;
         let segs = self.commit_while(|t_end, _| t_end <= until);
@@ -458,6 +502,235 @@ impl OnlinePlanner {
         self.stats.stop_and_go += 1;
         let start = Self::stop_and_go(st, &self.points, old_len, k, d, &self.limits)?;
         Ok(Extended { start, swept: None })
+    }
+
+    /// Barrier terms per interval (floor, velocity, acceleration per axis and sign).
+    fn per_interval(&self) -> usize {
+        match self.limits.norm {
+            Norm::Axis => 2 * self.dim + 2,
+            Norm::Euclidean => 3,
+        }
+    }
+
+    /// Interior-point mode, the first plan: the barrier method from the uniform stretch (as
+    /// offline), stopped at the weight the pushes will track. The result is strictly inside every
+    /// bound (a barrier iterate), which is what the warm start of the next push needs.
+    fn first_plan_ip(&mut self, st: &mut KnotState, evals: &mut u64) {
+        let eta = self.opts.plan.eta;
+        let n = st.big_n();
+        let mean = st.h[3..=n].iter().sum::<f64>() / (n - 2) as f64;
+        self.tau = self.per_interval() as f64 / (ONLINE_GAP * mean.max(eta));
+        let bo = BarrierOptions {
+            gap: 0.0,
+            max_tau: self.tau,
+            ..Default::default()
+        };
+        let frozen = vec![false; st.h.len()];
+        let out = optimize_intervals(st, &self.limits, eta, &frozen, &bo);
+        *evals += out.evaluations;
+        self.stats.newton_steps += out.newton_steps;
+        if !out.improved {
+            // The uniform stretch sits on a bound; a uniform slack puts it strictly inside
+            // (velocity ratios scale by 1 / (1 + s), acceleration ratios by 1 / (1 + s)^2).
+            let n = st.big_n();
+            for v in &mut st.h[3..=n] {
+                *v *= 1.0 + START_SLACK;
+            }
+        }
+    }
+
+    /// Interior-point mode: appends `k` points at point index `old_len..` keeping the plan
+    /// strictly inside every bound. Continuation (the last point's two extra copies give way to
+    /// the new points; old intervals kept): only the constraints `k >= N - 1` change, and as the
+    /// appended intervals grow they tend to the old values (the new velocity control point and
+    /// the accelerations it enters vanish), so doubling the appended intervals makes them strictly
+    /// feasible unless the old ones were on their bound. Else stop-and-go, with the appended
+    /// intervals stretched by `1 + START_SLACK` (its new constraints scale with them alone).
+    fn extend_ip(&mut self, old_len: usize, k: usize) -> Result<()> {
+        const STRICT: f64 = 1.0 - 1e-9;
+        let d = self.dim;
+        let eta = self.opts.plan.eta;
+        let first_free = self.first_free_local();
+        let st = self.state.as_mut().expect("a plan exists");
+        let n = st.big_n();
+        if self.next_piece < n + self.base {
+            let mut x = st.x[..(n - 1) * d].to_vec();
+            let mut origin = st.origin[..n - 1].to_vec();
+            for r in old_len..old_len + k {
+                x.extend_from_slice(&self.points[r * d..(r + 1) * d]);
+                origin.push(r);
+            }
+            let last = old_len + k - 1;
+            for _ in 0..2 {
+                x.extend_from_slice(&self.points[last * d..(last + 1) * d]);
+                origin.push(last);
+            }
+            let n_new = n + k;
+            // From the interval before the stop's (the last ones are long: they stop).
+            let seed = st.h[n.saturating_sub(3).max(3)].max(eta);
+            let limits = &self.limits;
+            let strict = |h: &[f64], lo: usize| {
+                let (rv, ra) = ratios_between(&x, h, d, limits, lo.max(1), n_new);
+                rv < STRICT && ra < STRICT
+            };
+            let mut base_h = st.h[..=n].to_vec();
+            base_h.extend(std::iter::repeat_n(seed, k));
+            base_h.extend([0.0; 3]);
+            // Candidates: the appended intervals alone, doubled; or the last `back` old intervals
+            // and the appended ones stretched together (a turn at the old stop needs the motion
+            // slow on both sides of it). The least added time wins.
+            let mut best: Option<(f64, Vec<f64>)> = None;
+            let mut h = base_h.clone();
+            let mut s = seed;
+            for _ in 0..STRICT_DOUBLINGS {
+                for v in &mut h[n + 1..=n_new] {
+                    *v = s;
+                }
+                if strict(&h, n - 1) {
+                    best = Some(((s - seed) * k as f64, h.clone()));
+                    break;
+                }
+                s *= 2.0;
+            }
+            if best.as_ref().is_none_or(|(added, _)| *added > seed * k as f64) {
+                for back in [2usize, 4, 8] {
+                    let zs = n.saturating_sub(back).max(first_free).max(3);
+                    if zs > n {
+                        continue;
+                    }
+                    let mut f = 1.25f64;
+                    for _ in 0..48 {
+                        let mut h = base_h.clone();
+                        for v in &mut h[zs..=n_new] {
+                            *v *= f;
+                        }
+                        let added: f64 = (zs..=n_new).map(|i| h[i] - base_h[i]).sum::<f64>();
+                        if best.as_ref().is_some_and(|(b, _)| added >= *b) {
+                            break;
+                        }
+                        if strict(&h, zs.saturating_sub(2)) {
+                            best = Some((added, h));
+                            break;
+                        }
+                        f *= 1.25;
+                    }
+                }
+            }
+            if let Some((_, h)) = best {
+                let mut guarded = st.guarded[..=n].to_vec();
+                guarded.extend(std::iter::repeat_n(false, k + 3));
+                st.x = x;
+                st.h = h;
+                st.origin = origin;
+                st.guarded = guarded;
+                self.stats.continuations += 1;
+                return Ok(());
+            }
+        }
+        self.stats.stop_and_go += 1;
+        Self::stop_and_go(st, &self.points, old_len, k, d, &self.limits)?;
+        let n_new = st.big_n();
+        for v in &mut st.h[n + 1..=n_new] {
+            *v *= 1.0 + START_SLACK;
+        }
+        Ok(())
+    }
+
+    /// Interior-point mode: at most `steps` Newton steps of the barrier at the tracked weight on
+    /// the last [`TRACK_WINDOW`] free intervals (a copy of that stretch of the window with four
+    /// intervals of fixed context: every constraint touching a variable is in it). The weight
+    /// puts the barrier's gap at [`ONLINE_GAP`] of the window's mean interval (one weight for all:
+    /// a weight falling towards the stop was tried and measured worse, 1.10-1.39 against
+    /// 1.04-1.11 of the offline duration, as it led the nonconvex problem to slower optima).
+    fn track(&mut self, steps: usize, evals: &mut u64) {
+        let first = self.first_free_local();
+        let per_interval = self.per_interval() as f64;
+        let eta = self.opts.plan.eta;
+        let st = self.state.as_mut().expect("a plan exists");
+        let n = st.big_n();
+        let lo = first.max(n.saturating_sub(TRACK_WINDOW)).max(3);
+        if lo > n {
+            return;
+        }
+        let o = lo.saturating_sub(4);
+        let d = st.d;
+        let mut local = KnotState::new(
+            st.x[o * d..].to_vec(),
+            st.h[o..].to_vec(),
+            d,
+            st.origin[o..].to_vec(),
+        );
+        // The tracked weight: the relative gap ONLINE_GAP on the window's mean free interval.
+        let free = &local.h[lo - o..=n - o];
+        let mean = free.iter().sum::<f64>() / free.len() as f64;
+        self.tau = per_interval / (ONLINE_GAP * mean.max(eta));
+        let out = track_intervals(&mut local, &self.limits, eta, lo - o, self.tau, steps);
+        *evals += out.evaluations;
+        self.stats.newton_steps += out.newton_steps;
+        if !out.strict {
+            self.stats.tracking_skipped += 1;
+        }
+        if out.moved {
+            st.h[o..].copy_from_slice(&local.h);
+        }
+    }
+
+    /// Interior-point mode, at `finish`: with nothing committed, the offline plan of every point
+    /// received (so that pushing a path whole and finishing it is [`crate::plan`]); otherwise the
+    /// free part by the barrier to the offline gap from the tracked iterate, then polishing
+    /// sweeps (bounds to equality; knot removal as offline).
+    fn finish_ip(&mut self) -> Result<()> {
+        let d = self.dim;
+        let eta = self.opts.plan.eta;
+        let mut evals = 0;
+        if self.next_piece == 3 && self.base == 0 {
+            let (x, origin) = tripled_control_points(&self.points, d);
+            let h = initial_intervals(&x, d, &self.base_limits, eta)?;
+            self.margin = rounding_margin(&h, eta)?;
+            self.limits = self.base_limits.scaled(1.0 - self.margin);
+            let h = initial_intervals(&x, d, &self.limits, eta)?;
+            let st = KnotState::new(x, h, d, origin);
+            let contour = self.contour_owned();
+            let (best, out) = interior_point(
+                st,
+                &self.limits,
+                &self.opts.plan,
+                borrow(&contour).as_ref(),
+                &mut evals,
+            );
+            self.stats.newton_steps += out.newton_steps;
+            self.stats.sweeps += out.sweeps;
+            self.stats.knots_removed += out.removed;
+            self.state = Some(best);
+        } else {
+            let first = self.first_free_local();
+            let contour = self.contour_owned();
+            let st = self.state.as_mut().expect("a plan exists");
+            let frozen: Vec<bool> = (0..st.h.len()).map(|i| i < first).collect();
+            let bo = BarrierOptions {
+                start_slack: 0.0,
+                ..Default::default()
+            };
+            let out = optimize_intervals(st, &self.limits, eta, &frozen, &bo);
+            evals += out.evaluations;
+            self.stats.newton_steps += out.newton_steps;
+            let polish = PlanOptions {
+                bracket: Bracket::Illinois,
+                ..self.opts.plan.clone()
+            };
+            let sw = sweep_to_fixpoint(
+                st,
+                first,
+                first,
+                &self.limits,
+                &polish,
+                borrow(&contour).as_ref(),
+                &mut evals,
+            );
+            self.record(sw);
+        }
+        self.stats.constraint_evaluations += evals;
+        Ok(())
     }
 
     /// Continuation: replace the two extra copies of the last point by the new points (tripled
@@ -721,6 +994,9 @@ impl OnlinePlanner {
                 ),
             ));
         }
+        if self.opts.plan.method == Method::InteriorPoint {
+            self.finish_ip()?;
+        }
         let segs = self.commit_while(|_, _| true);
         self.finished = true;
         Ok(segs)
@@ -971,18 +1247,22 @@ mod tests {
     #[test]
     fn all_at_once_equals_offline() {
         let pts = paths::random_smooth(60, 3, 1);
-        let sweep = PlanOptions {
-            method: crate::plan::Method::Sweep,
-            ..Default::default()
-        };
-        let off = plan(&pts, 3, &[1.0], &[2.0], Norm::Axis, &sweep).unwrap();
-        let mut on = OnlinePlanner::new(3, &[1.0], &[2.0], Norm::Axis, opts(1.0)).unwrap();
-        let mut segs = on.push(&pts).unwrap();
-        segs.extend(on.finish().unwrap());
-        let c = on.committed().unwrap().unwrap();
-        assert_eq!(c.knots(), off.spline.knots());
-        assert_eq!(c.control_points(), off.spline.control_points());
-        assert!(!segs.is_empty());
+        for method in [Method::Sweep, Method::InteriorPoint] {
+            let plan_opts = PlanOptions {
+                method,
+                ..Default::default()
+            };
+            let off = plan(&pts, 3, &[1.0], &[2.0], Norm::Axis, &plan_opts).unwrap();
+            let mut o = opts(1.0);
+            o.plan = plan_opts;
+            let mut on = OnlinePlanner::new(3, &[1.0], &[2.0], Norm::Axis, o).unwrap();
+            let mut segs = on.push(&pts).unwrap();
+            segs.extend(on.finish().unwrap());
+            let c = on.committed().unwrap().unwrap();
+            assert_eq!(c.knots(), off.spline.knots(), "{method:?}");
+            assert_eq!(c.control_points(), off.spline.control_points());
+            assert!(!segs.is_empty());
+        }
     }
 
     #[test]

@@ -61,6 +61,14 @@ pub struct BarrierOptions {
     pub gap: f64,
     /// Cap on Newton steps in all.
     pub max_newton: usize,
+    /// The start is the given intervals times `1 + start_slack` (frozen ones unchanged). Zero
+    /// starts from the given intervals as they are, which must then be strictly inside every
+    /// constraint (the online planner's barrier iterate, next to a frozen junction a stretch
+    /// could break).
+    pub start_slack: f64,
+    /// Stop after the centring at the first weight `tau >= max_tau` (the weight grows to it at
+    /// most): the online planner's start, centred at the weight it keeps tracking.
+    pub max_tau: f64,
 }
 
 impl Default for BarrierOptions {
@@ -68,6 +76,8 @@ impl Default for BarrierOptions {
         BarrierOptions {
             gap: 1e-8,
             max_newton: 500,
+            start_slack: START_SLACK,
+            max_tau: f64::INFINITY,
         }
     }
 }
@@ -83,6 +93,8 @@ pub struct BarrierOutcome {
     pub converged: bool,
     /// Whether the intervals were replaced (shorter and exactly feasible).
     pub improved: bool,
+    /// The weight of the last centring.
+    pub tau: f64,
 }
 
 /// The barrier problem over one state's control points.
@@ -825,7 +837,7 @@ pub fn optimize_intervals(
     let mut h: Vec<f64> = state
         .h
         .iter()
-        .map(|v| v * stretch * (1.0 + START_SLACK))
+        .map(|v| v * stretch * (1.0 + opts.start_slack))
         .collect();
     let best = {
         let bar = Barrier::new(state, limits, eta, frozen);
@@ -924,9 +936,14 @@ pub fn optimize_intervals(
                 out.converged = m / tau <= STALLED_GAP * duration;
                 break;
             }
+            if tau >= opts.max_tau {
+                out.converged = true;
+                break;
+            }
             tau *= TAU_GROWTH;
             first_after_growth = true;
         }
+        out.tau = tau;
         h
     };
     // Accept only an exactly feasible, shorter result.
@@ -937,6 +954,122 @@ pub fn optimize_intervals(
         if rv <= 1.0 && ra <= 1.0 {
             state.h = best;
             out.improved = true;
+        }
+    }
+    out
+}
+
+/// What [`track_intervals`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TrackOutcome {
+    /// Newton steps taken.
+    pub newton_steps: usize,
+    /// Barrier (and derivative) evaluations, line search included.
+    pub evaluations: u64,
+    /// The start was strictly inside every constraint touching a variable (else nothing ran).
+    pub strict: bool,
+    /// The last step's Newton decrement was below [`CENTRED`].
+    pub centred: bool,
+    /// The intervals changed.
+    pub moved: bool,
+}
+
+/// At most `max_steps` Newton steps on `phi_tau` over the intervals `h_lo..=h_N` of `state` (the
+/// others fixed; constraints on fixed intervals only are left out), from the intervals as they
+/// are: the online planner's warm-started barrier (one weight, no path following).
+///
+/// Precondition: every interval `>= eta`; the state is feasible.
+/// Guarantee: `state.h` changes only to intervals strictly inside every barrier term, `>= eta`
+/// and exactly feasible by [`all_ratios`] (each accepted step keeps the barrier finite; the
+/// exact check is repeated on the result). If the start is not strictly inside (some term at or
+/// beyond its bound), nothing runs and `strict` is false.
+pub fn track_intervals(
+    state: &mut KnotState,
+    limits: &Limits,
+    eta: f64,
+    lo: usize,
+    tau: f64,
+    max_steps: usize,
+) -> TrackOutcome {
+    let mut out = TrackOutcome::default();
+    let big_n = state.big_n();
+    let n = big_n + 4;
+    let frozen: Vec<bool> = (0..n).map(|i| i < lo).collect();
+    let bar = Barrier::new(state, limits, eta, &frozen);
+    if !bar.free.iter().any(|&f| f) {
+        out.strict = true;
+        out.centred = true;
+        return out;
+    }
+    let mut h = state.h.clone();
+    let mut value = bar.value(&h);
+    out.evaluations += 1;
+    if !value.is_finite() {
+        return out;
+    }
+    out.strict = true;
+    let bw = if bar.beta.is_some() { 4 } else { 3 };
+    let mut grad = vec![0.0; n];
+    let mut hess = SymBanded::zeros(n, bw);
+    let mut factor = SymBanded::zeros(n, bw);
+    let mut dir = vec![0.0; n];
+    let mut trial = h.clone();
+    let mut scratch = Scratch::default();
+    let mut last_delta = 0.0;
+    for _ in 0..max_steps {
+        if !bar.derivs(&h, tau, &mut grad, &mut hess, &mut scratch) {
+            break;
+        }
+        out.evaluations += 1;
+        for i in 0..n {
+            if !bar.free[i] {
+                hess.add(i, i, 1.0);
+                grad[i] = 0.0;
+            }
+        }
+        if !newton_direction(&hess, &mut factor, &grad, &mut dir, &mut last_delta) {
+            break;
+        }
+        out.newton_steps += 1;
+        let slope: f64 = grad.iter().zip(&dir).map(|(g, p)| g * p).sum();
+        if !(slope < 0.0) {
+            out.centred = true;
+            break;
+        }
+        if -slope < CENTRED {
+            // Centred already: a step would not change the plan measurably.
+            out.centred = true;
+            break;
+        }
+        let dir_sum: f64 = (0..n).filter(|&i| bar.free[i]).map(|i| dir[i]).sum();
+        let mut alpha = 1.0;
+        let mut accepted = false;
+        for _ in 0..60 {
+            for i in 0..n {
+                trial[i] = h[i] + alpha * dir[i];
+            }
+            let v = bar.value(&trial);
+            out.evaluations += 1;
+            if tau * alpha * dir_sum + (v - value) <= ARMIJO * alpha * slope {
+                std::mem::swap(&mut h, &mut trial);
+                value = v;
+                accepted = true;
+                break;
+            }
+            alpha *= 0.5;
+        }
+        if !accepted {
+            break;
+        }
+        out.moved = true;
+    }
+    if out.moved {
+        let floor_ok = (lo.max(3)..=big_n).all(|i| h[i] >= eta);
+        let (rv, ra) = all_ratios(&state.x, &h, state.d, limits);
+        if floor_ok && rv <= 1.0 && ra <= 1.0 {
+            state.h = h;
+        } else {
+            out.moved = false;
         }
     }
     out
@@ -985,6 +1118,60 @@ mod tests {
         let (x, origin) = tripled_control_points(&kept, d);
         let h = initial_intervals(&x, d, limits, 0.005).unwrap();
         KnotState::new(x, h, d, origin)
+    }
+
+    /// Warm-started steps at growing weights approach the offline optimum (the barrier's gap
+    /// shrinks as `m / tau`), keep every iterate exactly feasible and strictly inside, and leave
+    /// the intervals before `lo` alone.
+    #[test]
+    fn tracking_approaches_the_optimum_and_keeps_feasibility() {
+        let pts = paths::circle(60, 1.0);
+        let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, 2).unwrap();
+        let offline = crate::plan::plan(
+            &pts,
+            2,
+            &[1.0],
+            &[2.0],
+            Norm::Axis,
+            &crate::plan::PlanOptions {
+                remove_knots: false,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let mut st = state_for(&pts, 2, &limits);
+        for v in &mut st.h[3..] {
+            *v *= 1.0 + START_SLACK;
+        }
+        let mut last_gap = f64::INFINITY;
+        for tau in [1e2, 1e3, 1e4, 1e5, 1e6] {
+            let out = track_intervals(&mut st, &limits, 0.005, 3, tau, 200);
+            assert!(out.strict && out.moved && out.centred, "{tau}: {out:?}");
+            let (rv, ra) = all_ratios(&st.x, &st.h, 2, &limits);
+            assert!(rv <= 1.0 && ra <= 1.0, "{tau}: ratios {rv} {ra}");
+            let gap = st.duration() - offline.stats.duration;
+            assert!(gap > -1e-9 && gap < last_gap, "{tau}: gap {gap} after {last_gap}");
+            last_gap = gap;
+        }
+        assert!(last_gap < 1e-3 * offline.stats.duration, "gap {last_gap}");
+        // Intervals before `lo` stay as they are.
+        let before = st.h.clone();
+        let n = st.big_n();
+        let mut nudged = st.clone();
+        for v in &mut nudged.h[3..=n] {
+            *v *= 1.01;
+        }
+        let out = track_intervals(&mut nudged, &limits, 0.005, 20, 1e6, 50);
+        assert!(out.strict && out.moved);
+        assert!((0..20).all(|i| nudged.h[i] == before[i] * if i >= 3 { 1.01 } else { 1.0 }));
+        // A start outside the bounds is refused rather than stepped from.
+        let mut outside = state_for(&pts, 2, &limits);
+        for v in &mut outside.h[3..] {
+            *v *= 0.9;
+        }
+        let h0 = outside.h.clone();
+        let out = track_intervals(&mut outside, &limits, 0.005, 3, 1e3, 10);
+        assert!(!out.strict && !out.moved && outside.h == h0, "{out:?}");
     }
 
     /// The analytic gradient and Hessian agree with central finite differences of the barrier.

@@ -610,7 +610,7 @@ pub fn improve_jointly(
 /// uniform stretch takes fewer Newton steps than from a sweep fixpoint (measured). The barrier
 /// keeps every knot (`h_3..h_N`, each `>= eta`), so it cannot go below `(N - 2) eta`: where the
 /// sweep is already there, it is skipped.
-fn interior_point(
+pub(crate) fn interior_point(
     uniform: KnotState,
     limits: &Limits,
     opts: &PlanOptions,

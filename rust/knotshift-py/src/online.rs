@@ -40,7 +40,7 @@ struct PyOnline {
 #[pymethods]
 impl PyOnline {
     #[new]
-    #[pyo3(signature = (dim, vmax, amax, norm, eta, eps, remove_knots, tolerance, max_sweeps, horizon, lead, keep_history))]
+    #[pyo3(signature = (dim, vmax, amax, norm, eta, eps, remove_knots, tolerance, max_sweeps, horizon, lead, keep_history, method="interior-point"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         dim: usize,
@@ -55,8 +55,10 @@ impl PyOnline {
         horizon: Option<f64>,
         lead: Option<f64>,
         keep_history: bool,
+        method: &str,
     ) -> PyResult<Self> {
         let norm = parse_norm(norm)?;
+        let method: core::Method = method.parse().map_err(to_py)?;
         let (v, a) = (vector(&vmax), vector(&amax));
         let plan = core::PlanOptions {
             eta,
@@ -64,8 +66,7 @@ impl PyOnline {
             remove_knots,
             tolerance,
             max_sweeps,
-            // The online planner continues its plan by sweeps (see its docs).
-            method: core::Method::Sweep,
+            method,
             jmax: None,
             exact_velocity: false,
             ..Default::default()
@@ -163,6 +164,8 @@ impl PyOnline {
         d.set_item("knots_removed", s.knots_removed)?;
         d.set_item("constraint_evaluations", s.constraint_evaluations)?;
         d.set_item("segments", s.segments)?;
+        d.set_item("newton_steps", s.newton_steps)?;
+        d.set_item("tracking_skipped", s.tracking_skipped)?;
         Ok(d)
     }
 }
