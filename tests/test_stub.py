@@ -238,8 +238,8 @@ def _mutated(old: str, new: str) -> str:
         ("def advance(self, t: float)", "def advance(self, time: float)", "OnlinePlanner.advance"),
         # A constructor's parameters.
         (
-            "keep_history: bool,\n    ) -> None",
-            "history: bool,\n    ) -> None",
+            "keep_history: bool,\n        method",
+            "history: bool,\n        method",
             "OnlinePlanner.__init__",
         ),
         # A property written as a method.

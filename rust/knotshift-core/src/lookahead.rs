@@ -26,9 +26,7 @@ use crate::bspline::{restrict, BSpline};
 use crate::constraints::{ratios_between, Limits, Norm};
 use crate::contour::{Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
-use crate::optimize::{
-    optimize_intervals, track_intervals, BarrierOptions, START_SLACK,
-};
+use crate::optimize::{optimize_intervals, track_intervals, BarrierOptions, START_SLACK};
 use crate::plan::{
     initial_intervals, interior_point, rounding_margin, sweep_to_fixpoint, tripled_control_points,
     Method, PlanOptions, MAX_ROUNDING_MARGIN, SWEEP_REACH,
@@ -164,6 +162,9 @@ pub struct OnlinePlanner {
     work: Vec<f64>,
     /// Interior-point mode: the barrier weight tracked by every push.
     tau: f64,
+    /// Interior-point mode: global interval where the next block of older free intervals starts
+    /// (0: just before the tail block).
+    track_cursor: usize,
 }
 
 impl OnlinePlanner {
@@ -221,6 +222,7 @@ impl OnlinePlanner {
             cursor: None,
             work: vec![0.0; 13 * dim],
             tau: 0.0,
+            track_cursor: 0,
         })
     }
 
@@ -592,7 +594,10 @@ impl OnlinePlanner {
                 }
                 s *= 2.0;
             }
-            if best.as_ref().is_none_or(|(added, _)| *added > seed * k as f64) {
+            if best
+                .as_ref()
+                .is_none_or(|(added, _)| *added > seed * k as f64)
+            {
                 for back in [2usize, 4, 8] {
                     let zs = n.saturating_sub(back).max(first_free).max(3);
                     if zs > n {
@@ -637,41 +642,63 @@ impl OnlinePlanner {
     }
 
     /// Interior-point mode: at most `steps` Newton steps of the barrier at the tracked weight on
-    /// the last [`TRACK_WINDOW`] free intervals (a copy of that stretch of the window with four
-    /// intervals of fixed context: every constraint touching a variable is in it). The weight
-    /// puts the barrier's gap at [`ONLINE_GAP`] of the window's mean interval (one weight for all:
-    /// a weight falling towards the stop was tried and measured worse, 1.10-1.39 against
-    /// 1.04-1.11 of the offline duration, as it led the nonconvex problem to slower optima).
+    /// the last [`TRACK_WINDOW`] free intervals, and, where more of the plan is free, one more on
+    /// a block of as many older free intervals that moves one block back per push (cycling
+    /// through the free part). The weight puts the barrier's gap at [`ONLINE_GAP`] of the free
+    /// intervals' mean (one weight for all: a weight falling towards the stop was tried and
+    /// measured worse, 1.10-1.39 against 1.04-1.11 of the offline duration, as it led the
+    /// nonconvex problem to slower optima).
     fn track(&mut self, steps: usize, evals: &mut u64) {
-        let first = self.first_free_local();
-        let per_interval = self.per_interval() as f64;
-        let eta = self.opts.plan.eta;
-        let st = self.state.as_mut().expect("a plan exists");
+        let first = self.first_free_local().max(3);
+        let st = self.state.as_ref().expect("a plan exists");
         let n = st.big_n();
-        let lo = first.max(n.saturating_sub(TRACK_WINDOW)).max(3);
-        if lo > n {
+        if first > n {
             return;
         }
+        let free = &st.h[first..=n];
+        let mean = free.iter().sum::<f64>() / free.len() as f64;
+        self.tau = self.per_interval() as f64 / (ONLINE_GAP * mean.max(self.opts.plan.eta));
+        let tail = first.max(n.saturating_sub(TRACK_WINDOW));
+        self.track_block(tail, n, steps, evals);
+        if tail > first {
+            let mut lo = self.track_cursor.saturating_sub(self.base);
+            if lo < first || lo >= tail {
+                lo = tail.saturating_sub(TRACK_WINDOW).max(first);
+            }
+            self.track_block(lo, (lo + TRACK_WINDOW).min(tail), 1, evals);
+            // The next block lies one block further back, or again just before the tail.
+            self.track_cursor = lo.saturating_sub(TRACK_WINDOW * 3 / 4).max(1) + self.base;
+            if lo == first {
+                self.track_cursor = 0;
+            }
+        }
+    }
+
+    /// Newton steps on the free intervals `lo..=hi` (local) of the window, on a copy of that
+    /// stretch with the context every constraint touching them reads (`x_{lo-4}..x_{hi+2}`,
+    /// `h_{lo-4}..h_{hi+5}`).
+    fn track_block(&mut self, lo: usize, hi: usize, steps: usize, evals: &mut u64) {
+        let eta = self.opts.plan.eta;
+        let tau = self.tau;
+        let st = self.state.as_mut().expect("a plan exists");
+        let n = st.big_n();
         let o = lo.saturating_sub(4);
+        let end = (hi + 2).min(n);
         let d = st.d;
         let mut local = KnotState::new(
-            st.x[o * d..].to_vec(),
-            st.h[o..].to_vec(),
+            st.x[o * d..(end + 1) * d].to_vec(),
+            st.h[o..end + 4].to_vec(),
             d,
-            st.origin[o..].to_vec(),
+            st.origin[o..=end].to_vec(),
         );
-        // The tracked weight: the relative gap ONLINE_GAP on the window's mean free interval.
-        let free = &local.h[lo - o..=n - o];
-        let mean = free.iter().sum::<f64>() / free.len() as f64;
-        self.tau = per_interval / (ONLINE_GAP * mean.max(eta));
-        let out = track_intervals(&mut local, &self.limits, eta, lo - o, self.tau, steps);
+        let out = track_intervals(&mut local, &self.limits, eta, lo - o, hi - o, tau, steps);
         *evals += out.evaluations;
         self.stats.newton_steps += out.newton_steps;
         if !out.strict {
             self.stats.tracking_skipped += 1;
         }
         if out.moved {
-            st.h[o..].copy_from_slice(&local.h);
+            st.h[o..end + 4].copy_from_slice(&local.h);
         }
     }
 

@@ -974,7 +974,7 @@ pub struct TrackOutcome {
     pub moved: bool,
 }
 
-/// At most `max_steps` Newton steps on `phi_tau` over the intervals `h_lo..=h_N` of `state` (the
+/// At most `max_steps` Newton steps on `phi_tau` over the intervals `h_lo..=h_hi` of `state` (the
 /// others fixed; constraints on fixed intervals only are left out), from the intervals as they
 /// are: the online planner's warm-started barrier (one weight, no path following).
 ///
@@ -988,13 +988,14 @@ pub fn track_intervals(
     limits: &Limits,
     eta: f64,
     lo: usize,
+    hi: usize,
     tau: f64,
     max_steps: usize,
 ) -> TrackOutcome {
     let mut out = TrackOutcome::default();
     let big_n = state.big_n();
     let n = big_n + 4;
-    let frozen: Vec<bool> = (0..n).map(|i| i < lo).collect();
+    let frozen: Vec<bool> = (0..n).map(|i| i < lo || i > hi).collect();
     let bar = Barrier::new(state, limits, eta, &frozen);
     if !bar.free.iter().any(|&f| f) {
         out.strict = true;
@@ -1064,7 +1065,7 @@ pub fn track_intervals(
         out.moved = true;
     }
     if out.moved {
-        let floor_ok = (lo.max(3)..=big_n).all(|i| h[i] >= eta);
+        let floor_ok = (lo.max(3)..=hi.min(big_n)).all(|i| h[i] >= eta);
         let (rv, ra) = all_ratios(&state.x, &h, state.d, limits);
         if floor_ok && rv <= 1.0 && ra <= 1.0 {
             state.h = h;
@@ -1145,12 +1146,15 @@ mod tests {
         }
         let mut last_gap = f64::INFINITY;
         for tau in [1e2, 1e3, 1e4, 1e5, 1e6] {
-            let out = track_intervals(&mut st, &limits, 0.005, 3, tau, 200);
+            let out = track_intervals(&mut st, &limits, 0.005, 3, usize::MAX, tau, 200);
             assert!(out.strict && out.moved && out.centred, "{tau}: {out:?}");
             let (rv, ra) = all_ratios(&st.x, &st.h, 2, &limits);
             assert!(rv <= 1.0 && ra <= 1.0, "{tau}: ratios {rv} {ra}");
             let gap = st.duration() - offline.stats.duration;
-            assert!(gap > -1e-9 && gap < last_gap, "{tau}: gap {gap} after {last_gap}");
+            assert!(
+                gap > -1e-9 && gap < last_gap,
+                "{tau}: gap {gap} after {last_gap}"
+            );
             last_gap = gap;
         }
         assert!(last_gap < 1e-3 * offline.stats.duration, "gap {last_gap}");
@@ -1161,7 +1165,7 @@ mod tests {
         for v in &mut nudged.h[3..=n] {
             *v *= 1.01;
         }
-        let out = track_intervals(&mut nudged, &limits, 0.005, 20, 1e6, 50);
+        let out = track_intervals(&mut nudged, &limits, 0.005, 20, usize::MAX, 1e6, 50);
         assert!(out.strict && out.moved);
         assert!((0..20).all(|i| nudged.h[i] == before[i] * if i >= 3 { 1.01 } else { 1.0 }));
         // A start outside the bounds is refused rather than stepped from.
@@ -1170,7 +1174,7 @@ mod tests {
             *v *= 0.9;
         }
         let h0 = outside.h.clone();
-        let out = track_intervals(&mut outside, &limits, 0.005, 3, 1e3, 10);
+        let out = track_intervals(&mut outside, &limits, 0.005, 3, usize::MAX, 1e3, 10);
         assert!(!out.strict && !out.moved && outside.h == h0, "{out:?}");
     }
 

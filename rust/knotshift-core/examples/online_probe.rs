@@ -1,0 +1,37 @@
+//! Probe: per-push latency of the online planner on a dense 6-D stream (slowest pushes).
+use knotshift_core::lookahead::{default_horizon, OnlineOptions, OnlinePlanner};
+use knotshift_core::{paths, Limits, Norm, PlanOptions};
+use std::time::Instant;
+fn main() {
+    let dim = 6;
+    let n: usize = std::env::var("N")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(2000);
+    let pts = paths::random_smooth(n, dim, 0);
+    let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, dim).unwrap();
+    let opts = OnlineOptions {
+        plan: PlanOptions::default(),
+        horizon: default_horizon(&limits, 0.005),
+        lead: 0.05,
+        keep_history: false,
+    };
+    let mut on = OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, opts).unwrap();
+    let mut times = Vec::new();
+    for (i, row) in pts.chunks(dim).enumerate() {
+        let t = Instant::now();
+        on.push(row).unwrap();
+        let dt = t.elapsed().as_secs_f64() * 1e6;
+        times.push(dt);
+        if dt > 500.0 {
+            println!("push {i}: {dt:.0} us {:?}", on.stats());
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    let m = times.len();
+    println!(
+        "median {:.1} us p99 {:.1} us",
+        times[m / 2],
+        times[m * 99 / 100]
+    );
+}
