@@ -26,52 +26,78 @@ def rss_mib() -> float:
     return float("nan")
 
 
+METHODS = ("interior-point", "sweep")
+
+
 def push_latency(n: int) -> None:
     pts = ex.random_smooth(n, 6, 0)
-    planner = knotshift.OnlinePlanner(1.0, 2.0, dim=6, keep_history=False)
-    times = np.empty(n)
-    for k, row in enumerate(pts):
-        t0 = time.perf_counter()
-        planner.push(row)
-        times[k] = time.perf_counter() - t0
-    times = times[50:] * 1e6  # skip the start-up
-    print(f"push of one 6-D point, default horizon {planner.horizon:.3g} s, {n} points")
-    med, p99 = np.median(times), np.percentile(times, 99)
-    print(f"  Python-level: median {med:.1f} us, p99 {p99:.1f} us, max {np.max(times):.1f} us")
+    print(f"push of one 6-D point (random_smooth({n}, 6)), default horizon, after 50 points")
+    for method in METHODS:
+        planner = knotshift.OnlinePlanner(1.0, 2.0, dim=6, keep_history=False, method=method)
+        times = np.empty(n)
+        for k, row in enumerate(pts):
+            t0 = time.perf_counter()
+            planner.push(row)
+            times[k] = time.perf_counter() - t0
+        times = times[50:] * 1e6  # skip the start-up
+        med, p99 = np.median(times), np.percentile(times, 99)
+        print(
+            f"  {method:15s} Python-level: median {med:.1f} us, p99 {p99:.1f} us, "
+            f"max {np.max(times):.1f} us"
+        )
     print("  (criterion: cargo bench -p knotshift-core --bench plan -- online)")
 
 
 def horizons(paths: list[str]) -> None:
-    print()
-    print("duration online / offline sweep (points pushed one at a time), by horizon;")
-    print("last column: online at H0 / offline interior-point (the default of plan)")
     factors = [0.25, 0.5, 1.0, 2.0, 4.0]
-    header = (
-        f"{'path':14s} {'points':>6s} {'H0 [s]':>7s} "
-        + " ".join(f"{f'{f:g} H0':>8s}" for f in factors)
-        + f" {'vs IP':>8s}"
-    )
-    print(header)
-    print("-" * len(header))
-    for name in paths:
-        pts = getattr(ex, name)()
-        v, a = ex.DEFAULT_BOUNDS[name]
-        off = knotshift.plan(pts, v, a, method="sweep")
-        off_ip = knotshift.plan(pts, v, a)
-        h0 = knotshift.OnlinePlanner(v, a, dim=pts.shape[1]).horizon
-        cells = []
-        at_h0 = float("nan")
-        for f in factors:
-            on = knotshift.OnlinePlanner(v, a, dim=pts.shape[1], horizon=f * h0)
-            for row in pts:
-                on.push(row)
-            on.finish()
-            cells.append(f"{on.committed.duration / off.duration:8.3f}")
-            if f == 1.0:
-                at_h0 = on.committed.duration / off_ip.duration
-        cells.append(f"{at_h0:8.3f}")
-        print(f"{name:14s} {len(pts):6d} {h0:7.3g} " + " ".join(cells))
+    for method in METHODS:
+        print()
+        print(
+            f"duration online ({method}) / offline plan ({method}), one point per push, "
+            "by horizon; last column: online at H0 / offline interior-point (plan's default)"
+        )
+        header = (
+            f"{'path':14s} {'points':>6s} {'H0 [s]':>7s} "
+            + " ".join(f"{f'{f:g} H0':>8s}" for f in factors)
+            + f" {'vs IP':>8s}"
+        )
+        print(header)
+        print("-" * len(header))
+        for name in paths:
+            pts = getattr(ex, name)()
+            v, a = ex.DEFAULT_BOUNDS[name]
+            off = knotshift.plan(pts, v, a, method=method)
+            off_ip = knotshift.plan(pts, v, a)
+            h0 = knotshift.OnlinePlanner(v, a, dim=pts.shape[1]).horizon
+            cells = []
+            at_h0 = float("nan")
+            for f in factors:
+                on = knotshift.OnlinePlanner(v, a, dim=pts.shape[1], horizon=f * h0, method=method)
+                for row in pts:
+                    on.push(row)
+                on.finish()
+                cells.append(f"{on.committed.duration / off.duration:8.3f}")
+                if f == 1.0:
+                    at_h0 = on.committed.duration / off_ip.duration
+            cells.append(f"{at_h0:8.3f}")
+            print(f"{name:14s} {len(pts):6d} {h0:7.3g} " + " ".join(cells))
     print("H0 = default horizon 4 max_i V_i / A_i (covers the stopping distance).")
+    print("1.000 at long horizons on short paths: nothing was committed before finish, which")
+    print("then plans offline.")
+
+
+def dense(n: int) -> None:
+    print()
+    print(f"a dense 6-D stream (random_smooth({n}, 6)), one point per push, default horizon")
+    pts = ex.random_smooth(n, 6, 0)
+    off = knotshift.plan(pts, 1.0, 2.0)
+    for method in METHODS:
+        on = knotshift.OnlinePlanner(1.0, 2.0, dim=6, method=method)
+        for row in pts:
+            on.push(row)
+        on.finish()
+        print(f"  {method:15s} online / offline interior-point: "
+              f"{on.committed.duration / off.duration:.4f}")  # fmt: skip
 
 
 def memory(n: int) -> None:
@@ -80,6 +106,7 @@ def memory(n: int) -> None:
     pts = ex.cam_like(n)
     v, a = ex.DEFAULT_BOUNDS["cam_like"]
     planner = knotshift.OnlinePlanner(v, a, dim=2, keep_history=False)
+    print(f"  method {planner.method}")
     marks = {n // 10, n // 4, n // 2, n - 1}
     t0 = time.perf_counter()
     base = rss_mib()
@@ -102,6 +129,7 @@ def main() -> None:
     horizons(
         ["triangle", "circle", "figure_eight", "random_smooth"] + ([] if args.quick else ["zigzag"])
     )
+    dense(500 if args.quick else 2000)
     memory(20_000 if args.quick else 100_000)
 
 

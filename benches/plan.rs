@@ -190,20 +190,33 @@ fn bench_online(c: &mut Criterion) {
         lead: 0.05,
         keep_history: false,
     };
-    let mut warm = OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, opts.clone()).unwrap();
-    for row in pts[..500 * dim].chunks(dim) {
-        warm.push(row).unwrap();
-    }
     let mut group = c.benchmark_group("online");
-    // Always the true next point (501st) onto a copy of the warmed planner.
+    // Always the true next point (501st) onto a copy of the warmed planner; the default method
+    // (the warm-started barrier) and the paper's sweeps.
     let next = &pts[500 * dim..501 * dim];
-    group.bench_function("push_one_point_6d", |bch| {
-        bch.iter_batched_ref(
-            || warm.clone(),
-            |planner| black_box(planner.push(next).unwrap()),
-            criterion::BatchSize::SmallInput,
-        )
-    });
+    for (name, method) in [
+        ("push_one_point_6d", Method::InteriorPoint),
+        ("push_one_point_6d_sweep", Method::Sweep),
+    ] {
+        let o = OnlineOptions {
+            plan: PlanOptions {
+                method,
+                ..Default::default()
+            },
+            ..opts.clone()
+        };
+        let mut warm = OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, o).unwrap();
+        for row in pts[..500 * dim].chunks(dim) {
+            warm.push(row).unwrap();
+        }
+        group.bench_function(name, |bch| {
+            bch.iter_batched_ref(
+                || warm.clone(),
+                |planner| black_box(planner.push(next).unwrap()),
+                criterion::BatchSize::SmallInput,
+            )
+        });
+    }
     // Sampler: a finished 6-D stream with its history, sampled at a 1 ms cycle.
     let mut done = OnlinePlanner::new(
         dim,

@@ -20,14 +20,16 @@ for seg in planner.finish():
     print(f"  committed {seg} (finish)")
 
 online = planner.committed
-# The online planner continues its plan by the paper's sweeps: compare with the offline sweep,
-# and with the offline default (the interior-point method, which the online planner lacks).
-offline = knotshift.plan(points, vmax=1.0, amax=2.0, method="sweep")
+# The same stream continued by the paper's sweeps instead of the (default) warm-started barrier.
+by_sweeps = knotshift.OnlinePlanner(vmax=1.0, amax=2.0, dim=2, method="sweep")
+for chunk in np.array_split(points, 12):
+    by_sweeps.push(chunk)
+by_sweeps.finish()
 best = knotshift.plan(points, vmax=1.0, amax=2.0)
-print(f"online  duration {online.duration:.3f} s")
-print(f"offline duration {offline.duration:.3f} s (sweep), {best.duration:.3f} s (interior-point)")
-print(f"online / offline sweep = {online.duration / offline.duration:.3f}")
-print(f"online / offline interior-point = {online.duration / best.duration:.3f}")
+print(f"online  duration {online.duration:.3f} s (interior-point)")
+print(f"offline duration {best.duration:.3f} s (plan, interior-point)")
+print(f"online / offline = {online.duration / best.duration:.3f}")
+print(f"online by sweeps / offline = {by_sweeps.committed.duration / best.duration:.3f}")
 print(
     f"max |v|/V = {np.max(online.max_velocity()):.4f}, max |a|/A = "
     f"{np.max(online.max_acceleration() / 2.0):.4f}"

@@ -86,18 +86,37 @@ class OnlinePlanner:
         Keep the committed motion for :attr:`committed`, :meth:`provisional` and sampling of
         the past. With ``False`` memory stays bounded by the horizon however long the stream
         (use the returned segments).
+    method : {"interior-point", "sweep"}, default "interior-point"
+        How the plan is continued when points arrive (see Notes). ``"interior-point"`` gives
+        motions within a few percent of the offline :func:`knotshift.plan` at 2-5 times the
+        per-push cost of ``"sweep"``, whose motions compare with the offline sweep (1.5-5 times
+        longer than the interior-point optimum on dense paths).
 
     Notes
     -----
     Invariants: committed segments never change; after every call, committed plus provisional
     is one C2 rest-to-rest motion through the points received (as control points) within the
-    bounds; pushing everything at once and finishing gives exactly :func:`knotshift.plan`.
-    When points arrive, the plan is continued through the old end point: its tripled copies give
-    way to the new points, and the intervals next to the old stop and the new ones start over at
-    the running uniform stretch (as the offline sweep sees them), or, where the junction forbids
-    that, are stretched until feasible. Where that cannot work (the stopping tail is already
-    committed) the motion comes to rest at the old end point and starts again from rest
-    (stop-and-go). Then the free part is swept as in the offline planner.
+    bounds; pushing everything at once and finishing gives exactly :func:`knotshift.plan` with
+    the same ``method``.
+
+    ``method="interior-point"``: the plan is always an iterate of the barrier method of problem
+    (8), strictly inside every bound. When points arrive, the last point's two extra copies give
+    way to them and the new intervals start long (doubled until every changed constraint holds
+    strictly: as they grow, the changed constraints tend to their old values; at a turn the
+    last old intervals are stretched with them). Then each push takes at most two Newton steps
+    at one barrier weight (gap :math:`10^{-3}` of the mean free interval) on the last 64 free
+    intervals, and one on a block of older free intervals that moves back through the free part
+    push by push. The first push commits nothing; ``finish`` solves the free part to the offline
+    gap and pushes the bounds to equality by sweeps (with nothing committed, it is the offline
+    plan). Knots are removed only by ``finish``.
+
+    ``method="sweep"``: the plan is continued through the old end point, the intervals next to
+    the old stop and the new ones start over at the running uniform stretch (as the offline
+    sweep sees them), or, where the junction forbids that, are stretched until feasible; then
+    the free part is swept as in the offline planner.
+
+    Both: where the stopping tail is already committed (starvation), the motion comes to rest at
+    the old end point and starts again from rest (stop-and-go).
 
     An instance is not thread-safe: use it from one thread (calls release the GIL, so other
     threads run meanwhile).
@@ -157,6 +176,11 @@ class OnlinePlanner:
         self._method = as_method(method)
         self._received: list[np.ndarray] = []
         self._wall = 0.0
+
+    @property
+    def method(self) -> str:
+        """How the plan is continued: ``"interior-point"`` or ``"sweep"``."""
+        return self._method
 
     @property
     def horizon(self) -> float:

@@ -48,6 +48,8 @@ pub const ONLINE_GAP: f64 = 1e-3;
 pub const TRACK_WINDOW: usize = 64;
 /// Interior-point mode: Newton steps per push (fewer when centred).
 pub const TRACK_STEPS: usize = 2;
+/// Interior-point mode: a push never commits the last this many intervals.
+pub const MIN_FREE: usize = 16;
 /// Interior-point mode: doublings of the appended intervals tried before stop-and-go.
 const STRICT_DOUBLINGS: usize = 64;
 
@@ -363,8 +365,12 @@ impl OnlinePlanner {
                 self.track(crate::optimize::MAX_CENTRING, &mut evals);
             }
         } else if ip {
-            self.extend_ip(old_len, fresh.len() / d)?;
-            self.track(TRACK_STEPS, &mut evals);
+            let k = fresh.len() / d;
+            self.extend_ip(old_len, k)?;
+            // A batch gets the Newton steps its points would get one by one (at most 32 rounds).
+            for _ in 0..k.min(32) {
+                self.track(TRACK_STEPS, &mut evals);
+            }
         } else {
             let ext = self.extend(old_len, fresh.len() / d)?;
             let out = match ext.swept {
@@ -409,7 +415,18 @@ impl OnlinePlanner {
             // and finished is the offline plan (finish replans while nothing is committed).
             return Ok(Vec::new());
         }
-        let until = self.end_time() - self.opts.horizon;
+        let mut until = self.end_time() - self.opts.horizon;
+        if ip {
+            // The barrier's latest moves stay free: the last MIN_FREE intervals are never
+            // committed by a push (appended intervals start long and shrink over a few pushes).
+            let st = self.state.as_ref().expect("a plan exists");
+            let n = st.big_n();
+            if n > MIN_FREE + 3 {
+                until = until.min(self.knot_time(n - MIN_FREE + self.base));
+            } else {
+                until = f64::NEG_INFINITY;
+            }
+        }
         let segs = self.commit_while(|t_end, _| t_end <= until);
         Ok(segs)
     }
