@@ -965,6 +965,10 @@ impl OnlinePlanner {
             tk += st.h[i];
             knots.push(tk);
         }
+        // The span's ends as the segment states them (the sums differ by rounding from where
+        // they start), so that its spline's domain is exactly [t_start, t_end].
+        knots[3] = start;
+        knots[lb - la + 4] = t0;
         let seg = Segment {
             first_piece: a,
             t_start: start,
@@ -1341,7 +1345,7 @@ mod tests {
             for s in &segs {
                 let b = s.to_bspline().unwrap();
                 for k in 0..=20 {
-                    let t = s.t_start + (s.t_end - s.t_start) * k as f64 / 20.0;
+                    let t = (s.t_start + (s.t_end - s.t_start) * k as f64 / 20.0).min(s.t_end);
                     let a = b.evaluate(&[t], 0, OutOfDomain::Error).unwrap();
                     let f = c.evaluate(&[t], 0, OutOfDomain::Error).unwrap();
                     assert!(
