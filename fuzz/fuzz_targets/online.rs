@@ -3,7 +3,7 @@
 
 use knotshift_core::lookahead::{OnlineOptions, OnlinePlanner};
 use knotshift_core::verify::verify;
-use knotshift_core::{Limits, Norm, PlanOptions};
+use knotshift_core::{Limits, Method, Norm, PlanOptions};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -12,8 +12,16 @@ fuzz_target!(|data: &[u8]| {
     }
     let dim = 1 + (data[0] % 3) as usize;
     let horizon = [0.05, 0.5, 2.0, 20.0][(data[1] % 4) as usize];
+    let method = if (data[1] / 4) % 2 == 0 {
+        Method::InteriorPoint
+    } else {
+        Method::Sweep
+    };
     let opts = OnlineOptions {
-        plan: PlanOptions::default(),
+        plan: PlanOptions {
+            method,
+            ..Default::default()
+        },
         horizon,
         lead: 0.05,
         keep_history: true,
