@@ -212,3 +212,31 @@ def test_random_streams_chunkings_and_clocks(seed, m, d, horizon, method, data):
     for segs_then in history:
         for s in segs_then:
             segment_matches(s, final)
+
+
+def _online_over_offline(points, v, a, method="interior-point"):
+    off = knotshift.plan(points, v, a, method=method)
+    on = knotshift.OnlinePlanner(v, a, dim=points.shape[1], method=method)
+    for row in points:
+        on.push(row)
+    on.finish()
+    check_trajectory(on.committed, points, v, a, label="online, one point per push")
+    return on.committed.duration / off.duration
+
+
+@pytest.mark.parametrize("name", ["triangle", "circle", "figure_eight", "random_smooth", "zigzag"])
+def test_interior_point_stream_is_within_two_percent_of_offline(name):
+    # Issue 3's quality target at the default horizon, one point per push.
+    points = getattr(ex, name)()
+    v, a = ex.DEFAULT_BOUNDS[name]
+    ratio = _online_over_offline(points, v, a)
+    assert ratio <= 1.02, f"{name}: online / offline = {ratio:.4f}"
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_interior_point_random_streams_are_within_two_percent(seed):
+    rng = np.random.default_rng(1000 + seed)
+    m, d = int(rng.integers(40, 300)), int(rng.integers(2, 7))
+    points = ex.random_smooth(m, d, 5000 + seed)
+    ratio = _online_over_offline(points, 1.0, 2.0)
+    assert ratio <= 1.02, f"random_smooth({m}, {d}, {5000 + seed}): online / offline = {ratio:.4f}"

@@ -39,17 +39,24 @@ const DRAIN_CHUNK: usize = 64;
 const CONTEXT: usize = 8;
 /// Stretch attempts of the continuation before falling back to stop-and-go.
 const STRETCH_STEPS: usize = 48;
-/// Interior-point mode: the barrier's relative gap per interval at the floor, `m_i / (tau eta)`
-/// (`m_i` barrier terms per interval): the committed motion is at most this fraction of each
-/// interval longer than the centre of the barrier problem it tracks.
-pub const ONLINE_GAP: f64 = 1e-3;
+/// Interior-point mode: the tracked weight is `tau = m_i / (ONLINE_GAP mean h)` (`m_i` barrier
+/// terms per interval, `mean h` over the free intervals): the barrier's gap is this fraction of
+/// a mean interval per interval. The shrinks before each commit
+/// ([`OnlinePlanner::polish_before_commit`]) take up most of the slack this leaves; a looser
+/// weight keeps the warm-started Newton steps in their fast phase (measured over 120 streams:
+/// 3e-2 with 3 steps per block gave a median of 1.005 of the offline duration, 1e-3 with 2
+/// steps 1.017).
+pub const ONLINE_GAP: f64 = 3e-2;
 /// Interior-point mode: the Newton steps of one push run on at most this many of the last free
 /// intervals (the others keep their values; constraints are local).
 pub const TRACK_WINDOW: usize = 64;
-/// Interior-point mode: Newton steps per push (fewer when centred).
-pub const TRACK_STEPS: usize = 2;
+/// Interior-point mode: Newton steps per push on each of the two blocks (fewer when centred).
+pub const TRACK_STEPS: usize = 3;
 /// Interior-point mode: a push never commits the last this many intervals.
 pub const MIN_FREE: usize = 16;
+/// Interior-point mode: bounds of the shrinks before a commit, relative (see
+/// [`OnlinePlanner::polish_before_commit`]).
+pub const POLISH_SLACK: f64 = 1e-6;
 /// Interior-point mode: doublings of the appended intervals tried before stop-and-go.
 const STRICT_DOUBLINGS: usize = 64;
 
@@ -415,20 +422,78 @@ impl OnlinePlanner {
             // and finished is the offline plan (finish replans while nothing is committed).
             return Ok(Vec::new());
         }
-        let mut until = self.end_time() - self.opts.horizon;
+        let mut until = self.commit_line(ip);
+        if ip && self.next_piece == 3 && until >= self.knot_time(4) {
+            // The first commit is made from a plan solved as offline from the uniform stretch:
+            // the continued iterate still carries the optimum of the first few points, which
+            // the nonconvex problem does not leave.
+            self.cold_ip(&mut evals)?;
+            self.stats.constraint_evaluations += evals;
+            until = self.commit_line(ip);
+        }
         if ip {
-            // The barrier's latest moves stay free: the last MIN_FREE intervals are never
-            // committed by a push (appended intervals start long and shrink over a few pushes).
-            let st = self.state.as_ref().expect("a plan exists");
-            let n = st.big_n();
-            if n > MIN_FREE + 3 {
-                until = until.min(self.knot_time(n - MIN_FREE + self.base));
-            } else {
-                until = f64::NEG_INFINITY;
-            }
+            self.polish_before_commit(until, &mut evals);
+            self.stats.constraint_evaluations += evals;
+            until = self.commit_line(ip);
         }
         let segs = self.commit_while(|t_end, _| t_end <= until);
         Ok(segs)
+    }
+
+    /// Interior-point mode: before intervals are frozen by a commit, each is shrunk as far as its
+    /// constraints allow against the bounds times `1 - POLISH_SLACK` (one-sided, as the sweep),
+    /// so that what the barrier's gap (or a trap of the nonconvex problem) left is not frozen
+    /// in, while every constraint stays strictly inside for the barrier.
+    fn polish_before_commit(&mut self, until: f64, evals: &mut u64) {
+        let first = self.first_free_local().max(3);
+        let eta = self.opts.plan.eta * (1.0 + 1e-9);
+        let limits = self.limits.scaled(1.0 - POLISH_SLACK);
+        let eps = self.opts.plan.eps;
+        let mut t = self.knot_time(self.next_piece);
+        let mut last = self.next_piece - self.base;
+        let st = self.state.as_mut().expect("a plan exists");
+        let n = st.big_n();
+        // The pieces ending by `until` (`next_piece..last`) freeze the intervals up to `last + 1`.
+        while last <= n && t + st.h[last] <= until {
+            t += st.h[last];
+            last += 1;
+        }
+        let hi = (last + 1).min(n.saturating_sub(MIN_FREE));
+        for i in first..=hi {
+            crate::shift::relax_interval(st, i, &limits, eta, eps, None, evals, Bracket::Illinois);
+        }
+    }
+
+    /// Pieces ending by this time are committed by a push: `horizon` before the plan's end, and
+    /// in interior-point mode never the last [`MIN_FREE`] intervals (appended intervals start
+    /// long and shrink over a few pushes).
+    fn commit_line(&self, ip: bool) -> f64 {
+        let until = self.end_time() - self.opts.horizon;
+        if !ip {
+            return until;
+        }
+        let n = self.state.as_ref().expect("a plan exists").big_n();
+        if n > MIN_FREE + 3 {
+            until.min(self.knot_time(n - MIN_FREE + self.base))
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+
+    /// Interior-point mode, before the first commit: the whole window planned again from the
+    /// uniform stretch (the barrier from it, centred at the tracked weight); kept if shorter.
+    fn cold_ip(&mut self, evals: &mut u64) -> Result<()> {
+        let d = self.dim;
+        let (x, origin) = tripled_control_points(&self.points, d);
+        let h = initial_intervals(&x, d, &self.limits, self.opts.plan.eta)?;
+        let mut st = KnotState::new(x, h, d, origin);
+        self.first_plan_ip(&mut st, evals);
+        let old = self.state.replace(st).expect("a plan exists");
+        self.track(crate::optimize::MAX_CENTRING, evals);
+        if self.state.as_ref().expect("a plan exists").duration() >= old.duration() {
+            self.state = Some(old);
+        }
+        Ok(())
     }
 
     fn record(&mut self, out: crate::plan::SweepOutcome) {
@@ -615,16 +680,23 @@ impl OnlinePlanner {
                 .as_ref()
                 .is_none_or(|(added, _)| *added > seed * k as f64)
             {
-                for back in [2usize, 4, 8] {
+                // Each zone scaled by a factor ramping from 1 at its start to `f` at the stop
+                // (a gradual slow-down: a step in the factor makes its own steep acceleration),
+                // or raised to at least `f * seed` (short intervals next to the stop make the
+                // turn's acceleration steep).
+                let zones = [2usize, 4, 8, 16];
+                for (back, raise) in zones.iter().flat_map(|&b| [(b, false), (b, true)]) {
                     let zs = n.saturating_sub(back).max(first_free).max(3);
                     if zs > n {
                         continue;
                     }
+                    let width = (n + 1 - zs) as f64;
                     let mut f = 1.25f64;
                     for _ in 0..48 {
                         let mut h = base_h.clone();
-                        for v in &mut h[zs..=n_new] {
-                            *v *= f;
+                        for (j, v) in h[zs..=n_new].iter_mut().enumerate() {
+                            let ramp = 1.0 + (f - 1.0) * ((j + 1) as f64 / width).min(1.0);
+                            *v = if raise { v.max(f * seed) } else { *v * ramp };
                         }
                         let added: f64 = (zs..=n_new).map(|i| h[i] - base_h[i]).sum::<f64>();
                         if best.as_ref().is_some_and(|(b, _)| added >= *b) {
@@ -682,7 +754,7 @@ impl OnlinePlanner {
             if lo < first || lo >= tail {
                 lo = tail.saturating_sub(TRACK_WINDOW).max(first);
             }
-            self.track_block(lo, (lo + TRACK_WINDOW).min(tail), 1, evals);
+            self.track_block(lo, (lo + TRACK_WINDOW).min(tail), TRACK_STEPS, evals);
             // The next block lies one block further back, or again just before the tail.
             self.track_cursor = lo.saturating_sub(TRACK_WINDOW * 3 / 4).max(1) + self.base;
             if lo == first {
