@@ -18,7 +18,9 @@
 //!    constraint keeps its value and every new one depends only on new intervals, so a uniform
 //!    stretch of the new intervals always makes it feasible.
 //!
-//! Then the free part is swept to its fixpoint, and every piece ending more than `horizon`
+//! Then the free part is swept to its fixpoint (or, with [`Method::InteriorPoint`], the default,
+//! the plan is kept a strictly feasible barrier iterate and tracked by a few Newton steps per
+//! push: see [`OnlineOptions::plan`]), and every piece ending more than `horizon`
 //! seconds before the plan's end is committed. `advance(t)` commits whatever starts before
 //! `t + lead`, the stopping tail included when input starves.
 
@@ -42,20 +44,20 @@ const STRETCH_STEPS: usize = 48;
 /// Interior-point mode: the tracked weight is `tau = m_i / (ONLINE_GAP mean h)` (`m_i` barrier
 /// terms per interval, `mean h` over the free intervals): the barrier's gap is this fraction of
 /// a mean interval per interval. The shrinks before each commit
-/// ([`OnlinePlanner::polish_before_commit`]) take up most of the slack this leaves; a looser
+/// (`OnlinePlanner::polish_before_commit`) take up most of the slack this leaves; a looser
 /// weight keeps the warm-started Newton steps in their fast phase (measured over 120 streams:
 /// 3e-2 with 3 steps per block gave a median of 1.005 of the offline duration, 1e-3 with 2
 /// steps 1.017).
 pub const ONLINE_GAP: f64 = 3e-2;
 /// Interior-point mode: the Newton steps of one push run on at most this many of the last free
 /// intervals (the others keep their values; constraints are local).
-pub const TRACK_WINDOW: usize = 64;
+pub const TRACK_WINDOW: usize = 32;
 /// Interior-point mode: Newton steps per push on each of the two blocks (fewer when centred).
 pub const TRACK_STEPS: usize = 3;
 /// Interior-point mode: a push never commits the last this many intervals.
 pub const MIN_FREE: usize = 16;
 /// Interior-point mode: bounds of the shrinks before a commit, relative (see
-/// [`OnlinePlanner::polish_before_commit`]).
+/// `OnlinePlanner::polish_before_commit`).
 pub const POLISH_SLACK: f64 = 1e-6;
 /// Interior-point mode: doublings of the appended intervals tried before stop-and-go.
 const STRICT_DOUBLINGS: usize = 64;
@@ -70,7 +72,10 @@ pub struct OnlineOptions {
     /// barrier iterate strictly inside every bound, appended points start from long intervals
     /// (where the changed constraints tend to their old, strictly feasible values), and each
     /// push takes at most [`TRACK_STEPS`] Newton steps at one weight on the last
-    /// [`TRACK_WINDOW`] free intervals. Knots are removed only by `finish` (offline at the end).
+    /// [`TRACK_WINDOW`] free intervals and as many on a block of older ones. Before intervals
+    /// are committed they are shrunk one-sidedly against bounds `1 - POLISH_SLACK` inside; the
+    /// first commit is made from a cold solve of the window; the last [`MIN_FREE`] intervals
+    /// are never committed by a push. Knots are removed only by `finish`.
     pub plan: PlanOptions,
     /// Seconds of plan before its end that stay free (re-plannable); earlier pieces are
     /// committed when points arrive.
@@ -174,6 +179,8 @@ pub struct OnlinePlanner {
     /// Interior-point mode: global interval where the next block of older free intervals starts
     /// (0: just before the tail block).
     track_cursor: usize,
+    /// Interior-point mode: the Hessian shift that worked last (see [`track_intervals`]).
+    last_delta: f64,
 }
 
 impl OnlinePlanner {
@@ -232,6 +239,7 @@ impl OnlinePlanner {
             work: vec![0.0; 13 * dim],
             tau: 0.0,
             track_cursor: 0,
+            last_delta: 0.0,
         })
     }
 
@@ -731,9 +739,9 @@ impl OnlinePlanner {
     }
 
     /// Interior-point mode: at most `steps` Newton steps of the barrier at the tracked weight on
-    /// the last [`TRACK_WINDOW`] free intervals, and, where more of the plan is free, one more on
-    /// a block of as many older free intervals that moves one block back per push (cycling
-    /// through the free part). The weight puts the barrier's gap at [`ONLINE_GAP`] of the free
+    /// the last [`TRACK_WINDOW`] free intervals, and, where more of the plan is free, as many on
+    /// a block of as many older free intervals that moves back by 3/4 of a block per push
+    /// (cycling through the free part). The weight puts the barrier's gap at [`ONLINE_GAP`] of the free
     /// intervals' mean (one weight for all: a weight falling towards the stop was tried and
     /// measured worse, 1.10-1.39 against 1.04-1.11 of the offline duration, as it led the
     /// nonconvex problem to slower optima).
@@ -747,16 +755,17 @@ impl OnlinePlanner {
         let free = &st.h[first..=n];
         let mean = free.iter().sum::<f64>() / free.len() as f64;
         self.tau = self.per_interval() as f64 / (ONLINE_GAP * mean.max(self.opts.plan.eta));
-        let tail = first.max(n.saturating_sub(TRACK_WINDOW));
+        let win = TRACK_WINDOW;
+        let tail = first.max(n.saturating_sub(win));
         self.track_block(tail, n, steps, evals);
         if tail > first {
             let mut lo = self.track_cursor.saturating_sub(self.base);
             if lo < first || lo >= tail {
-                lo = tail.saturating_sub(TRACK_WINDOW).max(first);
+                lo = tail.saturating_sub(win).max(first);
             }
-            self.track_block(lo, (lo + TRACK_WINDOW).min(tail), TRACK_STEPS, evals);
+            self.track_block(lo, (lo + win).min(tail), steps, evals);
             // The next block lies one block further back, or again just before the tail.
-            self.track_cursor = lo.saturating_sub(TRACK_WINDOW * 3 / 4).max(1) + self.base;
+            self.track_cursor = lo.saturating_sub(win * 3 / 4).max(1) + self.base;
             if lo == first {
                 self.track_cursor = 0;
             }
@@ -780,7 +789,16 @@ impl OnlinePlanner {
             d,
             st.origin[o..=end].to_vec(),
         );
-        let out = track_intervals(&mut local, &self.limits, eta, lo - o, hi - o, tau, steps);
+        let out = track_intervals(
+            &mut local,
+            &self.limits,
+            eta,
+            lo - o,
+            hi - o,
+            tau,
+            steps,
+            &mut self.last_delta,
+        );
         *evals += out.evaluations;
         self.stats.newton_steps += out.newton_steps;
         if !out.strict {

@@ -977,12 +977,15 @@ pub struct TrackOutcome {
 /// At most `max_steps` Newton steps on `phi_tau` over the intervals `h_lo..=h_hi` of `state` (the
 /// others fixed; constraints on fixed intervals only are left out), from the intervals as they
 /// are: the online planner's warm-started barrier (one weight, no path following).
+/// `last_delta` is the inertia correction that worked last (kept by the caller across calls, so
+/// that an indefinite Hessian does not retry every shift from zero).
 ///
 /// Precondition: every interval `>= eta`; the state is feasible.
 /// Guarantee: `state.h` changes only to intervals strictly inside every barrier term, `>= eta`
 /// and exactly feasible by [`all_ratios`] (each accepted step keeps the barrier finite; the
 /// exact check is repeated on the result). If the start is not strictly inside (some term at or
 /// beyond its bound), nothing runs and `strict` is false.
+#[allow(clippy::too_many_arguments)]
 pub fn track_intervals(
     state: &mut KnotState,
     limits: &Limits,
@@ -991,6 +994,7 @@ pub fn track_intervals(
     hi: usize,
     tau: f64,
     max_steps: usize,
+    last_delta: &mut f64,
 ) -> TrackOutcome {
     let mut out = TrackOutcome::default();
     let big_n = state.big_n();
@@ -1016,7 +1020,6 @@ pub fn track_intervals(
     let mut dir = vec![0.0; n];
     let mut trial = h.clone();
     let mut scratch = Scratch::default();
-    let mut last_delta = 0.0;
     for _ in 0..max_steps {
         if !bar.derivs(&h, tau, &mut grad, &mut hess, &mut scratch) {
             break;
@@ -1028,7 +1031,7 @@ pub fn track_intervals(
                 grad[i] = 0.0;
             }
         }
-        if !newton_direction(&hess, &mut factor, &grad, &mut dir, &mut last_delta) {
+        if !newton_direction_warm(&hess, &mut factor, &grad, &mut dir, last_delta) {
             break;
         }
         out.newton_steps += 1;
@@ -1108,6 +1111,38 @@ fn newton_direction(
     dir.iter().all(|v| v.is_finite())
 }
 
+/// [`newton_direction`] for warm-started tracking: after a shift was needed, the next try starts
+/// at a quarter of it rather than at zero (consecutive Hessians of a slowly moving problem
+/// mostly need a similar shift), and the shift decays fourfold per solve once unneeded.
+fn newton_direction_warm(
+    hess: &SymBanded,
+    factor: &mut SymBanded,
+    grad: &[f64],
+    dir: &mut [f64],
+    last_delta: &mut f64,
+) -> bool {
+    let mut delta = if *last_delta > 1e-10 {
+        0.25 * *last_delta
+    } else {
+        0.0
+    };
+    loop {
+        if hess.cholesky_scaled_into(0.0, delta, factor) {
+            break;
+        }
+        delta = if delta == 0.0 { 1e-10 } else { delta * 4.0 };
+        if delta > 1e6 {
+            return false;
+        }
+    }
+    *last_delta = delta;
+    for (p, g) in dir.iter_mut().zip(grad) {
+        *p = -g;
+    }
+    factor.solve_factored(dir);
+    dir.iter().all(|v| v.is_finite())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1146,7 +1181,7 @@ mod tests {
         }
         let mut last_gap = f64::INFINITY;
         for tau in [1e2, 1e3, 1e4, 1e5, 1e6] {
-            let out = track_intervals(&mut st, &limits, 0.005, 3, usize::MAX, tau, 200);
+            let out = track_intervals(&mut st, &limits, 0.005, 3, usize::MAX, tau, 200, &mut 0.0);
             assert!(out.strict && out.moved && out.centred, "{tau}: {out:?}");
             let (rv, ra) = all_ratios(&st.x, &st.h, 2, &limits);
             assert!(rv <= 1.0 && ra <= 1.0, "{tau}: ratios {rv} {ra}");
@@ -1165,7 +1200,16 @@ mod tests {
         for v in &mut nudged.h[3..=n] {
             *v *= 1.01;
         }
-        let out = track_intervals(&mut nudged, &limits, 0.005, 20, usize::MAX, 1e6, 50);
+        let out = track_intervals(
+            &mut nudged,
+            &limits,
+            0.005,
+            20,
+            usize::MAX,
+            1e6,
+            50,
+            &mut 0.0,
+        );
         assert!(out.strict && out.moved);
         assert!((0..20).all(|i| nudged.h[i] == before[i] * if i >= 3 { 1.01 } else { 1.0 }));
         // A start outside the bounds is refused rather than stepped from.
@@ -1174,7 +1218,16 @@ mod tests {
             *v *= 0.9;
         }
         let h0 = outside.h.clone();
-        let out = track_intervals(&mut outside, &limits, 0.005, 3, usize::MAX, 1e3, 10);
+        let out = track_intervals(
+            &mut outside,
+            &limits,
+            0.005,
+            3,
+            usize::MAX,
+            1e3,
+            10,
+            &mut 0.0,
+        );
         assert!(!out.strict && !out.moved && outside.h == h0, "{out:?}");
     }
 
