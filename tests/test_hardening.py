@@ -116,3 +116,35 @@ def test_online_planner_refuses_concurrent_use_cleanly():
     prov = planner.provisional()
     if prov is not None:
         assert prov.verify().ok
+
+
+@SETTINGS
+@given(
+    nasty_paths(),
+    st.sampled_from(["interior-point", "sweep"]),
+    st.integers(1, 7),
+)
+def test_nasty_streams_stay_within_bounds_or_raise_typed_errors(problem, method, chunk):
+    # The online planner on the same nasty inputs, pushed in chunks: every provisional plan and
+    # the final motion within the bounds by dense evaluation, or a typed error.
+    pts, vmax, amax, eta, kind = problem
+    d = pts.shape[1]
+    label = (
+        f"online {method} chunk={chunk} {kind} d={d} m={len(pts)} eta={eta} vmax={vmax} amax={amax}"
+    )
+    on = knotshift.OnlinePlanner(vmax, amax, dim=d, eta=eta, method=method, max_sweeps=200)
+    try:
+        for i in range(0, len(pts), chunk):
+            on.push(pts[i : i + chunk])
+            prov = on.provisional()
+            if prov is not None:
+                assert np.all(np.isfinite(prov.knots)), label
+                check_trajectory(prov, pts[: i + chunk], vmax, amax, label=f"{label} after {i}")
+        on.finish()
+    except knotshift.KnotshiftError as e:
+        assert "identical" in str(e) or "double precision" in str(e) or "at least 2" in str(e), (
+            str(e),
+            label,
+        )
+        return
+    check_trajectory(on.committed, pts, vmax, amax, label=label)

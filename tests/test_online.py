@@ -240,3 +240,26 @@ def test_interior_point_random_streams_are_within_two_percent(seed):
     points = ex.random_smooth(m, d, 5000 + seed)
     ratio = _online_over_offline(points, 1.0, 2.0)
     assert ratio <= 1.02, f"random_smooth({m}, {d}, {5000 + seed}): online / offline = {ratio:.4f}"
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_tiny_segment_after_a_stop_keeps_every_interval_at_least_eta(method):
+    # Found by the nasty-stream property test: a point 2e-18 from the last one, pushed where the
+    # plan had to stop (stop-and-go), got intervals far below eta, whose absolute knots then
+    # rounded the acceleration 2e-9 over its bound.
+    pts = np.array(
+        [1.2573022109339328e-07, 1.2573022109317448e-07, 6.340480082453734e-07,
+         7.389481253984131e-07, 2.0327875223730219e-07, 5.648738071467869e-07,
+         1.8688738522769241e-06, 2.815954815406166e-06, 2.8159548154038406e-06,
+         8.467981085531211e-07, 2.235236460157689e-07]
+    ).reshape(-1, 1)  # fmt: skip
+    v, a, eta = 7.634834309038385e-07, 8.768610301148978e-06, 1e-4
+    on = knotshift.OnlinePlanner(v, a, dim=1, eta=eta, method=method)
+    for i in range(len(pts)):
+        on.push(pts[i])
+        prov = on.provisional()
+        if prov is None:
+            continue
+        h = np.diff(prov.knots)[3:-3]
+        assert np.min(h) >= eta * (1 - 1e-9), (method, i, np.min(h))
+        check_trajectory(prov, pts[: i + 1], v, a, label=f"{method} after {i}")

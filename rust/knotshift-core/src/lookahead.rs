@@ -563,8 +563,15 @@ impl OnlinePlanner {
                     &mut evals,
                 );
                 let mut stop = st.clone();
-                let s_start =
-                    Self::stop_and_go(&mut stop, &self.points, old_len, k, d, &self.limits)?;
+                let s_start = Self::stop_and_go(
+                    &mut stop,
+                    &self.points,
+                    old_len,
+                    k,
+                    d,
+                    &self.limits,
+                    self.opts.plan.eta,
+                )?;
                 let out_s = sweep_to_fixpoint(
                     &mut stop,
                     first,
@@ -592,7 +599,15 @@ impl OnlinePlanner {
             }
         }
         self.stats.stop_and_go += 1;
-        let start = Self::stop_and_go(st, &self.points, old_len, k, d, &self.limits)?;
+        let start = Self::stop_and_go(
+            st,
+            &self.points,
+            old_len,
+            k,
+            d,
+            &self.limits,
+            self.opts.plan.eta,
+        )?;
         Ok(Extended { start, swept: None })
     }
 
@@ -730,7 +745,7 @@ impl OnlinePlanner {
             }
         }
         self.stats.stop_and_go += 1;
-        Self::stop_and_go(st, &self.points, old_len, k, d, &self.limits)?;
+        Self::stop_and_go(st, &self.points, old_len, k, d, &self.limits, eta)?;
         let n_new = st.big_n();
         for v in &mut st.h[n + 1..=n_new] {
             *v *= 1.0 + START_SLACK;
@@ -985,6 +1000,7 @@ impl OnlinePlanner {
         k: usize,
         d: usize,
         limits: &Limits,
+        eta: f64,
     ) -> Result<usize> {
         let n = st.big_n();
         for r in old_len..old_len + k {
@@ -1005,7 +1021,9 @@ impl OnlinePlanner {
         // Uniform stretch of the new intervals, as the offline start (velocity ~ 1/lambda,
         // acceleration ~ 1/lambda^2), then grow until feasible.
         let (rv, ra) = ratios_between(&st.x, &st.h, d, limits, n + 1, n_new);
-        let mut lambda = rv.max(ra.sqrt()).max(f64::MIN_POSITIVE);
+        // At least eta, like every interval (a tiny appended segment would otherwise get
+        // intervals whose absolute knots round by more than the bounds' margin).
+        let mut lambda = rv.max(ra.sqrt()).max(eta);
         for _ in 0..64 {
             for i in n + 1..=n_new {
                 st.h[i] = lambda;
