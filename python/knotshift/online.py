@@ -88,9 +88,9 @@ class OnlinePlanner:
         (use the returned segments).
     method : {"interior-point", "sweep"}, default "interior-point"
         How the plan is continued when points arrive (see Notes). ``"interior-point"`` gives
-        motions within a few percent of the offline :func:`knotshift.plan` at 2-5 times the
-        per-push cost of ``"sweep"``, whose motions compare with the offline sweep (1.5-5 times
-        longer than the interior-point optimum on dense paths).
+        motions within about 1% of the offline :func:`knotshift.plan` (median 1.005 over 120
+        measured streams) at about twice the per-push cost of ``"sweep"``, whose motions compare
+        with the offline sweep (1.5-5 times longer than the interior-point optimum).
 
     Notes
     -----
@@ -103,12 +103,15 @@ class OnlinePlanner:
     (8), strictly inside every bound. When points arrive, the last point's two extra copies give
     way to them and the new intervals start long (doubled until every changed constraint holds
     strictly: as they grow, the changed constraints tend to their old values; at a turn the
-    last old intervals are stretched with them). Then each push takes at most two Newton steps
-    at one barrier weight (gap :math:`10^{-3}` of the mean free interval) on the last 64 free
-    intervals, and one on a block of older free intervals that moves back through the free part
-    push by push. The first push commits nothing; ``finish`` solves the free part to the offline
-    gap and pushes the bounds to equality by sweeps (with nothing committed, it is the offline
-    plan). Knots are removed only by ``finish``.
+    last old intervals are stretched with them). Then each push takes at most three Newton steps
+    at one barrier weight (gap :math:`3 \cdot 10^{-2}` of the mean free interval) on the last 32
+    free intervals, and three on a block of older free intervals that moves back through the
+    free part push by push. Intervals about to be committed are first shrunk one-sidedly
+    against the bounds times :math:`1 - 10^{-6}`; the first commit comes from a solve of the
+    whole window from the uniform stretch; a push never commits the last 16 intervals. The
+    first push commits nothing; ``finish`` solves the free part to the offline gap and pushes
+    the bounds to equality by sweeps (with nothing committed, it is the offline plan). Knots
+    are removed only by ``finish``.
 
     ``method="sweep"``: the plan is continued through the old end point, the intervals next to
     the old stop and the new ones start over at the running uniform stretch (as the offline
