@@ -263,3 +263,21 @@ def test_a_tiny_segment_after_a_stop_keeps_every_interval_at_least_eta(method):
         h = np.diff(prov.knots)[3:-3]
         assert np.min(h) >= eta * (1 - 1e-9), (method, i, np.min(h))
         check_trajectory(prov, pts[: i + 1], v, a, label=f"{method} after {i}")
+
+
+def test_a_dense_stream_at_the_floor_continues_by_sweeps_as_offline():
+    # 100,000 CAM points: every interval at eta, where only knot removal shortens the motion;
+    # the barrier cannot remove knots, so (as plan skips its barrier there) the online planner
+    # continues by sweeps from the first commit on.
+    points = ex.cam_like(100_000)
+    v, a = ex.DEFAULT_BOUNDS["cam_like"]
+    off = knotshift.plan(points, v, a)
+    on = knotshift.OnlinePlanner(v, a, dim=2, keep_history=False)
+    end = 0.0
+    for row in points:
+        for seg in on.push(row):
+            end = seg.t_end
+    for seg in on.finish():
+        end = seg.t_end
+    assert on.stats["at_floor"] and on.stats["knots_removed"] > 10_000
+    assert end / off.duration <= 1.02, end / off.duration

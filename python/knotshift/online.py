@@ -111,7 +111,10 @@ class OnlinePlanner:
     whole window from the uniform stretch; a push never commits the last 16 intervals. The
     first push commits nothing; ``finish`` solves the free part to the offline gap and pushes
     the bounds to equality by sweeps (with nothing committed, it is the offline plan). Knots
-    are removed only by ``finish``.
+    are removed just before intervals are committed (those at the floor ``eta``) and by
+    ``finish``. At the first commit the window is also swept: where that is more than 2%
+    shorter (dense points at the floor), the planner continues by sweeps
+    (``stats["at_floor"]``), as :func:`knotshift.plan` skips its barrier there.
 
     ``method="sweep"``: the plan is continued through the old end point, the intervals next to
     the old stop and the new ones start over at the running uniform stretch (as the offline

@@ -33,7 +33,8 @@ use crate::plan::{
     initial_intervals, interior_point, rounding_margin, sweep_to_fixpoint, tripled_control_points,
     Method, PlanOptions, MAX_ROUNDING_MARGIN, SWEEP_REACH,
 };
-use crate::shift::{Bracket, KnotState};
+use crate::removal::{removable, try_remove};
+use crate::shift::{relax_interval, Bracket, KnotState, Relaxed};
 
 /// Drain the window once this many entries left of it are no longer needed.
 const DRAIN_CHUNK: usize = 64;
@@ -59,6 +60,10 @@ pub const MIN_FREE: usize = 16;
 /// Interior-point mode: bounds of the shrinks before a commit, relative (see
 /// `OnlinePlanner::polish_before_commit`).
 pub const POLISH_SLACK: f64 = 1e-6;
+/// Interior-point mode: at the first commit, the planner continues by sweeps if the sweep's plan
+/// of the window is shorter than the barrier's by more than this fraction (knot removal at the
+/// floor, which the barrier cannot do: dense points).
+pub const SWEEP_SWITCH: f64 = 0.02;
 /// Interior-point mode: doublings of the appended intervals tried before stop-and-go.
 const STRICT_DOUBLINGS: usize = 64;
 
@@ -75,7 +80,9 @@ pub struct OnlineOptions {
     /// [`TRACK_WINDOW`] free intervals and as many on a block of older ones. Before intervals
     /// are committed they are shrunk one-sidedly against bounds `1 - POLISH_SLACK` inside; the
     /// first commit is made from a cold solve of the window; the last [`MIN_FREE`] intervals
-    /// are never committed by a push. Knots are removed only by `finish`.
+    /// are never committed by a push; knots are removed there (at the floor) and by `finish`. At
+    /// the first commit a sweep of the window decides whether to continue by sweeps instead
+    /// ([`SWEEP_SWITCH`], `stats.at_floor`).
     pub plan: PlanOptions,
     /// Seconds of plan before its end that stay free (re-plannable); earlier pieces are
     /// committed when points arrive.
@@ -142,6 +149,9 @@ pub struct OnlineStats {
     pub newton_steps: usize,
     /// Pushes whose tracking could not run (the plan was not strictly inside every bound).
     pub tracking_skipped: usize,
+    /// Interior-point mode: the plan reached the floor `(N - 2) eta` at the first commit and is
+    /// continued by sweeps (see `OnlinePlanner::cold_ip`).
+    pub at_floor: bool,
 }
 
 /// The online look-ahead planner (see the module docs). Not shareable across threads while in
@@ -184,7 +194,7 @@ pub struct OnlinePlanner {
 }
 
 impl OnlinePlanner {
-    /// A planner for paths in `R^dim` under `vmax`, `amax` (as for [`crate::plan`]).
+    /// A planner for paths in `R^dim` under `vmax`, `amax` (as for [`crate::plan()`]).
     pub fn new(
         dim: usize,
         vmax: &[f64],
@@ -457,6 +467,9 @@ impl OnlinePlanner {
         let eta = self.opts.plan.eta * (1.0 + 1e-9);
         let limits = self.limits.scaled(1.0 - POLISH_SLACK);
         let eps = self.opts.plan.eps;
+        let remove = self.opts.plan.remove_knots;
+        let contour = self.contour_owned();
+        let contour = borrow(&contour);
         let mut t = self.knot_time(self.next_piece);
         let mut last = self.next_piece - self.base;
         let st = self.state.as_mut().expect("a plan exists");
@@ -466,9 +479,31 @@ impl OnlinePlanner {
             t += st.h[last];
             last += 1;
         }
-        let hi = (last + 1).min(n.saturating_sub(MIN_FREE));
-        for i in first..=hi {
-            crate::shift::relax_interval(st, i, &limits, eta, eps, None, evals, Bracket::Illinois);
+        let mut hi = (last + 1).min(n.saturating_sub(MIN_FREE));
+        let mut i = first;
+        while i <= hi {
+            let outcome = relax_interval(
+                st,
+                i,
+                &limits,
+                eta,
+                eps,
+                contour.as_ref(),
+                evals,
+                Bracket::Illinois,
+            );
+            // As the sweep does: an interval at the floor may lose its knot (checked against
+            // the same shrunk bounds, so the barrier stays strictly inside).
+            if outcome == Relaxed::AtFloor
+                && remove
+                && removable(st, i + 1)
+                && try_remove(st, i + 1, &limits, contour.as_ref(), evals)
+            {
+                self.stats.knots_removed += 1;
+                hi -= 1;
+                continue; // the merged interval is now h_i: shrink it again
+            }
+            i += 1;
         }
     }
 
@@ -490,16 +525,39 @@ impl OnlinePlanner {
 
     /// Interior-point mode, before the first commit: the whole window planned again from the
     /// uniform stretch (the barrier from it, centred at the tracked weight); kept if shorter.
+    ///
+    /// As offline, the paper's sweep runs on a copy too: where it reaches the floor
+    /// `(N - 2) eta` (dense points: every interval at the controller's reaction time, where only
+    /// knot removal shortens the motion), the planner continues by sweeps from its result
+    /// (`stats.at_floor`), as `plan` skips the barrier there.
     fn cold_ip(&mut self, evals: &mut u64) -> Result<()> {
         let d = self.dim;
         let (x, origin) = tripled_control_points(&self.points, d);
         let h = initial_intervals(&x, d, &self.limits, self.opts.plan.eta)?;
         let mut st = KnotState::new(x, h, d, origin);
+        let mut swept = st.clone();
+        let contour = self.contour_owned();
+        let out = sweep_to_fixpoint(
+            &mut swept,
+            3,
+            3,
+            &self.limits,
+            &self.opts.plan,
+            borrow(&contour).as_ref(),
+            evals,
+        );
         self.first_plan_ip(&mut st, evals);
         let old = self.state.replace(st).expect("a plan exists");
         self.track(crate::optimize::MAX_CENTRING, evals);
         if self.state.as_ref().expect("a plan exists").duration() >= old.duration() {
             self.state = Some(old);
+        }
+        let ip_duration = self.state.as_ref().expect("a plan exists").duration();
+        if swept.duration() < ip_duration * (1.0 - SWEEP_SWITCH) {
+            self.record(out);
+            self.state = Some(swept);
+            self.opts.plan.method = Method::Sweep;
+            self.stats.at_floor = true;
         }
         Ok(())
     }
@@ -761,8 +819,11 @@ impl OnlinePlanner {
     /// measured worse, 1.10-1.39 against 1.04-1.11 of the offline duration, as it led the
     /// nonconvex problem to slower optima).
     fn track(&mut self, steps: usize, evals: &mut u64) {
-        let first = self.first_free_local().max(3);
         let st = self.state.as_ref().expect("a plan exists");
+        // Intervals within two of a guarded piece (a removal under a contour tolerance) stay as
+        // they are: the piece's contour error depends on them (as offline).
+        let guard = st.guarded.iter().rposition(|&g| g).map_or(0, |s| s + 3);
+        let first = self.first_free_local().max(3).max(guard);
         let n = st.big_n();
         if first > n {
             return;
@@ -825,7 +886,7 @@ impl OnlinePlanner {
     }
 
     /// Interior-point mode, at `finish`: with nothing committed, the offline plan of every point
-    /// received (so that pushing a path whole and finishing it is [`crate::plan`]); otherwise the
+    /// received (so that pushing a path whole and finishing it is [`crate::plan()`]); otherwise the
     /// free part by the barrier to the offline gap from the tracked iterate, then polishing
     /// sweeps (bounds to equality; knot removal as offline).
     fn finish_ip(&mut self) -> Result<()> {
@@ -855,7 +916,14 @@ impl OnlinePlanner {
             let first = self.first_free_local();
             let contour = self.contour_owned();
             let st = self.state.as_mut().expect("a plan exists");
-            let frozen: Vec<bool> = (0..st.h.len()).map(|i| i < first).collect();
+            let mut frozen: Vec<bool> = (0..st.h.len()).map(|i| i < first).collect();
+            for (s, &g) in st.guarded.iter().enumerate() {
+                if g {
+                    for f in frozen.iter_mut().take(s + 3).skip(s.saturating_sub(2)) {
+                        *f = true;
+                    }
+                }
+            }
             let bo = BarrierOptions {
                 start_slack: 0.0,
                 ..Default::default()

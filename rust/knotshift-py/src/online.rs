@@ -166,6 +166,7 @@ impl PyOnline {
         d.set_item("segments", s.segments)?;
         d.set_item("newton_steps", s.newton_steps)?;
         d.set_item("tracking_skipped", s.tracking_skipped)?;
+        d.set_item("at_floor", s.at_floor)?;
         Ok(d)
     }
 }
