@@ -184,8 +184,6 @@ pub struct OnlinePlanner {
     /// Sampler cursor: a committed piece and its start time, and scratch space.
     cursor: Option<(usize, f64)>,
     work: Vec<f64>,
-    /// Interior-point mode: the barrier weight tracked by every push.
-    tau: f64,
     /// Interior-point mode: global interval where the next block of older free intervals starts
     /// (0: just before the tail block).
     track_cursor: usize,
@@ -247,7 +245,6 @@ impl OnlinePlanner {
             lambda: 0.0,
             cursor: None,
             work: vec![0.0; 13 * dim],
-            tau: 0.0,
             track_cursor: 0,
             last_delta: 0.0,
         })
@@ -361,27 +358,12 @@ impl OnlinePlanner {
                 return Ok(Vec::new());
             }
             // The first plan: exactly the offline planner on everything received.
-            let (x, origin) = tripled_control_points(&self.points, d);
-            let h = initial_intervals(&x, d, &self.base_limits, self.opts.plan.eta)?;
-            // As offline: bounds shrunk so that they hold on rounded absolute knots.
-            self.margin = rounding_margin(&h, self.opts.plan.eta)?;
-            self.limits = self.base_limits.scaled(1.0 - self.margin);
-            let h = initial_intervals(&x, d, &self.limits, self.opts.plan.eta)?;
-            self.lambda = h[3];
-            let mut st = KnotState::new(x, h, d, origin);
+            let mut st = self.uniform_state(true)?;
+            self.lambda = st.h[3];
             if ip {
                 self.first_plan_ip(&mut st, &mut evals);
             } else {
-                let contour = self.contour_owned();
-                let out = sweep_to_fixpoint(
-                    &mut st,
-                    3,
-                    3,
-                    &self.limits,
-                    &self.opts.plan,
-                    borrow(&contour).as_ref(),
-                    &mut evals,
-                );
+                let out = self.sweep_whole(&mut st, &mut evals);
                 self.record(out);
             }
             self.state = Some(st);
@@ -464,15 +446,9 @@ impl OnlinePlanner {
     /// in, while every constraint stays strictly inside for the barrier.
     fn polish_before_commit(&mut self, until: f64, evals: &mut u64) {
         let first = self.first_free_local().max(3);
-        let eta = self.opts.plan.eta * (1.0 + 1e-9);
-        let limits = self.limits.scaled(1.0 - POLISH_SLACK);
-        let eps = self.opts.plan.eps;
-        let remove = self.opts.plan.remove_knots;
-        let contour = self.contour_owned();
-        let contour = borrow(&contour);
         let mut t = self.knot_time(self.next_piece);
         let mut last = self.next_piece - self.base;
-        let st = self.state.as_mut().expect("a plan exists");
+        let st = self.state.as_ref().expect("a plan exists");
         let n = st.big_n();
         // The pieces ending by `until` (`next_piece..last`) freeze the intervals up to `last + 1`.
         while last <= n && t + st.h[last] <= until {
@@ -480,6 +456,16 @@ impl OnlinePlanner {
             last += 1;
         }
         let mut hi = (last + 1).min(n.saturating_sub(MIN_FREE));
+        if first > hi {
+            return; // nothing free gets frozen by this commit
+        }
+        let eta = self.opts.plan.eta * (1.0 + 1e-9);
+        let limits = self.limits.scaled(1.0 - POLISH_SLACK);
+        let eps = self.opts.plan.eps;
+        let remove = self.opts.plan.remove_knots;
+        let contour = self.contour_owned();
+        let contour = borrow(&contour);
+        let st = self.state.as_mut().expect("a plan exists");
         let mut i = first;
         while i <= hi {
             let outcome = relax_interval(
@@ -531,21 +517,9 @@ impl OnlinePlanner {
     /// knot removal shortens the motion), the planner continues by sweeps from its result
     /// (`stats.at_floor`), as `plan` skips the barrier there.
     fn cold_ip(&mut self, evals: &mut u64) -> Result<()> {
-        let d = self.dim;
-        let (x, origin) = tripled_control_points(&self.points, d);
-        let h = initial_intervals(&x, d, &self.limits, self.opts.plan.eta)?;
-        let mut st = KnotState::new(x, h, d, origin);
+        let mut st = self.uniform_state(false)?;
         let mut swept = st.clone();
-        let contour = self.contour_owned();
-        let out = sweep_to_fixpoint(
-            &mut swept,
-            3,
-            3,
-            &self.limits,
-            &self.opts.plan,
-            borrow(&contour).as_ref(),
-            evals,
-        );
+        let out = self.sweep_whole(&mut swept, evals);
         self.first_plan_ip(&mut st, evals);
         let old = self.state.replace(st).expect("a plan exists");
         self.track(crate::optimize::MAX_CENTRING, evals);
@@ -677,17 +651,52 @@ impl OnlinePlanner {
         }
     }
 
+    /// The uniform stretch of every point received (nothing committed, the window holds them
+    /// all), as the offline planner starts. With `fresh_margin`, the bounds' rounding margin is
+    /// set as offline from this stretch (the first plan, and `finish`'s offline replan); else
+    /// the margin in force is kept.
+    fn uniform_state(&mut self, fresh_margin: bool) -> Result<KnotState> {
+        let (d, eta) = (self.dim, self.opts.plan.eta);
+        let (x, origin) = tripled_control_points(&self.points, d);
+        if fresh_margin {
+            let h = initial_intervals(&x, d, &self.base_limits, eta)?;
+            self.margin = rounding_margin(&h, eta)?;
+            self.limits = self.base_limits.scaled(1.0 - self.margin);
+        }
+        let h = initial_intervals(&x, d, &self.limits, eta)?;
+        Ok(KnotState::new(x, h, d, origin))
+    }
+
+    /// The paper's sweeps on a whole plan (nothing frozen), as offline.
+    fn sweep_whole(&self, st: &mut KnotState, evals: &mut u64) -> crate::plan::SweepOutcome {
+        let contour = self.contour_owned();
+        sweep_to_fixpoint(
+            st,
+            3,
+            3,
+            &self.limits,
+            &self.opts.plan,
+            borrow(&contour).as_ref(),
+            evals,
+        )
+    }
+
+    /// The weight the interior-point mode tracks for free intervals `free`: the barrier's gap
+    /// [`ONLINE_GAP`] of their mean per interval.
+    fn tracked_weight(&self, free: &[f64]) -> f64 {
+        let mean = free.iter().sum::<f64>() / free.len() as f64;
+        self.per_interval() as f64 / (ONLINE_GAP * mean.max(self.opts.plan.eta))
+    }
+
     /// Interior-point mode, the first plan: the barrier method from the uniform stretch (as
     /// offline), stopped at the weight the pushes will track. The result is strictly inside every
     /// bound (a barrier iterate), which is what the warm start of the next push needs.
     fn first_plan_ip(&mut self, st: &mut KnotState, evals: &mut u64) {
         let eta = self.opts.plan.eta;
         let n = st.big_n();
-        let mean = st.h[3..=n].iter().sum::<f64>() / (n - 2) as f64;
-        self.tau = self.per_interval() as f64 / (ONLINE_GAP * mean.max(eta));
         let bo = BarrierOptions {
             gap: 0.0,
-            max_tau: self.tau,
+            max_tau: self.tracked_weight(&st.h[3..=n]),
             ..Default::default()
         };
         let frozen = vec![false; st.h.len()];
@@ -828,20 +837,17 @@ impl OnlinePlanner {
         if first > n {
             return;
         }
-        let free = &st.h[first..=n];
-        let mean = free.iter().sum::<f64>() / free.len() as f64;
-        self.tau = self.per_interval() as f64 / (ONLINE_GAP * mean.max(self.opts.plan.eta));
-        let win = TRACK_WINDOW;
-        let tail = first.max(n.saturating_sub(win));
-        self.track_block(tail, n, steps, evals);
+        let tau = self.tracked_weight(&st.h[first..=n]);
+        let tail = first.max(n.saturating_sub(TRACK_WINDOW));
+        self.track_block(tail, n, tau, steps, evals);
         if tail > first {
             let mut lo = self.track_cursor.saturating_sub(self.base);
             if lo < first || lo >= tail {
-                lo = tail.saturating_sub(win).max(first);
+                lo = tail.saturating_sub(TRACK_WINDOW).max(first);
             }
-            self.track_block(lo, (lo + win).min(tail), steps, evals);
+            self.track_block(lo, (lo + TRACK_WINDOW).min(tail), tau, steps, evals);
             // The next block lies one block further back, or again just before the tail.
-            self.track_cursor = lo.saturating_sub(win * 3 / 4).max(1) + self.base;
+            self.track_cursor = lo.saturating_sub(TRACK_WINDOW * 3 / 4).max(1) + self.base;
             if lo == first {
                 self.track_cursor = 0;
             }
@@ -851,9 +857,8 @@ impl OnlinePlanner {
     /// Newton steps on the free intervals `lo..=hi` (local) of the window, on a copy of that
     /// stretch with the context every constraint touching them reads (`x_{lo-4}..x_{hi+2}`,
     /// `h_{lo-4}..h_{hi+5}`).
-    fn track_block(&mut self, lo: usize, hi: usize, steps: usize, evals: &mut u64) {
+    fn track_block(&mut self, lo: usize, hi: usize, tau: f64, steps: usize, evals: &mut u64) {
         let eta = self.opts.plan.eta;
-        let tau = self.tau;
         let st = self.state.as_mut().expect("a plan exists");
         let n = st.big_n();
         let o = lo.saturating_sub(4);
@@ -890,16 +895,10 @@ impl OnlinePlanner {
     /// free part by the barrier to the offline gap from the tracked iterate, then polishing
     /// sweeps (bounds to equality; knot removal as offline).
     fn finish_ip(&mut self) -> Result<()> {
-        let d = self.dim;
         let eta = self.opts.plan.eta;
         let mut evals = 0;
         if self.next_piece == 3 && self.base == 0 {
-            let (x, origin) = tripled_control_points(&self.points, d);
-            let h = initial_intervals(&x, d, &self.base_limits, eta)?;
-            self.margin = rounding_margin(&h, eta)?;
-            self.limits = self.base_limits.scaled(1.0 - self.margin);
-            let h = initial_intervals(&x, d, &self.limits, eta)?;
-            let st = KnotState::new(x, h, d, origin);
+            let st = self.uniform_state(true)?;
             let contour = self.contour_owned();
             let (best, out) = interior_point(
                 st,

@@ -379,6 +379,36 @@ impl<'a> Barrier<'a> {
         }
     }
 
+    /// Armijo backtracking from `alpha0` along `dir` (at most 60 halvings) on
+    /// `phi = tau sum h + barrier`, differenced exactly: `tau alpha sum(dir) + B(trial) - B(h)`
+    /// (`dir_sum` over the variables). On acceptance `h` and its barrier
+    /// `value` move to the trial point (`trial` is scratch) and the step is returned.
+    fn line_search(
+        &self,
+        (h, trial, value): (&mut Vec<f64>, &mut Vec<f64>, &mut f64),
+        dir: &[f64],
+        (tau, dir_sum): (f64, f64),
+        slope: f64,
+        alpha0: f64,
+        evaluations: &mut u64,
+    ) -> Option<f64> {
+        let mut alpha = alpha0;
+        for _ in 0..60 {
+            for i in 0..h.len() {
+                trial[i] = h[i] + alpha * dir[i];
+            }
+            let v = self.value(trial);
+            *evaluations += 1;
+            if tau * alpha * dir_sum + (v - *value) <= ARMIJO * alpha * slope {
+                std::mem::swap(h, trial);
+                *value = v;
+                return Some(alpha);
+            }
+            alpha *= 0.5;
+        }
+        None
+    }
+
     /// The barrier part `-sum log g(h)` of `phi` (`+inf` outside the strict interior). Keeping
     /// `tau sum h` out of the value lets the line search difference it exactly at any `tau`.
     fn value(&self, h: &[f64]) -> f64 {
@@ -884,7 +914,7 @@ pub fn optimize_intervals(
                         grad[i] = 0.0;
                     }
                 }
-                if !newton_direction(&hess, &mut factor, &grad, &mut dir, &mut last_delta) {
+                if !newton_direction(&hess, &mut factor, &grad, &mut dir, &mut last_delta, false) {
                     break 'outer;
                 }
                 out.newton_steps += 1;
@@ -896,28 +926,21 @@ pub fn optimize_intervals(
                 // After `tau` grew, the Newton step from the old centre is `TAU_GROWTH` times the
                 // tangent of the central path in `mu = 1 / tau`, which predicts the new centre far
                 // better: start the line search there.
-                let mut alpha = if first_after_growth {
+                let alpha0 = if first_after_growth {
                     1.0 / TAU_GROWTH
                 } else {
                     1.0
                 };
                 first_after_growth = false;
-                let mut accepted = false;
-                for _ in 0..60 {
-                    for i in 0..n {
-                        trial[i] = h[i] + alpha * dir[i];
-                    }
-                    let v = bar.value(&trial);
-                    out.evaluations += 1;
-                    if tau * alpha * dir_sum + (v - value) <= ARMIJO * alpha * slope {
-                        std::mem::swap(&mut h, &mut trial);
-                        value = v;
-                        accepted = true;
-                        break;
-                    }
-                    alpha *= 0.5;
-                }
-                if !accepted || alpha < 1e-12 {
+                let step = bar.line_search(
+                    (&mut h, &mut trial, &mut value),
+                    &dir,
+                    (tau, dir_sum),
+                    slope,
+                    alpha0,
+                    &mut out.evaluations,
+                );
+                if step.is_none_or(|alpha| alpha < 1e-12) {
                     // No representable progress (the value is rounded at this weight).
                     stalled = true;
                     break;
@@ -1031,7 +1054,7 @@ pub fn track_intervals(
                 grad[i] = 0.0;
             }
         }
-        if !newton_direction_warm(&hess, &mut factor, &grad, &mut dir, last_delta) {
+        if !newton_direction(&hess, &mut factor, &grad, &mut dir, last_delta, true) {
             break;
         }
         out.newton_steps += 1;
@@ -1046,23 +1069,15 @@ pub fn track_intervals(
             break;
         }
         let dir_sum: f64 = (0..n).filter(|&i| bar.free[i]).map(|i| dir[i]).sum();
-        let mut alpha = 1.0;
-        let mut accepted = false;
-        for _ in 0..60 {
-            for i in 0..n {
-                trial[i] = h[i] + alpha * dir[i];
-            }
-            let v = bar.value(&trial);
-            out.evaluations += 1;
-            if tau * alpha * dir_sum + (v - value) <= ARMIJO * alpha * slope {
-                std::mem::swap(&mut h, &mut trial);
-                value = v;
-                accepted = true;
-                break;
-            }
-            alpha *= 0.5;
-        }
-        if !accepted {
+        let step = bar.line_search(
+            (&mut h, &mut trial, &mut value),
+            &dir,
+            (tau, dir_sum),
+            slope,
+            1.0,
+            &mut out.evaluations,
+        );
+        if step.is_none() {
             break;
         }
         out.moved = true;
@@ -1081,15 +1096,22 @@ pub fn track_intervals(
 
 /// Newton direction `-H^{-1} g`. An indefinite `H` (the constraints are not convex) is shifted
 /// to `H + delta diag(|H|)`, `delta` growing fourfold from a quarter of the last shift that
-/// worked (kept in `last_delta`), as inertia-correcting interior-point codes do.
+/// worked (kept in `last_delta`), as inertia-correcting interior-point codes do. With `warm`
+/// (the online planner's tracking, whose consecutive Hessians mostly need a similar shift) the
+/// first try is that quarter itself rather than no shift.
 fn newton_direction(
     hess: &SymBanded,
     factor: &mut SymBanded,
     grad: &[f64],
     dir: &mut [f64],
     last_delta: &mut f64,
+    warm: bool,
 ) -> bool {
-    let mut delta = 0.0;
+    let mut delta = if warm && *last_delta > 1e-10 {
+        0.25 * *last_delta
+    } else {
+        0.0
+    };
     loop {
         if hess.cholesky_scaled_into(0.0, delta, factor) {
             break;
@@ -1099,38 +1121,6 @@ fn newton_direction(
         } else {
             delta * 4.0
         };
-        if delta > 1e6 {
-            return false;
-        }
-    }
-    *last_delta = delta;
-    for (p, g) in dir.iter_mut().zip(grad) {
-        *p = -g;
-    }
-    factor.solve_factored(dir);
-    dir.iter().all(|v| v.is_finite())
-}
-
-/// [`newton_direction`] for warm-started tracking: after a shift was needed, the next try starts
-/// at a quarter of it rather than at zero (consecutive Hessians of a slowly moving problem
-/// mostly need a similar shift), and the shift decays fourfold per solve once unneeded.
-fn newton_direction_warm(
-    hess: &SymBanded,
-    factor: &mut SymBanded,
-    grad: &[f64],
-    dir: &mut [f64],
-    last_delta: &mut f64,
-) -> bool {
-    let mut delta = if *last_delta > 1e-10 {
-        0.25 * *last_delta
-    } else {
-        0.0
-    };
-    loop {
-        if hess.cholesky_scaled_into(0.0, delta, factor) {
-            break;
-        }
-        delta = if delta == 0.0 { 1e-10 } else { delta * 4.0 };
         if delta > 1e6 {
             return false;
         }
