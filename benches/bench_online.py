@@ -1,14 +1,20 @@
 """Online look-ahead planner: per-push latency, duration against the offline plan over
 horizons, and memory of a long stream. Prints tables (medians; a noisy machine).
 
-Run: ``python benches/bench_online.py [--quick]`` (with knotshift installed or
-``PYTHONPATH=python``).
+Run: ``python benches/bench_online.py [--quick] [--write]`` (with knotshift installed or
+``PYTHONPATH=python``). ``--write`` puts what it printed into BENCHMARKS.md's section "The online
+planner" (between the markers ``ONLINE_BEGIN``/``ONLINE_END``, which ``compare.py --write``
+keeps).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
+import os
 import platform
+import sys
 import time
 
 import numpy as np
@@ -119,18 +125,62 @@ def memory(n: int) -> None:
     print(f"  {n / dt:,.0f} points/s; {planner.stats['segments']} segments committed")
 
 
+BENCHMARKS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "BENCHMARKS.md")
+ONLINE_BEGIN = "<!-- ONLINE_BEGIN: written by benches/bench_online.py --write -->"
+ONLINE_END = "<!-- ONLINE_END -->"
+
+
+def online_section(output: str) -> str:
+    """The BENCHMARKS.md section holding one run's output, between its markers."""
+    return (
+        f"{ONLINE_BEGIN}\n## The online planner\n\n"
+        "One run of `python benches/bench_online.py` (medians; a noisy 2-core machine), as it "
+        "printed it.\n\n```\n" + output.rstrip() + f"\n```\n{ONLINE_END}\n"
+    )
+
+
+def replace_online_section(text: str, section: str) -> str:
+    """``text`` with its online section replaced by ``section`` (appended if it has none)."""
+    if ONLINE_BEGIN in text and ONLINE_END in text:
+        start = text.index(ONLINE_BEGIN)
+        end = text.index(ONLINE_END) + len(ONLINE_END) + 1
+        return text[:start] + section + text[end:]
+    return text.rstrip("\n") + "\n\n" + section
+
+
+class Tee(io.StringIO):
+    """Prints and keeps what was printed."""
+
+    def write(self, s: str) -> int:
+        sys.__stdout__.write(s)
+        return super().write(s)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--write", action="store_true", help="write BENCHMARKS.md's online section")
     args = ap.parse_args()
-    print(f"knotshift {knotshift.__version__}, Python {platform.python_version()}, "
-          f"{platform.machine()}")  # fmt: skip
-    push_latency(2000 if args.quick else 10_000)
-    horizons(
-        ["triangle", "circle", "figure_eight", "random_smooth"] + ([] if args.quick else ["zigzag"])
-    )
-    dense(500 if args.quick else 2000)
-    memory(20_000 if args.quick else 100_000)
+    out = Tee()
+    with contextlib.redirect_stdout(out):
+        print(f"knotshift {knotshift.__version__}, Python {platform.python_version()}, "
+              f"{platform.machine()}")  # fmt: skip
+        push_latency(2000 if args.quick else 10_000)
+        horizons(
+            ["triangle", "circle", "figure_eight", "random_smooth"]
+            + ([] if args.quick else ["zigzag"])
+        )
+        dense(500 if args.quick else 2000)
+        memory(20_000 if args.quick else 100_000)
+    if args.write:
+        if args.quick:
+            print("--write needs the full run; nothing written")
+            return
+        with open(BENCHMARKS, encoding="utf-8") as f:
+            text = f.read()
+        with open(BENCHMARKS, "w", encoding="utf-8") as f:
+            f.write(replace_online_section(text, online_section(out.getvalue())))
+        print(f"wrote the online section of {os.path.normpath(BENCHMARKS)}")
 
 
 if __name__ == "__main__":

@@ -2926,8 +2926,18 @@ def main(argv: list[str] | None = None) -> int:
         problem = plot(results, scale, os.path.join(REPO, PLOT), jerk)
         if problem:
             print(problem)
-        with open(os.path.join(REPO, "BENCHMARKS.md"), "w", encoding="utf-8") as f:
-            f.write(markdown(results, scale, env, s, elapsed, missing, counts, jerk, resample))
+        bench_md = os.path.join(REPO, "BENCHMARKS.md")
+        text = markdown(results, scale, env, s, elapsed, missing, counts, jerk, resample)
+        # The online planner's section is bench_online.py's: keep it as it stands.
+        if os.path.exists(bench_md):
+            with open(bench_md, encoding="utf-8") as f:
+                old = f.read()
+            begin, end = "<!-- ONLINE_BEGIN", "<!-- ONLINE_END -->"
+            if begin in old and end in old:
+                kept = old[old.index(begin) : old.index(end) + len(end)]
+                text = text.rstrip("\n") + "\n\n" + kept + "\n"
+        with open(bench_md, "w", encoding="utf-8") as f:
+            f.write(text)
         readme = os.path.join(REPO, "README.md")
         with open(readme, encoding="utf-8") as f:
             text = f.read()
