@@ -1045,40 +1045,49 @@ def _method_error(method: Any) -> Exception:
 def cholesky_banded(a: list[float], n: int, bw: int, shift: float, rel: float) -> list | None:
     """banded.rs: the Cholesky factor ``L`` of ``A + shift I + rel diag(|A|)`` for a symmetric
     band matrix stored row by row (entry ``(i, i - b)`` at ``a[i * (bw + 1) + b]``, ``b =
-    0..bw``), in the same layout; ``None`` if it is not (numerically) positive definite.
-    ``L[i][j] = (A[i][j] - sum_{k < j} L[i][k] L[j][k]) / L[j][j]``, summed in order of ``k``."""
+    0..bw``), in the same layout, followed by the reciprocals of its diagonal (``n`` more
+    entries); ``None`` if it is not (numerically) positive definite. ``L[i][j] = (A[i][j] -
+    sum_{k < j} L[i][k] L[j][k]) (1 / L[j][j])``, summed in order of ``k``; the diagonal's
+    square sum is subtracted after the row's other entries."""
     w = bw + 1
     out = [0.0] * (n * w)
+    inv = [0.0] * n
     for i in range(n):
         j0 = max(i - bw, 0)
-        for j in range(j0, i + 1):
-            s = a[i * w + (i - j)]
-            if i == j:
-                s += shift + rel * abs(s)
-            for k in range(max(j0, j - bw), j):
-                s -= out[i * w + (i - k)] * out[j * w + (j - k)]
-            if i == j:
-                if not (s > 0.0 and math.isfinite(s)):
-                    return None
-                out[i * w] = math.sqrt(s)
-            else:
-                out[i * w + (i - j)] = s / out[j * w]
-    return out
+        row = i * w
+        for j in range(j0, i):
+            t = a[row + (i - j)]
+            for k in range(j0, j):
+                t -= out[row + (i - k)] * out[j * w + (j - k)]
+            out[row + (i - j)] = t * inv[j]
+        s = a[row]
+        s = s + shift + rel * abs(s)
+        for k in range(j0, i):
+            v = out[row + (i - k)]
+            s -= v * v
+        if not (s > 0.0 and math.isfinite(s)):
+            return None
+        root = math.sqrt(s)
+        out[row] = root
+        inv[i] = 1.0 / root
+    return out + inv
 
 
 def solve_banded(factor: list[float], n: int, bw: int, rhs: list[float]) -> None:
-    """Solves ``L L^T z = rhs`` in place for a factor from :func:`cholesky_banded`."""
+    """Solves ``L L^T z = rhs`` in place for a factor from :func:`cholesky_banded`
+    (multiplying by the stored reciprocals of the diagonal)."""
     w = bw + 1
+    inv = factor[n * w :]
     for i in range(n):
         s = rhs[i]
         for k in range(max(i - bw, 0), i):
             s -= factor[i * w + (i - k)] * rhs[k]
-        rhs[i] = s / factor[i * w]
+        rhs[i] = s * inv[i]
     for i in range(n - 1, -1, -1):
         s = rhs[i]
         for k in range(i + 1, min(i + bw + 1, n)):
             s -= factor[k * w + (k - i)] * rhs[k]
-        rhs[i] = s / factor[i * w]
+        rhs[i] = s * inv[i]
 
 
 def accel_form(
@@ -1099,6 +1108,54 @@ def accel_form(
         r,
         (rp, rs0, rs1),
         (-2.0 * rp * ip, -rs0 * ip, -rs1 * ip, -2.0 * rs0 * i0, 0.0, -2.0 * rs1 * i1),
+    )
+
+
+def accel_axis_point(
+    dl0: list[float], dl1: list[float], ip: float, i0: float, i1: float
+) -> tuple[list[float], list[float]] | None:
+    """optimize.rs ``accel_axis_point``: the per-axis acceleration terms ``sum_a -ln(1 -
+    r_a^2)`` of one point, gradient and Hessian in the forms ``(P, S_{k-1}, S_k)`` from nine
+    running sums over the axes, ``A_x = sum psi' x`` and ``B_xy = sum psi'' x y`` for ``x, y``
+    in ``(r, u0, u1)`` (``u0 = D_{k-1} / (lim S_{k-1})``, ``u1 = D_k / (lim S_k)``, ``psi' =
+    2 r / q``, ``psi'' = 2 (1 + r^2) / q^2``, ``q = 1 - r^2``); ``None`` if some ``|r| >= 1``."""
+    a_r = a_0 = a_1 = 0.0
+    b_rr = b_r0 = b_r1 = b_00 = b_01 = b_11 = 0.0
+    ok = True
+    for l0, l1 in zip(dl0, dl1):
+        u0 = l0 * i0
+        u1 = l1 * i1
+        r = (u1 - u0) * ip
+        q = 1.0 - r * r
+        if not q > 0.0:
+            ok = False
+            continue
+        iq = 1.0 / q
+        d1p = 2.0 * r * iq
+        d2p = 2.0 * (1.0 + r * r) * iq * iq
+        a_r += d1p * r
+        a_0 += d1p * u0
+        a_1 += d1p * u1
+        e_r, e_0, e_1 = d2p * r, d2p * u0, d2p * u1
+        b_rr += e_r * r
+        b_r0 += e_r * u0
+        b_r1 += e_r * u1
+        b_00 += e_0 * u0
+        b_01 += e_0 * u1
+        b_11 += e_1 * u1
+    if not ok:
+        return None
+    ip2 = ip * ip
+    return (
+        [-ip * a_r, i0 * ip * a_0, -i1 * ip * a_1],
+        [
+            ip2 * (b_rr + 2.0 * a_r),
+            -i0 * ip2 * (b_r0 + a_0),
+            i1 * ip2 * (b_r1 + a_1),
+            i0 * i0 * ip * (ip * b_00 - 2.0 * a_0),
+            -i0 * i1 * ip2 * b_01,
+            i1 * i1 * ip * (ip * b_11 + 2.0 * a_1),
+        ],
     )
 
 
@@ -1269,13 +1326,21 @@ class Barrier:
             i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2])
             r0, r1 = self.dl[k - 1], self.dl[k]
             if self.axis:
-                # -ln(1 - r) - ln(1 + r) = -ln(1 - r^2) per axis.
+                # -ln(1 - r) - ln(1 + r) = -ln(1 - r^2) per axis; the point's factors (each in
+                # (0, 1]) multiplied first, pushed one at a time if that underflows.
+                prod = 1.0
                 for a in range(d):
                     r = (r1[a] * i1 - r0[a] * i0) * ip
                     q = 1.0 - r * r
                     if not q > 0.0:
                         return math.inf
-                    logs.push(q)
+                    prod *= q
+                if prod >= 1e-280:
+                    logs.push(prod)
+                else:
+                    for a in range(d):
+                        r = (r1[a] * i1 - r0[a] * i0) * ip
+                        logs.push(1.0 - r * r)
             else:
                 sum_sq = 0.0
                 for a in range(d):
@@ -1463,19 +1528,10 @@ class Barrier:
             g = [0.0, 0.0, 0.0]
             hm = [0.0] * 6
             if self.axis:
-                for a in range(d):
-                    if r0[a] == 0.0 and r1[a] == 0.0:
-                        continue
-                    r, rg, rh = accel_form(r0[a], r1[a], ip, i0, i1)
-                    q = 1.0 - r * r
-                    if not q > 0.0:
-                        return False
-                    iq = 1.0 / q
-                    d1p = 2.0 * r * iq  # d/dr of -ln(1 - r^2)
-                    d2p = 2.0 * (1.0 + r * r) * iq * iq
-                    for u in range(3):
-                        g[u] += d1p * rg[u]
-                    _accumulate(hm, d2p, rg, d1p, rh)
+                acc = accel_axis_point(r0, r1, ip, i0, i1)
+                if acc is None:
+                    return False
+                g, hm = acc
             else:
                 # psi = -ln q, q = 1 - sum r_a^2.
                 sum_sq = 0.0

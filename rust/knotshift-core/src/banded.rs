@@ -12,11 +12,13 @@
 
 /// A symmetric `n x n` matrix with half-bandwidth `bw`, lower band stored row by row:
 /// entry `(i, i - b)` for `b = 0..=bw` at `data[i * (bw + 1) + b]`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct SymBanded {
     pub n: usize,
     pub bw: usize,
     pub data: Vec<f64>,
+    /// In a Cholesky factor, the reciprocals of its diagonal (empty otherwise).
+    pub inv_diag: Vec<f64>,
 }
 
 impl SymBanded {
@@ -26,7 +28,16 @@ impl SymBanded {
             n,
             bw,
             data: vec![0.0; n * (bw + 1)],
+            inv_diag: Vec::new(),
         }
+    }
+
+    /// Makes this the `n x n` zero matrix of half-bandwidth `bw`, keeping the allocation.
+    pub fn reset(&mut self, n: usize, bw: usize) {
+        self.n = n;
+        self.bw = bw;
+        self.data.clear();
+        self.data.resize(n * (bw + 1), 0.0);
     }
 
     /// Sets every entry to zero (keeps the allocation).
@@ -60,34 +71,55 @@ impl SymBanded {
     }
 
     /// Cholesky factor of `self + shift * I + rel * diag(|self|)` into `out` (see
-    /// [`SymBanded::cholesky_into`]).
+    /// [`SymBanded::cholesky_into`]). The factor also keeps the reciprocals of its diagonal, so
+    /// that a row costs one square root and one division (the solve divides by none).
     pub fn cholesky_scaled_into(&self, shift: f64, rel: f64, out: &mut SymBanded) -> bool {
         let (n, bw) = (self.n, self.bw);
         let w = bw + 1;
         out.n = n;
         out.bw = bw;
         out.data.resize(self.data.len(), 0.0);
+        out.inv_diag.resize(n, 0.0);
+        // Rows with a full band and half-bandwidth 3 (the barrier without jerk) unrolled: the
+        // same operations in the same order as the general loop below.
+        let full = if bw == 3 { n } else { 0 };
         for i in 0..n {
-            let j0 = i.saturating_sub(bw);
-            for j in j0..=i {
-                // L[i][j] = (A[i][j] - sum_{k < j} L[i][k] L[j][k]) / L[j][j]
-                let mut s = self.data[i * w + (i - j)];
-                if i == j {
-                    s += shift + rel * s.abs();
-                }
-                let k0 = j0.max(j.saturating_sub(bw));
-                for k in k0..j {
-                    s -= out.data[i * w + (i - k)] * out.data[j * w + (j - k)];
-                }
-                if i == j {
-                    if !(s > 0.0 && s.is_finite()) {
-                        return false;
+            let row = i * w;
+            let a = self.data[row];
+            let mut s = a + shift + rel * a.abs();
+            if i >= 3 && i < full {
+                let (a3, a2, a1) = (self.data[row + 3], self.data[row + 2], self.data[row + 1]);
+                let l3 = a3 * out.inv_diag[i - 3];
+                let l2 = (a2 - l3 * out.data[(i - 2) * w + 1]) * out.inv_diag[i - 2];
+                let r1 = (i - 1) * w;
+                let l1 = (a1 - l3 * out.data[r1 + 2] - l2 * out.data[r1 + 1]) * out.inv_diag[i - 1];
+                out.data[row + 3] = l3;
+                out.data[row + 2] = l2;
+                out.data[row + 1] = l1;
+                s -= l3 * l3;
+                s -= l2 * l2;
+                s -= l1 * l1;
+            } else {
+                let j0 = i.saturating_sub(bw);
+                for j in j0..i {
+                    // L[i][j] = (A[i][j] - sum_{k < j} L[i][k] L[j][k]) / L[j][j]
+                    let mut t = self.data[row + (i - j)];
+                    for k in j0..j {
+                        t -= out.data[row + (i - k)] * out.data[j * w + (j - k)];
                     }
-                    out.data[i * w] = s.sqrt();
-                } else {
-                    out.data[i * w + (i - j)] = s / out.data[j * w];
+                    out.data[row + (i - j)] = t * out.inv_diag[j];
+                }
+                for k in j0..i {
+                    let l = out.data[row + (i - k)];
+                    s -= l * l;
                 }
             }
+            if !(s > 0.0 && s.is_finite()) {
+                return false;
+            }
+            let l = s.sqrt();
+            out.data[row] = l;
+            out.inv_diag[i] = 1.0 / l;
         }
         true
     }
@@ -101,14 +133,14 @@ impl SymBanded {
             for k in i.saturating_sub(bw)..i {
                 s -= self.data[i * w + (i - k)] * rhs[k];
             }
-            rhs[i] = s / self.data[i * w];
+            rhs[i] = s * self.inv_diag[i];
         }
         for i in (0..n).rev() {
             let mut s = rhs[i];
             for k in i + 1..(i + bw + 1).min(n) {
                 s -= self.data[k * w + (k - i)] * rhs[k];
             }
-            rhs[i] = s / self.data[i * w];
+            rhs[i] = s * self.inv_diag[i];
         }
     }
 }

@@ -53,6 +53,20 @@ pub const MAX_CENTRING: usize = 30;
 pub const CENTRED: f64 = 1e-3;
 /// Armijo constant of the line search.
 const ARMIJO: f64 = 1e-4;
+/// [`track_intervals`]: the proximal weight `rho` of its steps, which solve
+/// `(H + rho diag(1 / h^2)) p = -g` rather than the plain Newton system. Without it the steps of
+/// the online planner's tail are ruled by the stopping intervals, whose Newton components are
+/// hundreds of times their length (the sums `P`, `S` of the last intervals are nearly constant
+/// along `(.., -1, +1)`, a near-null direction of the barrier's Hessian): the line search then
+/// cut every step to about `1/1000` and the other intervals hardly moved. Measured over 240
+/// streams (benches/bench_online.py's evaluation, at 3 steps a block): rho = 5 gave a median of
+/// 1.004 of the offline duration and none above 1.02 (0: 1.005, 2 above; 30: 1.007; 100: 1.04).
+pub const TRACK_PROXIMAL: f64 = 5.0;
+/// [`track_intervals`]: the first Hessian shift tried is this fraction of the last one that
+/// worked (the shift then grows fourfold). A small fraction follows a falling need for a shift
+/// within a few steps: 0.03 against 0.25 took the streams above 1.02 of the offline duration
+/// from 7 of 240 to none.
+pub const TRACK_SHIFT_WARM: f64 = 0.03;
 
 /// Options of [`optimize_intervals`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,9 +123,6 @@ struct Barrier<'a> {
     free: Vec<bool>,
     /// `D_k / (A/6)` per row `k = 1..=N` (row 0 unused), per axis (the Euclidean bound for all).
     dl: Vec<f64>,
-    /// The same, axis-major (`dlt[a * (N + 1) + k]`): contiguous over `k` for the derivative
-    /// pass, which runs over all `k` one axis at a time so that it vectorises.
-    dlt: Vec<f64>,
     /// Per `k = 2..=N`: the acceleration point moves at all (`D_{k-1}` or `D_k` nonzero).
     accel: Vec<bool>,
     /// With a jerk bound, `(J/6) / (A/6)` per axis (one for the Euclidean bound): the jerk
@@ -121,6 +132,28 @@ struct Barrier<'a> {
     jerk: Vec<bool>,
     /// Number of barrier terms `m`.
     terms: usize,
+    /// Per `k`: the acceleration point moves (kept for its allocation).
+    moving: Vec<bool>,
+    /// One row's differences (kept for its allocation).
+    diff: Vec<f64>,
+}
+
+/// The allocations of a [`Barrier`]'s tables, kept between builds.
+#[derive(Debug, Clone, Default)]
+struct BarrierBuffers {
+    vel: Vec<f64>,
+    free: Vec<bool>,
+    dl: Vec<f64>,
+    accel: Vec<bool>,
+    jerk: Vec<bool>,
+    moving: Vec<bool>,
+    diff: Vec<f64>,
+}
+
+/// `v` as `len` copies of `value`, keeping its allocation.
+fn reset<T: Copy>(v: &mut Vec<T>, len: usize, value: T) {
+    v.clear();
+    v.resize(len, value);
 }
 
 /// A running product of positive factors whose logarithm is taken once in a while: `-sum ln g`
@@ -188,27 +221,12 @@ fn accel_form(dl0: f64, dl1: f64, ip: f64, i0: f64, i1: f64) -> (f64, [f64; 3], 
 }
 
 /// Scratch space of the derivative pass (per acceleration point `k`).
-#[derive(Default)]
+#[derive(Debug, Clone, Default)]
 struct Scratch {
-    ip: Vec<f64>,
-    i0: Vec<f64>,
-    i1: Vec<f64>,
-    g: Vec<[f64; 3]>,
-    hm: Vec<Sym3>,
     /// Per point and axis (`k * d + a`), for the jerk terms: `r` and its window derivatives.
     jr: Vec<f64>,
     jg: Vec<[f64; 4]>,
     jh: Vec<[[f64; 4]; 4]>,
-}
-
-impl Scratch {
-    fn resize(&mut self, n: usize) {
-        self.ip.resize(n, 0.0);
-        self.i0.resize(n, 0.0);
-        self.i1.resize(n, 0.0);
-        self.g.resize(n, [0.0; 3]);
-        self.hm.resize(n, [0.0; 6]);
-    }
 }
 
 /// `h += w1 * g g^T + w2 * hr` on the symmetric 3x3.
@@ -265,57 +283,85 @@ impl<'a> Barrier<'a> {
     }
 
     fn new(state: &'a KnotState, limits: &'a Limits, eta: f64, frozen: &[bool]) -> Self {
-        let d = state.d;
-        let big_n = state.big_n();
-        let x = &state.x[..];
-        let free: Vec<bool> = (0..big_n + 4)
-            .map(|i| (3..=big_n).contains(&i) && !frozen.get(i).copied().unwrap_or(false))
-            .collect();
+        Self::from_parts(
+            &state.x,
+            state.d,
+            limits,
+            eta,
+            frozen,
+            BarrierBuffers::default(),
+        )
+    }
+
+    /// The barrier over control points `x` (`d` per row), building its tables in `bufs` (their
+    /// allocations are reused; [`Barrier::into_buffers`] gives them back).
+    fn from_parts(
+        x: &[f64],
+        d: usize,
+        limits: &'a Limits,
+        eta: f64,
+        frozen: &[bool],
+        bufs: BarrierBuffers,
+    ) -> Self {
+        let big_n = x.len() / d - 1;
+        let BarrierBuffers {
+            mut vel,
+            mut free,
+            mut dl,
+            mut accel,
+            mut jerk,
+            mut moving,
+            mut diff,
+        } = bufs;
+        free.clear();
+        free.extend(
+            (0..big_n + 4)
+                .map(|i| (3..=big_n).contains(&i) && !frozen.get(i).copied().unwrap_or(false)),
+        );
         // A constraint on fixed intervals only is a constant: it stays out of the barrier (it
         // may sit exactly at its bound, where its logarithm would be infinite).
-        let touches = |lo: usize, hi: usize| (lo..=hi).any(|i| free[i]);
+        let touches = |free: &[bool], lo: usize, hi: usize| (lo..=hi).any(|i| free[i]);
         let per_point = match limits.norm {
             Norm::Axis => 2 * d,
             Norm::Euclidean => 1,
         };
         let mut terms = free.iter().filter(|&&f| f).count();
-        let mut vel = vec![0.0; big_n + 1];
-        let mut diff = vec![0.0; d];
-        for (k, c) in vel.iter_mut().enumerate().skip(1) {
-            for a in 0..d {
-                diff[a] = x[k * d + a] - x[(k - 1) * d + a];
-            }
-            *c = norm_ratio(&diff, &limits.vlim, limits.norm);
-            if !touches(k, k + 2) {
-                *c = 0.0;
-            }
-            if *c > 0.0 {
-                terms += 1;
-            }
-        }
-        let mut dl = vec![0.0; (big_n + 1) * d];
+        reset(&mut vel, big_n + 1, 0.0);
+        reset(&mut diff, d, 0.0);
+        reset(&mut dl, (big_n + 1) * d, 0.0);
+        // `moving[k]`: row `k` of the differences is nonzero (then, from `k = 2`, whether the
+        // acceleration point moves at all: `D_{k-1}` or `D_k` nonzero).
+        reset(&mut moving, big_n + 1, false);
         for k in 1..=big_n {
+            let mut nonzero = false;
             for a in 0..d {
+                let v = x[k * d + a] - x[(k - 1) * d + a];
+                diff[a] = v;
                 let lim = match limits.norm {
                     Norm::Axis => limits.alim[a],
                     Norm::Euclidean => limits.alim[0],
                 };
-                dl[k * d + a] = (x[k * d + a] - x[(k - 1) * d + a]) / lim;
+                let q = v / lim;
+                dl[k * d + a] = q;
+                nonzero |= q != 0.0;
             }
-        }
-        let mut dlt = vec![0.0; (big_n + 1) * d];
-        for k in 1..=big_n {
-            for a in 0..d {
-                dlt[a * (big_n + 1) + k] = dl[k * d + a];
+            moving[k] = nonzero;
+            let mut c = norm_ratio(&diff, &limits.vlim, limits.norm);
+            if !touches(&free, k, k + 2) {
+                c = 0.0;
             }
+            if c > 0.0 {
+                terms += 1;
+            }
+            vel[k] = c;
         }
-        // Whether the acceleration point moves at all (D_{k-1} or D_k nonzero).
-        let moving: Vec<bool> = (0..=big_n)
-            .map(|k| k >= 2 && (0..d).any(|a| dl[k * d + a] != 0.0 || dl[(k - 1) * d + a] != 0.0))
-            .collect();
-        let mut accel = vec![false; big_n + 1];
+        for k in (1..=big_n).rev() {
+            moving[k] = k >= 2 && (moving[k] || moving[k - 1]);
+        }
+        moving[0] = false;
+        reset(&mut accel, big_n + 1, false);
         for k in 2..=big_n {
-            accel[k] = moving[k] && touches(k - 1, k + 2);
+            accel[k] = moving[k] && touches(&free, k - 1, k + 2);
             if accel[k] {
                 terms += per_point;
             }
@@ -326,10 +372,10 @@ impl<'a> Barrier<'a> {
                 .map(|(j, a)| j / a)
                 .collect::<Vec<f64>>()
         });
-        let mut jerk = vec![false; big_n + 1];
+        reset(&mut jerk, big_n + 1, false);
         if beta.is_some() {
             for k in 3..=big_n {
-                jerk[k] = (moving[k] || moving[k - 1]) && touches(k - 2, k + 2);
+                jerk[k] = (moving[k] || moving[k - 1]) && touches(&free, k - 2, k + 2);
                 if jerk[k] {
                     terms += per_point;
                 }
@@ -343,11 +389,25 @@ impl<'a> Barrier<'a> {
             vel,
             free,
             dl,
-            dlt,
             accel,
             beta,
             jerk,
             terms,
+            moving,
+            diff,
+        }
+    }
+
+    /// Gives back the tables' allocations for the next [`Barrier::from_parts`].
+    fn into_buffers(self) -> BarrierBuffers {
+        BarrierBuffers {
+            vel: self.vel,
+            free: self.free,
+            dl: self.dl,
+            accel: self.accel,
+            jerk: self.jerk,
+            moving: self.moving,
+            diff: self.diff,
         }
     }
 
@@ -363,18 +423,15 @@ impl<'a> Barrier<'a> {
         grad: &mut [f64],
         hess: &mut SymBanded,
     ) {
+        // Rows of fixed intervals are added too and cleared by `derivs` at the end.
         let (gw, hw) = window4(&g, hm);
+        let w1 = hess.bw + 1;
         for w in 0..4 {
             let iw = k - 1 + w;
-            if !self.free[iw] {
-                continue;
-            }
             grad[iw] += gw[w];
+            let row = &mut hess.data[iw * w1..iw * w1 + w + 1];
             for (v, hv) in hw[w].iter().enumerate().take(w + 1) {
-                let iv = k - 1 + v;
-                if self.free[iv] {
-                    hess.add(iw, iv, *hv);
-                }
+                row[w - v] += *hv;
             }
         }
     }
@@ -443,14 +500,24 @@ impl<'a> Barrier<'a> {
             let (r0, r1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
             match self.limits.norm {
                 Norm::Axis => {
-                    // -ln(1 - r) - ln(1 + r) = -ln(1 - r^2) per axis.
+                    // -ln(1 - r) - ln(1 + r) = -ln(1 - r^2) per axis; the point's factors
+                    // (each in (0, 1]) multiplied first, one at a time if that underflows.
+                    let mut prod = 1.0;
                     for a in 0..d {
                         let r = (r1[a] * i1 - r0[a] * i0) * ip;
                         let q = 1.0 - r * r;
                         if !(q > 0.0) {
                             return f64::INFINITY;
                         }
-                        logs.push(q);
+                        prod *= q;
+                    }
+                    if prod >= 1e-280 {
+                        logs.push(prod);
+                    } else {
+                        for a in 0..d {
+                            let r = (r1[a] * i1 - r0[a] * i0) * ip;
+                            logs.push(1.0 - r * r);
+                        }
                     }
                 }
                 Norm::Euclidean => {
@@ -552,24 +619,19 @@ impl<'a> Barrier<'a> {
             let ig = 1.0 / g;
             let g2 = ig * ig;
             for a in k..k + 3 {
-                if !self.free[a] {
-                    continue;
-                }
                 grad[a] -= ig;
                 for b in k..=a {
-                    if self.free[b] {
-                        hess.add(a, b, g2);
-                    }
+                    hess.add(a, b, g2);
                 }
             }
         }
         if self.limits.norm == Norm::Axis {
-            if !self.accel_axis_derivs(h, scratch) {
-                return false;
-            }
             for k in 2..=big_n {
                 if self.accel[k] {
-                    self.add_accel_window(k, scratch.g[k], &scratch.hm[k], grad, hess);
+                    let Some((g, hm)) = self.accel_axis_point(h, k) else {
+                        return false;
+                    };
+                    self.add_accel_window(k, g, &hm, grad, hess);
                 }
             }
         } else {
@@ -637,58 +699,73 @@ impl<'a> Barrier<'a> {
                 }
             }
         }
+        // Fixed intervals are not variables: clear their rows and columns.
+        let (bw, w1) = (hess.bw, hess.bw + 1);
+        for i in 0..grad.len() {
+            if !self.free[i] {
+                grad[i] = 0.0;
+                hess.data[i * w1..(i + 1) * w1].fill(0.0);
+                for b in 1..=bw.min(grad.len() - 1 - i) {
+                    hess.data[(i + b) * w1 + b] = 0.0;
+                }
+            }
+        }
         true
     }
 
-    /// The per-axis acceleration terms' form-space gradient and Hessian, summed over the axes
-    /// (axis 0 first, as the per-point loop would), into `scratch.g[k]`, `scratch.hm[k]`. Runs
-    /// over all `k` one axis at a time on contiguous arrays (it vectorises); points that are not
-    /// barrier terms get zero inverse forms, so `r = 0` and they add exact zeros. Returns `false`
-    /// if some `|r| >= 1`.
-    fn accel_axis_derivs(&self, h: &[f64], scratch: &mut Scratch) -> bool {
-        let (d, big_n) = (self.d, self.big_n);
-        let n1 = big_n + 1;
-        scratch.resize(n1);
-        for k in 0..n1 {
-            let on = k >= 2 && self.accel[k];
-            scratch.ip[k] = if on { 1.0 / (h[k] + h[k + 1]) } else { 0.0 };
-            scratch.i0[k] = if on {
-                1.0 / (h[k - 1] + h[k] + h[k + 1])
-            } else {
-                0.0
-            };
-            scratch.i1[k] = if on {
-                1.0 / (h[k] + h[k + 1] + h[k + 2])
-            } else {
-                0.0
-            };
-            scratch.g[k] = [0.0; 3];
-            scratch.hm[k] = [0.0; 6];
-        }
+    /// The per-axis acceleration terms of point `k`, `sum_a -ln(1 - r_a^2)`: their gradient and
+    /// Hessian in the forms `(P, S_{k-1}, S_k)`, or `None` if some `|r_a| >= 1`.
+    ///
+    /// With `u0 = D_{k-1} / (lim S_{k-1})`, `u1 = D_k / (lim S_k)`, `r = (u1 - u0) / P`,
+    /// `psi' = 2 r / q`, `psi'' = 2 (1 + r^2) / q^2` (`q = 1 - r^2`), the gradient of `r` is
+    /// `(-r, u0 / S_{k-1}, -u1 / S_k) / P` and its Hessian (packed as [`Sym3`])
+    /// `(2 r / P^2, -u0 / (S_{k-1} P^2), u1 / (S_k P^2), -2 u0 / (S_{k-1}^2 P), 0,
+    /// 2 u1 / (S_k^2 P))`, so the sums over the axes need only nine running sums:
+    /// `A_x = sum psi' x` and `B_xy = sum psi'' x y` for `x, y` in `(r, u0, u1)`.
+    #[inline]
+    fn accel_axis_point(&self, h: &[f64], k: usize) -> Option<([f64; 3], Sym3)> {
+        let d = self.d;
+        let (ip, i0, i1) = Self::inv_forms(h, k);
+        let (dl0, dl1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
+        let (mut a_r, mut a_0, mut a_1) = (0.0, 0.0, 0.0);
+        let (mut b_rr, mut b_r0, mut b_r1, mut b_00, mut b_01, mut b_11) =
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
         let mut ok = true;
-        for a in 0..d {
-            let dla = &self.dlt[a * n1..(a + 1) * n1];
-            for k in 2..n1 {
-                let (r, rg, rh) = accel_form(
-                    dla[k - 1],
-                    dla[k],
-                    scratch.ip[k],
-                    scratch.i0[k],
-                    scratch.i1[k],
-                );
-                let q = 1.0 - r * r;
-                ok &= q > 0.0;
-                let iq = 1.0 / q;
-                let d1p = 2.0 * r * iq; // d/dr of -ln(1 - r^2)
-                let d2p = 2.0 * (1.0 + r * r) * iq * iq;
-                let g = &mut scratch.g[k];
-                for u in 0..3 {
-                    g[u] += d1p * rg[u];
-                }
-                accumulate(&mut scratch.hm[k], d2p, &rg, d1p, &rh);
-            }
+        for (&l0, &l1) in dl0.iter().zip(dl1) {
+            let u0 = l0 * i0;
+            let u1 = l1 * i1;
+            let r = (u1 - u0) * ip;
+            let q = 1.0 - r * r;
+            ok &= q > 0.0;
+            let iq = 1.0 / q;
+            let d1p = 2.0 * r * iq;
+            let d2p = 2.0 * (1.0 + r * r) * iq * iq;
+            a_r += d1p * r;
+            a_0 += d1p * u0;
+            a_1 += d1p * u1;
+            let (e_r, e_0, e_1) = (d2p * r, d2p * u0, d2p * u1);
+            b_rr += e_r * r;
+            b_r0 += e_r * u0;
+            b_r1 += e_r * u1;
+            b_00 += e_0 * u0;
+            b_01 += e_0 * u1;
+            b_11 += e_1 * u1;
         }
-        ok
+        if !ok {
+            return None;
+        }
+        let ip2 = ip * ip;
+        Some((
+            [-ip * a_r, i0 * ip * a_0, -i1 * ip * a_1],
+            [
+                ip2 * (b_rr + 2.0 * a_r),
+                -i0 * ip2 * (b_r0 + a_0),
+                i1 * ip2 * (b_r1 + a_1),
+                i0 * i0 * ip * (ip * b_00 - 2.0 * a_0),
+                -i0 * i1 * ip2 * b_01,
+                i1 * i1 * ip * (ip * b_11 + 2.0 * a_1),
+            ],
+        ))
     }
 
     /// Adds the barrier of the jerk constraint on span `k` (window `h_{k-2}..h_{k+2}`):
@@ -1010,88 +1087,133 @@ pub struct TrackOutcome {
 /// beyond its bound), nothing runs and `strict` is false.
 #[allow(clippy::too_many_arguments)]
 pub fn track_intervals(
-    state: &mut KnotState,
+    x: &[f64],
+    h_state: &mut [f64],
+    d: usize,
     limits: &Limits,
     eta: f64,
-    lo: usize,
-    hi: usize,
+    (lo, hi): (usize, usize),
     tau: f64,
     max_steps: usize,
     last_delta: &mut f64,
+    work: &mut TrackWork,
 ) -> TrackOutcome {
     let mut out = TrackOutcome::default();
-    let big_n = state.big_n();
+    let big_n = x.len() / d - 1;
     let n = big_n + 4;
-    let frozen: Vec<bool> = (0..n).map(|i| i < lo || i > hi).collect();
-    let bar = Barrier::new(state, limits, eta, &frozen);
+    debug_assert_eq!(h_state.len(), n);
+    reset(&mut work.frozen, n, false);
+    for (i, f) in work.frozen.iter_mut().enumerate() {
+        *f = i < lo || i > hi;
+    }
+    let bar = Barrier::from_parts(
+        x,
+        d,
+        limits,
+        eta,
+        &work.frozen,
+        std::mem::take(&mut work.bufs),
+    );
+    let TrackWork {
+        h,
+        trial,
+        grad,
+        dir,
+        hess,
+        factor,
+        scratch,
+        ..
+    } = work;
     if !bar.free.iter().any(|&f| f) {
         out.strict = true;
         out.centred = true;
+        work.bufs = bar.into_buffers();
         return out;
     }
-    let mut h = state.h.clone();
-    let mut value = bar.value(&h);
+    h.clear();
+    h.extend_from_slice(h_state);
+    let mut value = bar.value(h);
     out.evaluations += 1;
-    if !value.is_finite() {
-        return out;
-    }
-    out.strict = true;
-    let bw = if bar.beta.is_some() { 4 } else { 3 };
-    let mut grad = vec![0.0; n];
-    let mut hess = SymBanded::zeros(n, bw);
-    let mut factor = SymBanded::zeros(n, bw);
-    let mut dir = vec![0.0; n];
-    let mut trial = h.clone();
-    let mut scratch = Scratch::default();
-    for _ in 0..max_steps {
-        if !bar.derivs(&h, tau, &mut grad, &mut hess, &mut scratch) {
-            break;
-        }
-        out.evaluations += 1;
-        for i in 0..n {
-            if !bar.free[i] {
-                hess.add(i, i, 1.0);
-                grad[i] = 0.0;
+    if value.is_finite() {
+        out.strict = true;
+        let bw = if bar.beta.is_some() { 4 } else { 3 };
+        hess.reset(n, bw);
+        reset(grad, n, 0.0);
+        reset(dir, n, 0.0);
+        trial.clear();
+        trial.extend_from_slice(h);
+        for _ in 0..max_steps {
+            if !bar.derivs(h, tau, grad, hess, scratch) {
+                break;
             }
+            out.evaluations += 1;
+            for i in 0..n {
+                if !bar.free[i] {
+                    hess.add(i, i, 1.0);
+                    grad[i] = 0.0;
+                } else {
+                    hess.add(i, i, TRACK_PROXIMAL / (h[i] * h[i]));
+                }
+            }
+            if !newton_direction(hess, factor, grad, dir, last_delta, true) {
+                break;
+            }
+            out.newton_steps += 1;
+            let slope: f64 = grad.iter().zip(dir.iter()).map(|(g, p)| g * p).sum();
+            if !(slope < 0.0) || -slope < CENTRED {
+                // Centred already: a step would not change the plan measurably.
+                out.centred = true;
+                break;
+            }
+            let dir_sum: f64 = (0..n).filter(|&i| bar.free[i]).map(|i| dir[i]).sum();
+            // Far from the centre (Newton decrement `lambda > 1`) the damped Newton step
+            // `1 / (1 + lambda)` of self-concordant barriers: the full step would leave the
+            // domain and the line search would halve it about `log2 lambda` times.
+            let lambda = (-slope).sqrt();
+            let alpha0 = if lambda > 1.0 {
+                1.0 / (1.0 + lambda)
+            } else {
+                1.0
+            };
+            let step = bar.line_search(
+                (h, trial, &mut value),
+                dir,
+                (tau, dir_sum),
+                slope,
+                alpha0,
+                &mut out.evaluations,
+            );
+            if step.is_none() {
+                break;
+            }
+            out.moved = true;
         }
-        if !newton_direction(&hess, &mut factor, &grad, &mut dir, last_delta, true) {
-            break;
-        }
-        out.newton_steps += 1;
-        let slope: f64 = grad.iter().zip(&dir).map(|(g, p)| g * p).sum();
-        if !(slope < 0.0) {
-            out.centred = true;
-            break;
-        }
-        if -slope < CENTRED {
-            // Centred already: a step would not change the plan measurably.
-            out.centred = true;
-            break;
-        }
-        let dir_sum: f64 = (0..n).filter(|&i| bar.free[i]).map(|i| dir[i]).sum();
-        let step = bar.line_search(
-            (&mut h, &mut trial, &mut value),
-            &dir,
-            (tau, dir_sum),
-            slope,
-            1.0,
-            &mut out.evaluations,
-        );
-        if step.is_none() {
-            break;
-        }
-        out.moved = true;
     }
     if out.moved {
         let floor_ok = (lo.max(3)..=hi.min(big_n)).all(|i| h[i] >= eta);
-        let (rv, ra) = all_ratios(&state.x, &h, state.d, limits);
+        let (rv, ra) = all_ratios(x, h, d, limits);
         if floor_ok && rv <= 1.0 && ra <= 1.0 {
-            state.h = h;
+            h_state.copy_from_slice(h);
         } else {
             out.moved = false;
         }
     }
+    work.bufs = bar.into_buffers();
     out
+}
+
+/// The reusable buffers of [`track_intervals`] (the online planner calls it twice a push).
+#[derive(Debug, Clone, Default)]
+pub struct TrackWork {
+    bufs: BarrierBuffers,
+    frozen: Vec<bool>,
+    h: Vec<f64>,
+    trial: Vec<f64>,
+    grad: Vec<f64>,
+    dir: Vec<f64>,
+    hess: SymBanded,
+    factor: SymBanded,
+    scratch: Scratch,
 }
 
 /// Newton direction `-H^{-1} g`. An indefinite `H` (the constraints are not convex) is shifted
@@ -1108,7 +1230,7 @@ fn newton_direction(
     warm: bool,
 ) -> bool {
     let mut delta = if warm && *last_delta > 1e-10 {
-        0.25 * *last_delta
+        TRACK_SHIFT_WARM * *last_delta
     } else {
         0.0
     };
@@ -1146,6 +1268,29 @@ mod tests {
         KnotState::new(x, h, d, origin)
     }
 
+    /// `track_intervals` on the intervals from `lo` on of a whole state (fresh buffers).
+    fn track(
+        st: &mut KnotState,
+        limits: &Limits,
+        lo: usize,
+        tau: f64,
+        steps: usize,
+    ) -> TrackOutcome {
+        let n = st.big_n();
+        track_intervals(
+            &st.x,
+            &mut st.h,
+            st.d,
+            limits,
+            0.005,
+            (lo, n),
+            tau,
+            steps,
+            &mut 0.0,
+            &mut TrackWork::default(),
+        )
+    }
+
     /// Warm-started steps at growing weights approach the offline optimum (the barrier's gap
     /// shrinks as `m / tau`), keep every iterate exactly feasible and strictly inside, and leave
     /// the intervals before `lo` alone.
@@ -1171,7 +1316,7 @@ mod tests {
         }
         let mut last_gap = f64::INFINITY;
         for tau in [1e2, 1e3, 1e4, 1e5, 1e6] {
-            let out = track_intervals(&mut st, &limits, 0.005, 3, usize::MAX, tau, 200, &mut 0.0);
+            let out = track(&mut st, &limits, 3, tau, 200);
             assert!(out.strict && out.moved && out.centred, "{tau}: {out:?}");
             let (rv, ra) = all_ratios(&st.x, &st.h, 2, &limits);
             assert!(rv <= 1.0 && ra <= 1.0, "{tau}: ratios {rv} {ra}");
@@ -1190,16 +1335,7 @@ mod tests {
         for v in &mut nudged.h[3..=n] {
             *v *= 1.01;
         }
-        let out = track_intervals(
-            &mut nudged,
-            &limits,
-            0.005,
-            20,
-            usize::MAX,
-            1e6,
-            50,
-            &mut 0.0,
-        );
+        let out = track(&mut nudged, &limits, 20, 1e6, 50);
         assert!(out.strict && out.moved);
         assert!((0..20).all(|i| nudged.h[i] == before[i] * if i >= 3 { 1.01 } else { 1.0 }));
         // A start outside the bounds is refused rather than stepped from.
@@ -1208,16 +1344,7 @@ mod tests {
             *v *= 0.9;
         }
         let h0 = outside.h.clone();
-        let out = track_intervals(
-            &mut outside,
-            &limits,
-            0.005,
-            3,
-            usize::MAX,
-            1e3,
-            10,
-            &mut 0.0,
-        );
+        let out = track(&mut outside, &limits, 3, 1e3, 10);
         assert!(!out.strict && !out.moved && outside.h == h0, "{out:?}");
     }
 
