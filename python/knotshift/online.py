@@ -229,15 +229,29 @@ class OnlinePlanner:
     def push(self, points: Any) -> list[Segment]:
         """Append one point ``(d,)`` or a batch ``(k, d)``; returns the segments committed by
         this call (pieces ending more than ``horizon`` before the new plan's end)."""
-        arr = as_float_array(points, "points")
-        if arr.ndim == 1:
-            arr = arr.reshape(1, -1)
-        if arr.ndim != 2 or arr.shape[1] != self._dim:
-            raise _core.ShapeError(
-                f"points: must have shape ({self._dim},) or (k, {self._dim}), got {arr.shape}"
-            )
-        arr = np.ascontiguousarray(arr)
-        segs = _segments(self._timed(self._inner.push, arr))
+        if (
+            type(points) is np.ndarray
+            and points.dtype == np.float64
+            and points.shape == (self._dim,)
+            and points.flags.c_contiguous
+        ):
+            # One float64 point, the controller loop's case: no conversion.
+            arr = points.reshape(1, -1)
+        else:
+            arr = as_float_array(points, "points")
+            if arr.ndim == 1:
+                arr = arr.reshape(1, -1)
+            if arr.ndim != 2 or arr.shape[1] != self._dim:
+                raise _core.ShapeError(
+                    f"points: must have shape ({self._dim},) or (k, {self._dim}), got {arr.shape}"
+                )
+            arr = np.ascontiguousarray(arr)
+        t0 = time.perf_counter()
+        try:
+            raw = self._inner.push(arr)
+        finally:
+            self._wall += time.perf_counter() - t0
+        segs = _segments(raw) if raw else []
         if self._keep_history and arr.shape[0]:
             self._received.append(arr.copy())
         return segs
