@@ -743,47 +743,50 @@ impl OnlinePlanner {
         let st = self.state.as_mut().expect("a plan exists");
         let n = st.big_n();
         if self.next_piece < n + self.base {
-            let mut x = st.x[..(n - 1) * d].to_vec();
-            let mut origin = st.origin[..n - 1].to_vec();
+            // In place: the last point's two extra copies give way to the new points (restored
+            // below if no candidate holds).
+            let saved_x = st.x[(n - 1) * d..].to_vec();
+            let saved_origin = [st.origin[n - 1], st.origin[n]];
+            st.x.truncate((n - 1) * d);
+            st.origin.truncate(n - 1);
             for r in old_len..old_len + k {
-                x.extend_from_slice(&self.points[r * d..(r + 1) * d]);
-                origin.push(r);
+                st.x.extend_from_slice(&self.points[r * d..(r + 1) * d]);
+                st.origin.push(r);
             }
             let last = old_len + k - 1;
             for _ in 0..2 {
-                x.extend_from_slice(&self.points[last * d..(last + 1) * d]);
-                origin.push(last);
+                st.x.extend_from_slice(&self.points[last * d..(last + 1) * d]);
+                st.origin.push(last);
             }
             let n_new = n + k;
             // From the interval before the stop's (the last ones are long: they stop).
             let seed = st.h[n.saturating_sub(3).max(3)].max(eta);
+            st.h.truncate(n + 1);
+            st.h.extend(std::iter::repeat_n(seed, k));
+            st.h.extend([0.0; 3]);
             let limits = &self.limits;
-            let strict = |h: &[f64], lo: usize| {
-                let (rv, ra) = ratios_between(&x, h, d, limits, lo.max(1), n_new);
+            let strict = |x: &[f64], h: &[f64], lo: usize| {
+                let (rv, ra) = ratios_between(x, h, d, limits, lo.max(1), n_new);
                 rv < STRICT && ra < STRICT
             };
-            let mut base_h = st.h[..=n].to_vec();
-            base_h.extend(std::iter::repeat_n(seed, k));
-            base_h.extend([0.0; 3]);
             // Candidates: the appended intervals alone, doubled; or the last `back` old intervals
             // and the appended ones stretched together (a turn at the old stop needs the motion
-            // slow on both sides of it). The least added time wins.
-            let mut best: Option<(f64, Vec<f64>)> = None;
-            let mut h = base_h.clone();
+            // slow on both sides of it). The least added time wins: `(added, zone start, the
+            // zone's intervals)`.
+            let mut best: Option<(f64, usize, Vec<f64>)> = None;
             let mut s = seed;
             for _ in 0..STRICT_DOUBLINGS {
-                for v in &mut h[n + 1..=n_new] {
-                    *v = s;
-                }
-                if strict(&h, n - 1) {
-                    best = Some(((s - seed) * k as f64, h.clone()));
+                st.h[n + 1..=n_new].fill(s);
+                if strict(&st.x, &st.h, n - 1) {
+                    best = Some(((s - seed) * k as f64, n + 1, st.h[n + 1..=n_new].to_vec()));
                     break;
                 }
                 s *= 2.0;
             }
+            st.h[n + 1..=n_new].fill(seed);
             if best
                 .as_ref()
-                .is_none_or(|(added, _)| *added > seed * k as f64)
+                .is_none_or(|(added, _, _)| *added > seed * k as f64)
             {
                 // Each zone scaled by a factor ramping from 1 at its start to `f` at the stop
                 // (a gradual slow-down: a step in the factor makes its own steep acceleration),
@@ -795,36 +798,41 @@ impl OnlinePlanner {
                     if zs > n {
                         continue;
                     }
+                    let base = st.h[zs..=n_new].to_vec();
                     let width = (n + 1 - zs) as f64;
                     let mut f = 1.25f64;
                     for _ in 0..48 {
-                        let mut h = base_h.clone();
-                        for (j, v) in h[zs..=n_new].iter_mut().enumerate() {
+                        for (j, (v, b)) in st.h[zs..=n_new].iter_mut().zip(&base).enumerate() {
                             let ramp = 1.0 + (f - 1.0) * ((j + 1) as f64 / width).min(1.0);
-                            *v = if raise { v.max(f * seed) } else { *v * ramp };
+                            *v = if raise { b.max(f * seed) } else { *b * ramp };
                         }
-                        let added: f64 = (zs..=n_new).map(|i| h[i] - base_h[i]).sum::<f64>();
-                        if best.as_ref().is_some_and(|(b, _)| added >= *b) {
+                        let added: f64 = (zs..=n_new).map(|i| st.h[i] - base[i - zs]).sum::<f64>();
+                        if best.as_ref().is_some_and(|(b, _, _)| added >= *b) {
                             break;
                         }
-                        if strict(&h, zs.saturating_sub(2)) {
-                            best = Some((added, h));
+                        if strict(&st.x, &st.h, zs.saturating_sub(2)) {
+                            best = Some((added, zs, st.h[zs..=n_new].to_vec()));
                             break;
                         }
                         f *= 1.25;
                     }
+                    st.h[zs..=n_new].copy_from_slice(&base);
                 }
             }
-            if let Some((_, h)) = best {
-                let mut guarded = st.guarded[..=n].to_vec();
-                guarded.extend(std::iter::repeat_n(false, k + 3));
-                st.x = x;
-                st.h = h;
-                st.origin = origin;
-                st.guarded = guarded;
+            if let Some((_, zs, zone)) = best {
+                st.h[zs..=n_new].copy_from_slice(&zone);
+                st.guarded.truncate(n + 1);
+                st.guarded.extend(std::iter::repeat_n(false, k + 3));
                 self.stats.continuations += 1;
                 return Ok(());
             }
+            // No candidate: the old plan back, for stop-and-go.
+            st.x.truncate((n - 1) * d);
+            st.x.extend_from_slice(&saved_x);
+            st.origin.truncate(n - 1);
+            st.origin.extend(saved_origin);
+            st.h.truncate(n + 1);
+            st.h.extend([0.0; 3]);
         }
         self.stats.stop_and_go += 1;
         Self::stop_and_go(st, &self.points, old_len, k, d, &self.limits, eta)?;

@@ -35,7 +35,9 @@
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::banded::SymBanded;
-use crate::constraints::{all_ratios, norm_ratio, Limits, Norm};
+use crate::constraints::{
+    all_ratios, jerk_ratio_between, norm_ratio, ratios_between, Limits, Norm,
+};
 use crate::shift::KnotState;
 
 /// Relative slack of the starting point: the given intervals times `1 + START_SLACK`.
@@ -1074,17 +1076,21 @@ pub struct TrackOutcome {
     pub moved: bool,
 }
 
-/// At most `max_steps` Newton steps on `phi_tau` over the intervals `h_lo..=h_hi` of `state` (the
-/// others fixed; constraints on fixed intervals only are left out), from the intervals as they
-/// are: the online planner's warm-started barrier (one weight, no path following).
-/// `last_delta` is the inertia correction that worked last (kept by the caller across calls, so
-/// that an indefinite Hessian does not retry every shift from zero).
+/// At most `max_steps` steps on `phi_tau` over the intervals `h_lo..=h_hi` of the spline with
+/// control points `x` (`d` per row) and intervals `h_state` (the others fixed; constraints on
+/// fixed intervals only are left out), from the intervals as they are: the online planner's
+/// warm-started barrier (one weight, no path following). The steps solve the proximal Newton
+/// system `(H + TRACK_PROXIMAL diag(1/h^2)) p = -g`, and far from the centre (decrement
+/// `lambda > 1`) the line search starts at the damped step `1 / (1 + lambda)`. `last_delta` is
+/// the inertia correction that worked last (kept by the caller across calls, so that an
+/// indefinite Hessian does not retry every shift from zero); `work` holds the buffers.
 ///
-/// Precondition: every interval `>= eta`; the state is feasible.
-/// Guarantee: `state.h` changes only to intervals strictly inside every barrier term, `>= eta`
-/// and exactly feasible by [`all_ratios`] (each accepted step keeps the barrier finite; the
-/// exact check is repeated on the result). If the start is not strictly inside (some term at or
-/// beyond its bound), nothing runs and `strict` is false.
+/// Precondition: every interval `>= eta`; the spline is feasible.
+/// Guarantee: `h_state` changes only to intervals strictly inside every barrier term, `>= eta`
+/// and exactly feasible (each accepted step keeps the barrier finite; every constraint that
+/// reads a changed interval is checked again on the result by [`ratios_between`]). If the start
+/// is not strictly inside (some term at or beyond its bound), nothing runs and `strict` is
+/// false.
 #[allow(clippy::too_many_arguments)]
 pub fn track_intervals(
     x: &[f64],
@@ -1190,9 +1196,15 @@ pub fn track_intervals(
         }
     }
     if out.moved {
+        // Only constraints reading a changed interval can have changed: velocity points
+        // `k = lo-2..=hi` (`S_k` reads `h_k..h_{k+2}`), acceleration points `k = lo-2..=hi+1`
+        // (`h_{k-1}..h_{k+2}`), jerk spans `k = lo-2..=hi+2`; the others hold by the
+        // precondition.
         let floor_ok = (lo.max(3)..=hi.min(big_n)).all(|i| h[i] >= eta);
-        let (rv, ra) = all_ratios(x, h, d, limits);
-        if floor_ok && rv <= 1.0 && ra <= 1.0 {
+        let (k_lo, k_hi) = (lo.saturating_sub(2).max(1), (hi + 1).min(big_n));
+        let (rv, ra) = ratios_between(x, h, d, limits, k_lo, k_hi);
+        let rj = jerk_ratio_between(x, h, d, limits, k_lo.max(3), (hi + 2).min(big_n));
+        if floor_ok && rv <= 1.0 && ra <= 1.0 && rj <= 1.0 {
             h_state.copy_from_slice(h);
         } else {
             out.moved = false;
