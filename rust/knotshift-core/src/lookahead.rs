@@ -58,8 +58,13 @@ pub const ONLINE_GAP: f64 = 3e-2;
 /// ([`crate::optimize::TRACK_PROXIMAL`]): 24 kept every stream within 2% of the offline
 /// duration, as 32 did, at three quarters of the cost; 16 did not (dense streams, 1.03).
 pub const TRACK_WINDOW: usize = 24;
-/// Interior-point mode: Newton steps per push on each of the two blocks (fewer when centred).
+/// Interior-point mode: Newton steps per push on the tail block (fewer when centred).
 pub const TRACK_STEPS: usize = 3;
+/// Interior-point mode: Newton steps per push on the older block, whose proximal weight is
+/// [`crate::optimize::TRACK_PROXIMAL_OLDER`]. Measured over 360 streams: 2 steps at weight 1 kept
+/// the quality of 3 steps at weight 5 (median 1.0037 of the offline duration, none above 1.02)
+/// at a sixth less work per push; 1 step did not (dense streams, 1.02-1.035).
+pub const TRACK_STEPS_OLDER: usize = 2;
 /// Interior-point mode: a push never commits the last this many intervals.
 pub const MIN_FREE: usize = 16;
 /// Interior-point mode: bounds of the shrinks before a commit, relative (see
@@ -81,7 +86,7 @@ pub struct OnlineOptions {
     /// [`Method::InteriorPoint`] (the default) by a warm-started barrier: the plan is always a
     /// barrier iterate strictly inside every bound, appended points start from long intervals
     /// (where the changed constraints tend to their old, strictly feasible values), and each
-    /// push takes at most [`TRACK_STEPS`] Newton steps at one weight on the last
+    /// push takes at most [`TRACK_STEPS`] proximal Newton steps at one weight on the last
     /// [`TRACK_WINDOW`] free intervals and as many on a block of older ones. Before intervals
     /// are committed they are shrunk one-sidedly against bounds `1 - POLISH_SLACK` inside; the
     /// first commit is made from a cold solve of the window; the last [`MIN_FREE`] intervals
@@ -382,14 +387,15 @@ impl OnlinePlanner {
             self.state = Some(st);
             if ip {
                 // Centre the first plan at the tracked weight before the next push continues it.
-                self.track(crate::optimize::MAX_CENTRING, &mut evals);
+                let all = crate::optimize::MAX_CENTRING;
+                self.track(all, all, &mut evals);
             }
         } else if ip {
             let k = fresh.len() / d;
             self.extend_ip(old_len, k)?;
             // A batch gets the Newton steps its points would get one by one (at most 32 rounds).
             for _ in 0..k.min(32) {
-                self.track(TRACK_STEPS, &mut evals);
+                self.track(TRACK_STEPS, TRACK_STEPS_OLDER, &mut evals);
             }
         } else {
             let ext = self.extend(old_len, fresh.len() / d)?;
@@ -537,7 +543,8 @@ impl OnlinePlanner {
         let out = self.sweep_whole(&mut swept, evals);
         self.first_plan_ip(&mut st, evals);
         let old = self.state.replace(st).expect("a plan exists");
-        self.track(crate::optimize::MAX_CENTRING, evals);
+        let all = crate::optimize::MAX_CENTRING;
+        self.track(all, all, evals);
         if self.state.as_ref().expect("a plan exists").duration() >= old.duration() {
             self.state = Some(old);
         }
@@ -844,13 +851,13 @@ impl OnlinePlanner {
     }
 
     /// Interior-point mode: at most `steps` Newton steps of the barrier at the tracked weight on
-    /// the last [`TRACK_WINDOW`] free intervals, and, where more of the plan is free, as many on
-    /// a block of as many older free intervals that moves back by 3/4 of a block per push
+    /// the last [`TRACK_WINDOW`] free intervals, and, where more of the plan is free, at most
+    /// `older` on a block of as many older free intervals that moves back by 3/4 of a block per push
     /// (cycling through the free part). The weight puts the barrier's gap at [`ONLINE_GAP`] of the free
     /// intervals' mean (one weight for all: a weight falling towards the stop was tried and
     /// measured worse, 1.10-1.39 against 1.04-1.11 of the offline duration, as it led the
     /// nonconvex problem to slower optima).
-    fn track(&mut self, steps: usize, evals: &mut u64) {
+    fn track(&mut self, steps: usize, older: usize, evals: &mut u64) {
         let st = self.state.as_ref().expect("a plan exists");
         // Intervals within two of a guarded piece (a removal under a contour tolerance) stay as
         // they are: the piece's contour error depends on them (as offline).
@@ -862,13 +869,15 @@ impl OnlinePlanner {
         }
         let tau = self.tracked_weight(&st.h[first..=n]);
         let tail = first.max(n.saturating_sub(TRACK_WINDOW));
-        self.track_block(tail, n, tau, steps, evals);
+        let tail_step = (tau, crate::optimize::TRACK_PROXIMAL);
+        self.track_block(tail, n, tail_step, steps, evals);
         if tail > first {
             let mut lo = self.track_cursor.saturating_sub(self.base);
             if lo < first || lo >= tail {
                 lo = tail.saturating_sub(TRACK_WINDOW).max(first);
             }
-            self.track_block(lo, (lo + TRACK_WINDOW).min(tail), tau, steps, evals);
+            let older_step = (tau, crate::optimize::TRACK_PROXIMAL_OLDER);
+            self.track_block(lo, (lo + TRACK_WINDOW).min(tail), older_step, older, evals);
             // The next block lies one block further back, or again just before the tail.
             self.track_cursor = lo.saturating_sub(TRACK_WINDOW * 3 / 4).max(1) + self.base;
             if lo == first {
@@ -880,7 +889,15 @@ impl OnlinePlanner {
     /// Newton steps on the free intervals `lo..=hi` (local) of the window, on a copy of that
     /// stretch with the context every constraint touching them reads (`x_{lo-4}..x_{hi+2}`,
     /// `h_{lo-4}..h_{hi+5}`).
-    fn track_block(&mut self, lo: usize, hi: usize, tau: f64, steps: usize, evals: &mut u64) {
+    /// `(tau, proximal)`: the weight and the proximal weight of the steps.
+    fn track_block(
+        &mut self,
+        lo: usize,
+        hi: usize,
+        weights: (f64, f64),
+        steps: usize,
+        evals: &mut u64,
+    ) {
         let eta = self.opts.plan.eta;
         let st = self.state.as_mut().expect("a plan exists");
         let n = st.big_n();
@@ -894,7 +911,7 @@ impl OnlinePlanner {
             &self.limits,
             eta,
             (lo - o, hi - o),
-            tau,
+            weights,
             steps,
             &mut self.last_delta[usize::from(hi < n)],
             &mut self.track_work,

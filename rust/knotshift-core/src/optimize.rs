@@ -64,6 +64,10 @@ const ARMIJO: f64 = 1e-4;
 /// streams (benches/bench_online.py's evaluation, at 3 steps a block): rho = 5 gave a median of
 /// 1.004 of the offline duration and none above 1.02 (0: 1.005, 2 above; 30: 1.007; 100: 1.04).
 pub const TRACK_PROXIMAL: f64 = 5.0;
+/// The proximal weight of the online planner's older block (away from the stop, where the
+/// steps are nearer the centre and a lighter weight converges in fewer steps; see
+/// [`crate::lookahead::TRACK_STEPS_OLDER`]).
+pub const TRACK_PROXIMAL_OLDER: f64 = 1.0;
 /// [`track_intervals`]: the first Hessian shift tried is this fraction of the last one that
 /// worked (the shift then grows fourfold). A small fraction follows a falling need for a shift
 /// within a few steps: 0.03 against 0.25 took the streams above 1.02 of the offline duration
@@ -1080,7 +1084,7 @@ pub struct TrackOutcome {
 /// control points `x` (`d` per row) and intervals `h_state` (the others fixed; constraints on
 /// fixed intervals only are left out), from the intervals as they are: the online planner's
 /// warm-started barrier (one weight, no path following). The steps solve the proximal Newton
-/// system `(H + TRACK_PROXIMAL diag(1/h^2)) p = -g`, and far from the centre (decrement
+/// system `(H + proximal diag(1/h^2)) p = -g` ([`TRACK_PROXIMAL`]), and far from the centre (decrement
 /// `lambda > 1`) the line search starts at the damped step `1 / (1 + lambda)`. `last_delta` is
 /// the inertia correction that worked last (kept by the caller across calls, so that an
 /// indefinite Hessian does not retry every shift from zero); `work` holds the buffers.
@@ -1099,7 +1103,7 @@ pub fn track_intervals(
     limits: &Limits,
     eta: f64,
     (lo, hi): (usize, usize),
-    tau: f64,
+    (tau, proximal): (f64, f64),
     max_steps: usize,
     last_delta: &mut f64,
     work: &mut TrackWork,
@@ -1158,7 +1162,7 @@ pub fn track_intervals(
                     hess.add(i, i, 1.0);
                     grad[i] = 0.0;
                 } else {
-                    hess.add(i, i, TRACK_PROXIMAL / (h[i] * h[i]));
+                    hess.add(i, i, proximal / (h[i] * h[i]));
                 }
             }
             if !newton_direction(hess, factor, grad, dir, last_delta, true) {
@@ -1296,7 +1300,7 @@ mod tests {
             limits,
             0.005,
             (lo, n),
-            tau,
+            (tau, TRACK_PROXIMAL),
             steps,
             &mut 0.0,
             &mut TrackWork::default(),
