@@ -87,7 +87,8 @@ pub struct OnlineOptions {
     /// barrier iterate strictly inside every bound, appended points start from long intervals
     /// (where the changed constraints tend to their old, strictly feasible values), and each
     /// push takes at most [`TRACK_STEPS`] proximal Newton steps at one weight on the last
-    /// [`TRACK_WINDOW`] free intervals and as many on a block of older ones. Before intervals
+    /// [`TRACK_WINDOW`] free intervals and [`TRACK_STEPS_OLDER`] on a block of older ones.
+    /// Before intervals
     /// are committed they are shrunk one-sidedly against bounds `1 - POLISH_SLACK` inside; the
     /// first commit is made from a cold solve of the window; the last [`MIN_FREE`] intervals
     /// are never committed by a push; knots are removed there (at the floor) and by `finish`. At
