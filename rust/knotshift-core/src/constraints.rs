@@ -527,6 +527,85 @@ pub fn ratios_between(
     (rv, ra)
 }
 
+/// Relative margin within which [`ratios_between_fast`] leaves the decision to the exact check:
+/// its ratios are within a few units in the last place (about `1e-15`) of the exact ones.
+pub const FAST_RATIO_MARGIN: f64 = 1e-12;
+
+/// [`ratios_between`] with the divisions by the bounds and by `t_{k+2} - t_k` of (6) replaced by
+/// multiplications with their reciprocals. The first-derivative points (5) are divided exactly
+/// as there, so the differences in (6) are the same numbers and every ratio is within a few
+/// units in the last place of the exact one (relative; no cancellation is added). Only for the
+/// per-axis norm without the exact velocity bound; `None` otherwise or if a ratio is not finite.
+/// `work` needs `4 d` entries.
+pub fn ratios_between_fast(
+    x: &[f64],
+    h: &[f64],
+    d: usize,
+    limits: &Limits,
+    (lo, hi): (usize, usize),
+    work: &mut [f64],
+) -> Option<(f64, f64)> {
+    if limits.norm != Norm::Axis || limits.exact_velocity {
+        return None;
+    }
+    let (prev, rest) = work.split_at_mut(d);
+    let (cur, rest) = rest.split_at_mut(d);
+    let (inv_v, inv_a) = rest.split_at_mut(d);
+    for a in 0..d {
+        inv_v[a] = 1.0 / limits.vlim[a];
+        inv_a[a] = 1.0 / limits.alim[a];
+    }
+    let (mut rv, mut ra) = (0.0f64, 0.0f64);
+    if lo >= 2 {
+        first_derivative_point(x, h, d, lo - 1, prev);
+    }
+    for k in lo..=hi {
+        first_derivative_point(x, h, d, k, cur);
+        for a in 0..d {
+            rv = rv.max(cur[a].abs() * inv_v[a]);
+        }
+        if k >= 2 {
+            let inv_p = 1.0 / span(h, k, k + 2);
+            for a in 0..d {
+                ra = ra.max(((cur[a] - prev[a]) * inv_p).abs() * inv_a[a]);
+            }
+        }
+        prev.copy_from_slice(cur);
+    }
+    (rv.is_finite() && ra.is_finite()).then_some((rv, ra))
+}
+
+/// Whether every velocity and acceleration ratio of [`ratios_between`] over `lo..=hi` is below
+/// `bound` (at most `bound` with `inclusive`): by [`ratios_between_fast`] where it decides by
+/// more than [`FAST_RATIO_MARGIN`], else by the exact check. `work` needs `4 d` entries.
+#[allow(clippy::too_many_arguments)]
+pub fn ratios_below(
+    x: &[f64],
+    h: &[f64],
+    d: usize,
+    limits: &Limits,
+    (lo, hi): (usize, usize),
+    bound: f64,
+    inclusive: bool,
+    work: &mut [f64],
+) -> bool {
+    if let Some((rv, ra)) = ratios_between_fast(x, h, d, limits, (lo, hi), work) {
+        let m = rv.max(ra);
+        if m <= bound * (1.0 - FAST_RATIO_MARGIN) {
+            return true;
+        }
+        if m > bound * (1.0 + FAST_RATIO_MARGIN) {
+            return false;
+        }
+    }
+    let (rv, ra) = ratios_between(x, h, d, limits, lo, hi);
+    if inclusive {
+        rv <= bound && ra <= bound
+    } else {
+        rv < bound && ra < bound
+    }
+}
+
 /// The constraints that interval `h[i]` touches (NOTES 4): `x^(1)_k` for `k = i-2..=i` and
 /// `x^(2)_k` for `k = i-2..=i+1`, clipped to the valid ranges `1..=N` and `2..=N`. Returns the
 /// largest ratio among them. `work` needs `6 d` entries.
@@ -633,5 +712,65 @@ mod exact_velocity_tests {
                 );
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod fast_ratio_tests {
+    use super::*;
+    use crate::paths::SplitMix64;
+
+    /// The reciprocal ratios agree with the exact ones to far inside the margin, on intervals
+    /// spanning seven orders of magnitude, and `ratios_below` decides as the exact check does,
+    /// also for bounds placed exactly at an exact ratio (where the fast path must defer).
+    #[test]
+    fn fast_ratios_agree_with_the_exact_check() {
+        let mut rng = SplitMix64::new(5);
+        for trial in 0..300 {
+            let d = 1 + trial % 6;
+            let big_n = 4 + trial % 30;
+            let x: Vec<f64> = (0..(big_n + 1) * d)
+                .map(|_| (rng.next_f64() * 2.0 - 1.0) * 10f64.powi(trial as i32 % 5 - 2))
+                .collect();
+            let mut h = vec![0.0; big_n + 4];
+            for v in &mut h[3..=big_n] {
+                *v = 10f64.powf(rng.next_f64() * 7.0 - 5.0);
+            }
+            let vl: Vec<f64> = (0..d).map(|_| 0.1 + rng.next_f64()).collect();
+            let al: Vec<f64> = (0..d).map(|_| 0.1 + 10.0 * rng.next_f64()).collect();
+            let limits = Limits::new(&vl, &al, Norm::Axis, d).unwrap();
+            let mut work = vec![0.0; 4 * d];
+            let lo = 1 + trial % 3;
+            let hi = big_n - trial % 2;
+            let (rv, ra) = ratios_between(&x, &h, d, &limits, lo, hi);
+            let (fv, fa) = ratios_between_fast(&x, &h, d, &limits, (lo, hi), &mut work).unwrap();
+            assert!(
+                (fv - rv).abs() <= 1e-14 * rv,
+                "{trial}: velocity {fv} vs {rv}"
+            );
+            assert!(
+                (fa - ra).abs() <= 1e-14 * ra,
+                "{trial}: acceleration {fa} vs {ra}"
+            );
+            let m = rv.max(ra);
+            for bound in [m * 0.5, m * (1.0 - 1e-13), m, m * (1.0 + 1e-13), m * 2.0] {
+                for inclusive in [false, true] {
+                    let exact = if inclusive { m <= bound } else { m < bound };
+                    let got =
+                        ratios_below(&x, &h, d, &limits, (lo, hi), bound, inclusive, &mut work);
+                    assert_eq!(
+                        got, exact,
+                        "{trial}: bound {bound} vs {m}, inclusive {inclusive}"
+                    );
+                }
+            }
+        }
+        // The Euclidean norm and the exact velocity bound go to the exact check.
+        let limits = Limits::new(&[1.0], &[1.0], Norm::Euclidean, 2).unwrap();
+        let (x, h) = (
+            vec![0.0; 12],
+            vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0],
+        );
+        assert!(ratios_between_fast(&x, &h, 2, &limits, (1, 5), &mut [0.0; 8]).is_none());
     }
 }

@@ -25,7 +25,7 @@
 //! `t + lead`, the stopping tail included when input starves.
 
 use crate::bspline::{restrict, BSpline};
-use crate::constraints::{ratios_between, Limits, Norm};
+use crate::constraints::{ratios_below, ratios_between, Limits, Norm};
 use crate::contour::{Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::optimize::{
@@ -773,9 +773,18 @@ impl OnlinePlanner {
             st.h.extend(std::iter::repeat_n(seed, k));
             st.h.extend([0.0; 3]);
             let limits = &self.limits;
-            let strict = |x: &[f64], h: &[f64], lo: usize| {
-                let (rv, ra) = ratios_between(x, h, d, limits, lo.max(1), n_new);
-                rv < STRICT && ra < STRICT
+            let mut work = vec![0.0; 4 * d];
+            let mut strict = |x: &[f64], h: &[f64], lo: usize| {
+                ratios_below(
+                    x,
+                    h,
+                    d,
+                    limits,
+                    (lo.max(1), n_new),
+                    STRICT,
+                    false,
+                    &mut work,
+                )
             };
             // Candidates: the appended intervals alone, doubled; or the last `back` old intervals
             // and the appended ones stretched together (a turn at the old stop needs the motion

@@ -35,9 +35,7 @@
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 
 use crate::banded::SymBanded;
-use crate::constraints::{
-    all_ratios, jerk_ratio_between, norm_ratio, ratios_between, Limits, Norm,
-};
+use crate::constraints::{all_ratios, jerk_ratio_between, norm_ratio, ratios_below, Limits, Norm};
 use crate::shift::KnotState;
 
 /// Relative slack of the starting point: the given intervals times `1 + START_SLACK`.
@@ -1206,9 +1204,10 @@ pub fn track_intervals(
         // precondition.
         let floor_ok = (lo.max(3)..=hi.min(big_n)).all(|i| h[i] >= eta);
         let (k_lo, k_hi) = (lo.saturating_sub(2).max(1), (hi + 1).min(big_n));
-        let (rv, ra) = ratios_between(x, h, d, limits, k_lo, k_hi);
+        reset(&mut work.check, 4 * d, 0.0);
+        let within = ratios_below(x, h, d, limits, (k_lo, k_hi), 1.0, true, &mut work.check);
         let rj = jerk_ratio_between(x, h, d, limits, k_lo.max(3), (hi + 2).min(big_n));
-        if floor_ok && rv <= 1.0 && ra <= 1.0 && rj <= 1.0 {
+        if floor_ok && within && rj <= 1.0 {
             h_state.copy_from_slice(h);
         } else {
             out.moved = false;
@@ -1230,6 +1229,8 @@ pub struct TrackWork {
     hess: SymBanded,
     factor: SymBanded,
     scratch: Scratch,
+    /// Scratch of the exact re-check.
+    check: Vec<f64>,
 }
 
 /// Newton direction `-H^{-1} g`. An indefinite `H` (the constraints are not convex) is shifted
