@@ -281,3 +281,31 @@ def test_a_dense_stream_at_the_floor_continues_by_sweeps_as_offline():
         end = seg.t_end
     assert on.stats["at_floor"] and on.stats["knots_removed"] > 10_000
     assert end / off.duration <= 1.02, end / off.duration
+
+
+def test_single_points_of_any_layout_and_type_give_the_same_motion():
+    """One point per push by the fast path (a float64 ``(d,)`` array, strided or not) and by
+    the general one (lists, float32, ``(1, d)``) commit the same segments."""
+    points = ex.figure_eight(80).astype(np.float32).astype(np.float64)  # float32-exact
+    wide = np.zeros((len(points), 4))
+    wide[:, ::2] = points  # rows of a strided view: not contiguous
+    inputs = {
+        "contiguous": list(points),
+        "strided": list(wide[:, ::2]),
+        "list": [row.tolist() for row in points],
+        "float32": [row.astype(np.float32) for row in points],
+        "(1, d)": [row[None, :] for row in points],
+    }
+    results = {}
+    for label, rows in inputs.items():
+        planner = knotshift.OnlinePlanner(1.0, 2.0, dim=2)
+        segs = [s for row in rows for s in planner.push(row)] + planner.finish()
+        results[label] = (
+            [(s.first_piece, s.t_start, s.t_end) for s in segs],
+            np.concatenate([s.control_points for s in segs]),
+        )
+        assert not wide[:, ::2].flags.c_contiguous
+    base = results["contiguous"]
+    for label, (spans, cps) in results.items():
+        assert spans == base[0], label
+        np.testing.assert_array_equal(cps, base[1], err_msg=label)

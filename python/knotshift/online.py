@@ -59,8 +59,22 @@ class Segment:
         )
 
 
+def _segment(first_piece: int, t_start: float, t_end: float, knots, control_points) -> Segment:
+    """A :class:`Segment` from the native module's tuple (int, float, float, arrays), its fields
+    stored directly (what the frozen dataclass's ``__init__`` does, at half the cost: this runs
+    for about every push of a stream)."""
+    seg = object.__new__(Segment)
+    fields = seg.__dict__
+    fields["first_piece"] = first_piece
+    fields["t_start"] = t_start
+    fields["t_end"] = t_end
+    fields["knots"] = knots
+    fields["control_points"] = control_points
+    return seg
+
+
 def _segments(raw: list) -> list[Segment]:
-    return [Segment(int(a), float(t0), float(t1), k, c) for a, t0, t1, k, c in raw]
+    return [_segment(*r) for r in raw]
 
 
 class OnlinePlanner:
@@ -233,19 +247,24 @@ class OnlinePlanner:
             type(points) is np.ndarray
             and points.dtype == np.float64
             and points.shape == (self._dim,)
-            and points.flags.c_contiguous
         ):
             # One float64 point, the controller loop's case: no conversion.
-            arr = points.reshape(1, -1)
-        else:
-            arr = as_float_array(points, "points")
-            if arr.ndim == 1:
-                arr = arr.reshape(1, -1)
-            if arr.ndim != 2 or arr.shape[1] != self._dim:
-                raise _core.ShapeError(
-                    f"points: must have shape ({self._dim},) or (k, {self._dim}), got {arr.shape}"
-                )
-            arr = np.ascontiguousarray(arr)
+            t0 = time.perf_counter()
+            try:
+                raw = self._inner.push_point(points)
+            finally:
+                self._wall += time.perf_counter() - t0
+            if self._keep_history:
+                self._received.append(points.reshape(1, -1).copy())
+            return _segments(raw) if raw else []
+        arr = as_float_array(points, "points")
+        if arr.ndim == 1:
+            arr = arr.reshape(1, -1)
+        if arr.ndim != 2 or arr.shape[1] != self._dim:
+            raise _core.ShapeError(
+                f"points: must have shape ({self._dim},) or (k, {self._dim}), got {arr.shape}"
+            )
+        arr = np.ascontiguousarray(arr)
         t0 = time.perf_counter()
         try:
             raw = self._inner.push(arr)

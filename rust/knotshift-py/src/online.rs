@@ -94,6 +94,18 @@ impl PyOnline {
         Ok(segments(py, segs))
     }
 
+    /// One point `(d,)`: `push` without the batch's reshape (the controller loop's call).
+    fn push_point<'py>(
+        &mut self,
+        py: Python<'py>,
+        point: PyReadonlyArray1<'_, f64>,
+    ) -> PyResult<Vec<SegmentTuple<'py>>> {
+        let pts = vector(&point);
+        let inner = &mut self.inner;
+        let segs = py.detach(|| inner.push(&pts)).map_err(to_py)?;
+        Ok(segments(py, segs))
+    }
+
     fn advance<'py>(&mut self, py: Python<'py>, t: f64) -> PyResult<Vec<SegmentTuple<'py>>> {
         let inner = &mut self.inner;
         let segs = py.detach(|| inner.advance(t)).map_err(to_py)?;
