@@ -179,7 +179,8 @@ fn bench_bspline(c: &mut Criterion) {
 }
 
 /// The online planner: one `push` of one 6-D point into a planner that has already streamed 500
-/// points (default horizon), and the controller-loop sampler of the committed motion.
+/// points (default horizon), the mean push over a 10,000-point stream, and the controller-loop
+/// sampler of the committed motion.
 fn bench_online(c: &mut Criterion) {
     let dim = 6;
     let pts = paths::random_smooth(2000, dim, 0);
@@ -215,6 +216,42 @@ fn bench_online(c: &mut Criterion) {
                 |planner| black_box(planner.push(next).unwrap()),
                 criterion::BatchSize::SmallInput,
             )
+        });
+    }
+    // A stream: each iteration pushes the next point of `random_smooth(10000, 6)` into one
+    // planner (a fresh one, untimed, when the path is used up), so the time per iteration is
+    // the mean over a stream's pushes, with warm caches as in a controller loop.
+    let stream = paths::random_smooth(10_000, dim, 0);
+    for (name, method) in [
+        ("push_stream_6d", Method::InteriorPoint),
+        ("push_stream_6d_sweep", Method::Sweep),
+    ] {
+        let o = OnlineOptions {
+            plan: PlanOptions {
+                method,
+                ..Default::default()
+            },
+            ..opts.clone()
+        };
+        let fresh = || OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, o.clone()).unwrap();
+        let mut planner = fresh();
+        let mut next = 0;
+        group.bench_function(name, |bch| {
+            bch.iter_custom(|iters| {
+                let mut total = std::time::Duration::ZERO;
+                for _ in 0..iters {
+                    if next == 10_000 {
+                        planner = fresh();
+                        next = 0;
+                    }
+                    let row = &stream[next * dim..(next + 1) * dim];
+                    let t = std::time::Instant::now();
+                    black_box(planner.push(row).unwrap());
+                    total += t.elapsed();
+                    next += 1;
+                }
+                total
+            })
         });
     }
     // Sampler: a finished 6-D stream with its history, sampled at a 1 ms cycle.
