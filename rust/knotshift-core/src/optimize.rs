@@ -494,13 +494,20 @@ impl<'a> Barrier<'a> {
                 logs.push(g);
             }
         }
+        // `1 / S_{k-1}` of point k is `1 / S_k` of point k - 1 (the same sum).
+        let mut last = (0, 0.0);
         for k in 2..=big_n {
             if !self.accel[k] {
                 continue;
             }
             let ip = 1.0 / (h[k] + h[k + 1]);
-            let i0 = 1.0 / (h[k - 1] + h[k] + h[k + 1]);
+            let i0 = if last.0 == k - 1 {
+                last.1
+            } else {
+                1.0 / (h[k - 1] + h[k] + h[k + 1])
+            };
             let i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
+            last = (k, i1);
             let (r0, r1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
             match self.limits.norm {
                 Norm::Axis => {
@@ -611,6 +618,7 @@ impl<'a> Barrier<'a> {
             grad[i] += tau - ig;
             hess.add(i, i, ig * ig);
         }
+        let w1 = hess.bw + 1;
         for k in 1..=big_n {
             let c = self.vel[k];
             if c == 0.0 {
@@ -622,17 +630,28 @@ impl<'a> Barrier<'a> {
             }
             let ig = 1.0 / g;
             let g2 = ig * ig;
-            for a in k..k + 3 {
+            // Rows k..k+2 of the lower band, entries (a, b) for b = k..=a (offset a - b).
+            for (r, a) in (k..k + 3).enumerate() {
                 grad[a] -= ig;
-                for b in k..=a {
-                    hess.add(a, b, g2);
+                for e in &mut hess.data[a * w1..a * w1 + r + 1] {
+                    *e += g2;
                 }
             }
         }
         if self.limits.norm == Norm::Axis {
+            // `1 / S_{k-1}` of point k is `1 / S_k` of point k - 1 (the same sum).
+            let mut last = (0, 0.0);
             for k in 2..=big_n {
                 if self.accel[k] {
-                    let Some((g, hm)) = self.accel_axis_point(h, k) else {
+                    let ip = 1.0 / (h[k] + h[k + 1]);
+                    let i0 = if last.0 == k - 1 {
+                        last.1
+                    } else {
+                        1.0 / (h[k - 1] + h[k] + h[k + 1])
+                    };
+                    let i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
+                    last = (k, i1);
+                    let Some((g, hm)) = self.accel_axis_point(k, (ip, i0, i1)) else {
                         return false;
                     };
                     self.add_accel_window(k, g, &hm, grad, hess);
@@ -718,7 +737,8 @@ impl<'a> Barrier<'a> {
     }
 
     /// The per-axis acceleration terms of point `k`, `sum_a -ln(1 - r_a^2)`: their gradient and
-    /// Hessian in the forms `(P, S_{k-1}, S_k)`, or `None` if some `|r_a| >= 1`.
+    /// Hessian in the forms `(P, S_{k-1}, S_k)` (given as their inverses `(ip, i0, i1)`), or
+    /// `None` if some `|r_a| >= 1`.
     ///
     /// With `u0 = D_{k-1} / (lim S_{k-1})`, `u1 = D_k / (lim S_k)`, `r = (u1 - u0) / P`,
     /// `psi' = 2 r / q`, `psi'' = 2 (1 + r^2) / q^2` (`q = 1 - r^2`), the gradient of `r` is
@@ -727,9 +747,12 @@ impl<'a> Barrier<'a> {
     /// 2 u1 / (S_k^2 P))`, so the sums over the axes need only nine running sums:
     /// `A_x = sum psi' x` and `B_xy = sum psi'' x y` for `x, y` in `(r, u0, u1)`.
     #[inline]
-    fn accel_axis_point(&self, h: &[f64], k: usize) -> Option<([f64; 3], Sym3)> {
+    fn accel_axis_point(
+        &self,
+        k: usize,
+        (ip, i0, i1): (f64, f64, f64),
+    ) -> Option<([f64; 3], Sym3)> {
         let d = self.d;
-        let (ip, i0, i1) = Self::inv_forms(h, k);
         let (dl0, dl1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
         let (mut a_r, mut a_0, mut a_1) = (0.0, 0.0, 0.0);
         let (mut b_rr, mut b_r0, mut b_r1, mut b_00, mut b_01, mut b_11) =
