@@ -117,12 +117,15 @@ class OnlinePlanner:
     (8), strictly inside every bound. When points arrive, the last point's two extra copies give
     way to them and the new intervals start long (doubled until every changed constraint holds
     strictly: as they grow, the changed constraints tend to their old values; at a turn the
-    last old intervals are stretched with them). Then each push takes at most three Newton steps
-    at one barrier weight (gap :math:`3 \cdot 10^{-2}` of the mean free interval) on the last 32
-    free intervals, and three on a block of older free intervals that moves back through the
-    free part push by push. Intervals about to be committed are first shrunk one-sidedly
-    against the bounds times :math:`1 - 10^{-6}`; the first commit comes from a solve of the
-    whole window from the uniform stretch; a push never commits the last 16 intervals. The
+    last old intervals are stretched with them). Then each push takes at most three proximal
+    Newton steps, :math:`(H + 5\,\mathrm{diag}(h^{-2}))\,p = -g` from the damped length
+    :math:`1 / (1 + \lambda)`, at one barrier weight (gap :math:`3 \cdot 10^{-2}` of the mean
+    free interval) on the last 24 free intervals, and two (proximal weight 1) on a block of older
+    free intervals that moves back through the free part push by push. Pieces are committed in
+    batches of 8 (``advance`` still commits whatever the machine needs); intervals about to be
+    committed are first shrunk one-sidedly against the bounds times :math:`1 - 10^{-6}`; the
+    first commit comes from a solve of the whole window from the uniform stretch; a push never
+    commits the last 16 intervals. The
     first push commits nothing; ``finish`` solves the free part to the offline gap and pushes
     the bounds to equality by sweeps (with nothing committed, it is the offline plan). Knots
     are removed just before intervals are committed (those at the floor ``eta``) and by

@@ -67,6 +67,13 @@ pub const TRACK_STEPS: usize = 3;
 pub const TRACK_STEPS_OLDER: usize = 2;
 /// Interior-point mode: a push never commits the last this many intervals.
 pub const MIN_FREE: usize = 16;
+/// Interior-point mode: a push commits (and shrinks before freezing, see
+/// `OnlinePlanner::polish_before_commit`) only once at least this many pieces are due, so the
+/// committed motion runs up to this many pieces behind the commit line (`advance` still commits
+/// whatever the machine needs). Measured over 360 streams: 8 gave a median of 1.0025 of the
+/// offline duration against 1.0036 when each push committed (and shrank) what was due, at
+/// about 1 us less per push.
+pub const COMMIT_BATCH: usize = 8;
 /// Interior-point mode: bounds of the shrinks before a commit, relative (see
 /// `OnlinePlanner::polish_before_commit`).
 pub const POLISH_SLACK: f64 = 1e-6;
@@ -91,7 +98,7 @@ pub struct OnlineOptions {
     /// Before intervals
     /// are committed they are shrunk one-sidedly against bounds `1 - POLISH_SLACK` inside; the
     /// first commit is made from a cold solve of the window; the last [`MIN_FREE`] intervals
-    /// are never committed by a push; knots are removed there (at the floor) and by `finish`. At
+    /// are never committed by a push, which commits in batches of [`COMMIT_BATCH`] pieces; knots are removed there (at the floor) and by `finish`. At
     /// the first commit a sweep of the window decides whether to continue by sweeps instead
     /// ([`SWEEP_SWITCH`], `stats.at_floor`).
     pub plan: PlanOptions,
@@ -454,12 +461,32 @@ impl OnlinePlanner {
             until = self.commit_line(ip);
         }
         if ip {
+            // Pieces are committed (and first shrunk) in batches: the last ones stay free a
+            // few pushes longer, and the per-commit work is shared.
+            if self.pieces_ending_by(until, COMMIT_BATCH) < COMMIT_BATCH {
+                return Ok(Vec::new());
+            }
             self.polish_before_commit(until, &mut evals);
             self.stats.constraint_evaluations += evals;
             until = self.commit_line(ip);
         }
         let segs = self.commit_while(|t_end, _| t_end <= until);
         Ok(segs)
+    }
+
+    /// How many uncommitted pieces end by time `until`, counted up to `most`.
+    fn pieces_ending_by(&self, until: f64, most: usize) -> usize {
+        let st = self.state.as_ref().expect("a plan exists");
+        let n = st.big_n();
+        let mut t = self.knot_time(self.next_piece);
+        let mut s = self.next_piece - self.base;
+        let mut count = 0;
+        while count < most && s <= n && t + st.h[s] <= until {
+            t += st.h[s];
+            s += 1;
+            count += 1;
+        }
+        count
     }
 
     /// Interior-point mode: before intervals are frozen by a commit, each is shrunk as far as its
