@@ -309,3 +309,19 @@ def test_single_points_of_any_layout_and_type_give_the_same_motion():
     for label, (spans, cps) in results.items():
         assert spans == base[0], label
         np.testing.assert_array_equal(cps, base[1], err_msg=label)
+
+
+def test_interior_point_pushes_commit_in_batches_of_eight_pieces():
+    """A push commits only once 8 pieces are due (the last ones stay free longer); `advance`
+    and `finish` still commit whatever is needed."""
+    points = ex.random_smooth(300, 3, 4)
+    planner = knotshift.OnlinePlanner(1.0, 2.0, dim=3)
+    pushed = [s for row in points for s in planner.push(row)]
+    assert pushed and all(s.pieces >= 8 for s in pushed)
+    clock = planner.committed_until + 0.05
+    advanced = planner.advance(clock)
+    assert advanced and min(s.pieces for s in advanced) < 8
+    assert planner.committed_until >= clock
+    tail = planner.finish()
+    check_trajectory(planner.committed, points, 1.0, 2.0, label="batches")
+    assert tail[-1].t_end == planner.committed.duration
