@@ -191,6 +191,18 @@ fn bench_online(c: &mut Criterion) {
         lead: 0.05,
         keep_history: false,
     };
+    // A fresh planner with these options and `method`.
+    let planner_with = |method: Method| {
+        let plan = PlanOptions {
+            method,
+            ..Default::default()
+        };
+        let o = OnlineOptions {
+            plan,
+            ..opts.clone()
+        };
+        OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, o).unwrap()
+    };
     let mut group = c.benchmark_group("online");
     // Always the true next point (501st) onto a copy of the warmed planner; the default method
     // (the warm-started barrier) and the paper's sweeps.
@@ -199,14 +211,7 @@ fn bench_online(c: &mut Criterion) {
         ("push_one_point_6d", Method::InteriorPoint),
         ("push_one_point_6d_sweep", Method::Sweep),
     ] {
-        let o = OnlineOptions {
-            plan: PlanOptions {
-                method,
-                ..Default::default()
-            },
-            ..opts.clone()
-        };
-        let mut warm = OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, o).unwrap();
+        let mut warm = planner_with(method);
         for row in pts[..500 * dim].chunks(dim) {
             warm.push(row).unwrap();
         }
@@ -226,14 +231,7 @@ fn bench_online(c: &mut Criterion) {
         ("push_stream_6d", Method::InteriorPoint),
         ("push_stream_6d_sweep", Method::Sweep),
     ] {
-        let o = OnlineOptions {
-            plan: PlanOptions {
-                method,
-                ..Default::default()
-            },
-            ..opts.clone()
-        };
-        let fresh = || OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, o.clone()).unwrap();
+        let fresh = || planner_with(method);
         let mut planner = fresh();
         let mut next = 0;
         group.bench_function(name, |bch| {

@@ -278,6 +278,22 @@ impl<'a> Barrier<'a> {
         )
     }
 
+    /// [`Barrier::inv_forms`] along increasing `k`: `1 / S_{k-1}` of point `k` is `1 / S_k` of
+    /// point `k - 1` (the same sum, so the same number), taken from `last` (the previous point
+    /// and its `1 / S_k`) when that point was `k - 1`; `last` moves to `k`.
+    #[inline]
+    fn inv_forms_after(h: &[f64], k: usize, last: &mut (usize, f64)) -> (f64, f64, f64) {
+        let ip = 1.0 / (h[k] + h[k + 1]);
+        let i0 = if last.0 + 1 == k {
+            last.1
+        } else {
+            1.0 / (h[k - 1] + h[k] + h[k + 1])
+        };
+        let i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
+        *last = (k, i1);
+        (ip, i0, i1)
+    }
+
     /// `r_{k,a}` (acceleration over its bound, signed).
     #[inline]
     fn r(&self, h: &[f64], k: usize, a: usize) -> f64 {
@@ -494,20 +510,12 @@ impl<'a> Barrier<'a> {
                 logs.push(g);
             }
         }
-        // `1 / S_{k-1}` of point k is `1 / S_k` of point k - 1 (the same sum).
         let mut last = (0, 0.0);
         for k in 2..=big_n {
             if !self.accel[k] {
                 continue;
             }
-            let ip = 1.0 / (h[k] + h[k + 1]);
-            let i0 = if last.0 == k - 1 {
-                last.1
-            } else {
-                1.0 / (h[k - 1] + h[k] + h[k + 1])
-            };
-            let i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
-            last = (k, i1);
+            let (ip, i0, i1) = Self::inv_forms_after(h, k, &mut last);
             let (r0, r1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
             match self.limits.norm {
                 Norm::Axis => {
@@ -639,19 +647,11 @@ impl<'a> Barrier<'a> {
             }
         }
         if self.limits.norm == Norm::Axis {
-            // `1 / S_{k-1}` of point k is `1 / S_k` of point k - 1 (the same sum).
             let mut last = (0, 0.0);
             for k in 2..=big_n {
                 if self.accel[k] {
-                    let ip = 1.0 / (h[k] + h[k + 1]);
-                    let i0 = if last.0 == k - 1 {
-                        last.1
-                    } else {
-                        1.0 / (h[k - 1] + h[k] + h[k + 1])
-                    };
-                    let i1 = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
-                    last = (k, i1);
-                    let Some((g, hm)) = self.accel_axis_point(k, (ip, i0, i1)) else {
+                    let forms = Self::inv_forms_after(h, k, &mut last);
+                    let Some((g, hm)) = self.accel_axis_point(k, forms) else {
                         return false;
                     };
                     self.add_accel_window(k, g, &hm, grad, hess);
