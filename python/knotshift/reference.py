@@ -1111,6 +1111,114 @@ def accel_form(
     )
 
 
+def jerk_axis_span(
+    dl0: list[float], dl1: list[float], dl2: list[float], beta: list[float], h: list[float], k: int
+) -> tuple[list[float], list[float]] | None:
+    """optimize.rs ``jerk_axis_span``: the per-axis jerk terms ``sum_a -ln(w_a^2 - dr_a^2)`` of
+    span ``k`` (``w_a = beta_a h_k``, ``dr_a = r_{k,a} - r_{k-1,a}``), gradient and packed lower
+    Hessian in the window ``h_{k-2}..h_{k+2}``; ``None`` if some ``|dr_a| >= w_a``.
+
+    ``dr = (C - B) / P_k - (B - A) / P_{k-1}`` is linear in ``z = (A, B, C) = (D_{k-2} / (lim
+    S_{k-2}), D_{k-1} / (lim S_{k-1}), D_k / (lim S_k))`` for fixed forms, so the sums over the
+    axes need fourteen running sums (``sum psi_dr z``, ``sum psi_drdr z z^T``, ``sum psi_drw
+    beta z``, ``sum psi_w beta``, ``sum psi_ww beta^2``) and one map to the window per span."""
+    ip0 = 1.0 / (h[k - 1] + h[k])
+    ip1 = 1.0 / (h[k] + h[k + 1])
+    is0 = 1.0 / (h[k - 2] + h[k - 1] + h[k])
+    is1 = 1.0 / (h[k - 1] + h[k] + h[k + 1])
+    is2 = 1.0 / (h[k] + h[k + 1] + h[k + 2])
+    wk = h[k]
+    gz = [0.0, 0.0, 0.0]
+    qz = [0.0] * 6  # (AA, AB, AC, BB, BC, CC)
+    cz = [0.0, 0.0, 0.0]
+    sw = sww = 0.0
+    ok = True
+    for a in range(len(beta)):
+        z = (dl0[a] * is0, dl1[a] * is1, dl2[a] * is2)
+        dr = (z[2] - z[1]) * ip1 - (z[1] - z[0]) * ip0
+        b = beta[a]
+        w = b * wk
+        q = (w - dr) * (w + dr)
+        if not (q > 0.0 and w > abs(dr)):
+            ok = False
+            continue
+        iq = 1.0 / q
+        f1 = 2.0 * dr * iq
+        f2 = 2.0 * (w * w + dr * dr) * iq * iq
+        fx = -4.0 * dr * w * iq * iq * b
+        sw += -2.0 * w * iq * b
+        sww += f2 * b * b
+        for j in range(3):
+            gz[j] += f1 * z[j]
+            cz[j] += fx * z[j]
+        e0, e1, e2 = f2 * z[0], f2 * z[1], f2 * z[2]
+        qz[0] += e0 * z[0]
+        qz[1] += e0 * z[1]
+        qz[2] += e0 * z[2]
+        qz[3] += e1 * z[1]
+        qz[4] += e1 * z[2]
+        qz[5] += e2 * z[2]
+    if not ok:
+        return None
+    # The window gradient of dr is N z (N = E^T M: the forms' derivatives summed over the
+    # window positions each form reads).
+    ip0_2, ip1_2 = ip0 * ip0, ip1 * ip1
+    ms0, ms1, ms2 = -ip0 * is0, (ip0 + ip1) * is1, -ip1 * is2
+    na = -ip0_2 + ms0
+    nb1 = ip0_2 + ms1
+    nc3 = -ip1_2 + ms2
+    nrow = [
+        (ms0, 0.0, 0.0),
+        (na, nb1, 0.0),
+        (na, nb1 + ip1_2, nc3),
+        (0.0, ip1_2 + ms1, nc3),
+        (0.0, 0.0, ms2),
+    ]
+    qf = ((qz[0], qz[1], qz[2]), (qz[1], qz[3], qz[4]), (qz[2], qz[4], qz[5]))
+    g = [0.0] * 5
+    cw = [0.0] * 5
+    nq = [[0.0, 0.0, 0.0] for _ in range(5)]
+    for u in range(5):
+        r = nrow[u]
+        g[u] = r[0] * gz[0] + r[1] * gz[1] + r[2] * gz[2]
+        cw[u] = r[0] * cz[0] + r[1] * cz[1] + r[2] * cz[2]
+        for j in range(3):
+            nq[u][j] = r[0] * qf[0][j] + r[1] * qf[1][j] + r[2] * qf[2][j]
+    g[2] += sw
+    hw = [0.0] * 15
+    for u in range(5):
+        base = u * (u + 1) // 2
+        for v in range(u + 1):
+            hw[base + v] = nq[u][0] * nrow[v][0] + nq[u][1] * nrow[v][1] + nq[u][2] * nrow[v][2]
+    hw[3] += cw[0]
+    hw[4] += cw[1]
+    hw[5] += 2.0 * cw[2] + sww
+    hw[8] += cw[3]
+    hw[12] += cw[4]
+    # The Hessian of dr in the forms times sum psi_dr z, mapped to the window.
+    ga, gb, gc = gz
+    d_p0 = 2.0 * ip0_2 * ip0 * (ga - gb)
+    d_p1 = 2.0 * ip1_2 * ip1 * (gc - gb)
+    x02 = ip0_2 * is0 * ga
+    x03 = -ip0_2 * is1 * gb
+    x13 = -ip1_2 * is1 * gb
+    x14 = ip1_2 * is2 * gc
+    d_s0 = 2.0 * ip0 * is0 * is0 * ga
+    d_s1 = -2.0 * (ip0 + ip1) * is1 * is1 * gb
+    d_s2 = 2.0 * ip1 * is2 * is2 * gc
+    r_p0 = (x02, d_p0 + x02 + x03, d_p0 + x02 + x03, x03, 0.0)
+    r_p1 = (0.0, x13, d_p1 + x13 + x14, d_p1 + x13 + x14, x14)
+    r_s0 = (d_s0, x02 + d_s0, x02 + d_s0, 0.0, 0.0)
+    r_s1 = (0.0, x03 + d_s1, x03 + x13 + d_s1, x13 + d_s1, 0.0)
+    r_s2 = (0.0, 0.0, x14 + d_s2, x14 + d_s2, d_s2)
+    for v in range(5):
+        p0, p1, s0, s1, s2 = r_p0[v], r_p1[v], r_s0[v], r_s1[v], r_s2[v]
+        rows = (s0, p0 + s0 + s1, p0 + p1 + s0 + s1 + s2, p1 + s1 + s2, s2)
+        for u in range(v, 5):
+            hw[u * (u + 1) // 2 + v] += rows[u]
+    return g, hw
+
+
 def accel_axis_point(
     dl0: list[float], dl1: list[float], ip: float, i0: float, i1: float
 ) -> tuple[list[float], list[float]] | None:
@@ -1384,10 +1492,11 @@ class Barrier:
         return (self.dl[k][a] * i1 - self.dl[k - 1][a] * i0) * ip
 
     def _add_jerk(self, h: list[float], k: int, grad: list[float], hess: list[float]) -> bool:
-        """Adds the barrier of the jerk on span ``k`` (window ``h_{k-2}..h_{k+2}``, optimize.rs
-        ``add_jerk``): ``-ln(w^2 - dr^2)`` per axis or ``-ln(w^2 - |dr|^2)``, ``w = beta h_k``,
-        ``dr = r_k - r_{k-1}``; gradient and lower triangle of the Hessian (packed ``(u, v)``,
-        ``v <= u``, at ``u (u + 1) / 2 + v``). ``False`` if not strictly feasible."""
+        """Adds the barrier of the Euclidean jerk bound on span ``k`` (window
+        ``h_{k-2}..h_{k+2}``, optimize.rs ``add_jerk``): ``-ln(w^2 - |dr|^2)``, ``w = beta
+        h_k``, ``dr = r_k - r_{k-1}`` (per axis: :func:`jerk_axis_span`); gradient and lower
+        triangle of the Hessian (packed ``(u, v)``, ``v <= u``, at ``u (u + 1) / 2 + v``).
+        ``False`` if not strictly feasible."""
         d, beta = self.d, self.beta
         ip1 = 1.0 / (h[k] + h[k + 1])
         i01 = 1.0 / (h[k - 1] + h[k] + h[k + 1])
@@ -1397,7 +1506,7 @@ class Barrier:
         i10 = 1.0 / (h[k - 1] + h[k] + h[k + 1])
         g = [0.0] * 5
         hw = [0.0] * 15
-        # Euclidean: sum dr grad dr, sum (grad dr grad dr^T + dr hess dr), sum dr^2.
+        # sum dr grad dr, sum (grad dr grad dr^T + dr hess dr), sum dr^2.
         eg = [0.0] * 5
         eh = [0.0] * 15
         esum = 0.0
@@ -1424,51 +1533,37 @@ class Barrier:
                     x -= h0[u][v]
                 return x
 
-            if self.axis:
-                w = beta[a] * h[k]
-                q = (w - dr) * (w + dr)
-                if not (q > 0.0 and w > abs(dr)):
-                    return False
-                iq = 1.0 / q
-                # q = w^2 - dr^2: grad q = 2 w beta e2 - 2 dr gd, hess q = 2 beta^2 e2 e2^T -
-                # 2 gd gd^T - 2 dr hd; -ln q adds -grad q / q and -hess q / q + grad q grad
-                # q^T / q^2.
-                gq = [-2.0 * dr * gd[u] for u in range(5)]
-                gq[2] += 2.0 * w * beta[a]
-                idx = 0
-                for u in range(5):
-                    g[u] -= gq[u] * iq
-                    for v in range(u + 1):
-                        hq = -2.0 * (gd[u] * gd[v] + dr * hd(u, v))
-                        if u == 2 and v == 2:
-                            hq += 2.0 * beta[a] * beta[a]
-                        hw[idx] += (gq[u] * gq[v] * iq - hq) * iq
-                        idx += 1
-            else:
-                esum += dr * dr
-                idx = 0
-                for u in range(5):
-                    eg[u] += dr * gd[u]
-                    for v in range(u + 1):
-                        eh[idx] += gd[u] * gd[v] + dr * hd(u, v)
-                        idx += 1
-        if not self.axis:
-            w = beta[0] * h[k]
-            q = w * w - esum
-            if not q > 0.0:
-                return False
-            iq = 1.0 / q
-            gq = [-2.0 * eg[u] for u in range(5)]
-            gq[2] += 2.0 * w * beta[0]
+            esum += dr * dr
             idx = 0
             for u in range(5):
-                g[u] = -gq[u] * iq
+                eg[u] += dr * gd[u]
                 for v in range(u + 1):
-                    hq = -2.0 * eh[idx]
-                    if u == 2 and v == 2:
-                        hq += 2.0 * beta[0] * beta[0]
-                    hw[idx] = (gq[u] * gq[v] * iq - hq) * iq
+                    eh[idx] += gd[u] * gd[v] + dr * hd(u, v)
                     idx += 1
+        w = beta[0] * h[k]
+        q = w * w - esum
+        if not q > 0.0:
+            return False
+        iq = 1.0 / q
+        gq = [-2.0 * eg[u] for u in range(5)]
+        gq[2] += 2.0 * w * beta[0]
+        idx = 0
+        for u in range(5):
+            g[u] = -gq[u] * iq
+            for v in range(u + 1):
+                hq = -2.0 * eh[idx]
+                if u == 2 and v == 2:
+                    hq += 2.0 * beta[0] * beta[0]
+                hw[idx] = (gq[u] * gq[v] * iq - hq) * iq
+                idx += 1
+        self._add_window5(k, g, hw, grad, hess)
+        return True
+
+    def _add_window5(
+        self, k: int, g: list[float], hw: list[float], grad: list[float], hess: list[float]
+    ) -> None:
+        """Adds a jerk term's window gradient and packed lower Hessian (window
+        ``h_{k-2}..h_{k+2}``) to the free rows and columns."""
         w1 = self.bw + 1
         idx = 0
         for u in range(5):
@@ -1481,7 +1576,6 @@ class Barrier:
                 if fu and self.free[iv]:
                     hess[iu * w1 + (iu - iv)] += hw[idx]
                 idx += 1
-        return True
 
     def derivs(self, h: list[float], tau: float, grad: list[float], hess: list[float]) -> bool:
         """Gradient and band Hessian of ``phi = tau sum h + barrier`` at a strictly feasible
@@ -1557,7 +1651,16 @@ class Barrier:
             self._add_accel_window(k, g, hm, grad, hess)
         if self.beta is not None:
             for k in range(3, big_n + 1):
-                if self.jerk[k] and not self._add_jerk(h, k, grad, hess):
+                if not self.jerk[k]:
+                    continue
+                if self.axis:
+                    span = jerk_axis_span(
+                        self.dl[k - 2], self.dl[k - 1], self.dl[k], self.beta, h, k
+                    )
+                    if span is None:
+                        return False
+                    self._add_window5(k, span[0], span[1], grad, hess)
+                elif not self._add_jerk(h, k, grad, hess):
                     return False
         return True
 

@@ -294,14 +294,6 @@ impl<'a> Barrier<'a> {
         (ip, i0, i1)
     }
 
-    /// `r_{k,a}` (acceleration over its bound, signed).
-    #[inline]
-    fn r(&self, h: &[f64], k: usize, a: usize) -> f64 {
-        let d = self.d;
-        let (ip, i0, i1) = Self::inv_forms(h, k);
-        (self.dl[k * d + a] * i1 - self.dl[(k - 1) * d + a] * i0) * ip
-    }
-
     fn new(state: &'a KnotState, limits: &'a Limits, eta: f64, frozen: &[bool]) -> Self {
         Self::from_parts(
             &state.x,
@@ -557,8 +549,9 @@ impl<'a> Barrier<'a> {
             // r_{k,a} for every k once (each jerk term reads two consecutive points).
             let mut rr = vec![0.0; (big_n + 1) * d];
             for k in 2..=big_n {
+                let (ip, i0, i1) = Self::inv_forms(h, k);
                 for a in 0..d {
-                    rr[k * d + a] = self.r(h, k, a);
+                    rr[k * d + a] = (self.dl[k * d + a] * i1 - self.dl[(k - 1) * d + a] * i0) * ip;
                 }
             }
             for k in 3..=big_n {
@@ -700,25 +693,37 @@ impl<'a> Barrier<'a> {
             }
         }
         if let Some(beta) = &self.beta {
-            // Each acceleration point's r and its window derivatives once: the jerk terms on
-            // spans k and k + 1 both read point k.
-            scratch.jr.resize((big_n + 1) * d, 0.0);
-            scratch.jg.resize((big_n + 1) * d, [0.0; 4]);
-            scratch.jh.resize((big_n + 1) * d, [[0.0; 4]; 4]);
-            for k in 2..=big_n {
-                let (ip, i0, i1) = Self::inv_forms(h, k);
-                for a in 0..d {
-                    let (r, rg, rh) =
-                        accel_form(self.dl[(k - 1) * d + a], self.dl[k * d + a], ip, i0, i1);
-                    let (g4, h4) = window4(&rg, &rh);
-                    scratch.jr[k * d + a] = r;
-                    scratch.jg[k * d + a] = g4;
-                    scratch.jh[k * d + a] = h4;
+            if self.limits.norm == Norm::Axis {
+                for k in 3..=big_n {
+                    if !self.jerk[k] {
+                        continue;
+                    }
+                    let Some((g, hw)) = self.jerk_axis_span(h, k, beta) else {
+                        return false;
+                    };
+                    Self::add_window5(k, &g, &hw, grad, hess);
                 }
-            }
-            for k in 3..=big_n {
-                if self.jerk[k] && !self.add_jerk(h, k, beta, grad, hess, scratch) {
-                    return false;
+            } else {
+                // Each acceleration point's r and its window derivatives once: the jerk terms
+                // on spans k and k + 1 both read point k.
+                scratch.jr.resize((big_n + 1) * d, 0.0);
+                scratch.jg.resize((big_n + 1) * d, [0.0; 4]);
+                scratch.jh.resize((big_n + 1) * d, [[0.0; 4]; 4]);
+                for k in 2..=big_n {
+                    let (ip, i0, i1) = Self::inv_forms(h, k);
+                    for a in 0..d {
+                        let (r, rg, rh) =
+                            accel_form(self.dl[(k - 1) * d + a], self.dl[k * d + a], ip, i0, i1);
+                        let (g4, h4) = window4(&rg, &rh);
+                        scratch.jr[k * d + a] = r;
+                        scratch.jg[k * d + a] = g4;
+                        scratch.jh[k * d + a] = h4;
+                    }
+                }
+                for k in 3..=big_n {
+                    if self.jerk[k] && !self.add_jerk(h, k, beta, grad, hess, scratch) {
+                        return false;
+                    }
                 }
             }
         }
@@ -795,8 +800,165 @@ impl<'a> Barrier<'a> {
         ))
     }
 
-    /// Adds the barrier of the jerk constraint on span `k` (window `h_{k-2}..h_{k+2}`):
-    /// `-ln(w^2 - dr^2)` per axis (or `-ln(w^2 - |dr|^2)`), `w = beta h_k`, `dr = r_k - r_{k-1}`.
+    /// The per-axis jerk terms of span `k`, `sum_a -ln(w_a^2 - dr_a^2)` (`w_a = beta_a h_k`,
+    /// `dr_a = r_{k,a} - r_{k-1,a}`): their gradient and Hessian (lower triangle, packed as
+    /// [`L5`]) in the window `h_{k-2}..h_{k+2}`, or `None` if some `|dr_a| >= w_a`.
+    ///
+    /// With `A = D_{k-2} / (lim S_{k-2})`, `B = D_{k-1} / (lim S_{k-1})`, `C = D_k / (lim S_k)`,
+    /// `dr = (C - B) / P_k - (B - A) / P_{k-1}` is linear in `z = (A, B, C)` once the five forms
+    /// `F = (P_{k-1}, P_k, S_{k-2}, S_{k-1}, S_k)` are fixed, and so are its gradient `M z` and
+    /// Hessian `sum_j z_j H_j` in `F` (`M`, `H_j` depend on `F` only). With `psi = -ln q`,
+    /// `q = w^2 - dr^2`: `psi_dr = 2 dr / q`, `psi_w = -2 w / q`,
+    /// `psi_dr,dr = psi_w,w = 2 (w^2 + dr^2) / q^2`, `psi_dr,w = -4 dr w / q^2`, so the sums
+    /// over the axes need only fourteen running sums (`sum psi_dr z`, `sum psi_dr,dr z z^T`,
+    /// `sum psi_dr,w beta z`, `sum psi_w beta`, `sum psi_w,w beta^2`); the form-space result
+    /// (with `W = h_k` as a sixth form) is mapped to the window once per span.
+    #[inline]
+    fn jerk_axis_span(&self, h: &[f64], k: usize, beta: &[f64]) -> Option<([f64; 5], L5)> {
+        let d = self.d;
+        let ip0 = 1.0 / (h[k - 1] + h[k]);
+        let ip1 = 1.0 / (h[k] + h[k + 1]);
+        let is0 = 1.0 / (h[k - 2] + h[k - 1] + h[k]);
+        let is1 = 1.0 / (h[k - 1] + h[k] + h[k + 1]);
+        let is2 = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
+        let wk = h[k];
+        let (dl0, dl1, dl2) = (
+            &self.dl[(k - 2) * d..(k - 1) * d],
+            &self.dl[(k - 1) * d..k * d],
+            &self.dl[k * d..(k + 1) * d],
+        );
+        let mut gz = [0.0f64; 3];
+        let mut qz = [0.0f64; 6]; // (AA, AB, AC, BB, BC, CC)
+        let mut cz = [0.0f64; 3];
+        let (mut sw, mut sww) = (0.0f64, 0.0f64);
+        let mut ok = true;
+        for a in 0..d {
+            let z = [dl0[a] * is0, dl1[a] * is1, dl2[a] * is2];
+            let dr = (z[2] - z[1]) * ip1 - (z[1] - z[0]) * ip0;
+            let b = beta[a];
+            let w = b * wk;
+            let q = (w - dr) * (w + dr);
+            ok &= q > 0.0 && w > dr.abs();
+            let iq = 1.0 / q;
+            let f1 = 2.0 * dr * iq;
+            let f2 = 2.0 * (w * w + dr * dr) * iq * iq;
+            let fx = -4.0 * dr * w * iq * iq * b;
+            sw += -2.0 * w * iq * b;
+            sww += f2 * b * b;
+            for j in 0..3 {
+                gz[j] += f1 * z[j];
+                cz[j] += fx * z[j];
+            }
+            let (e0, e1, e2) = (f2 * z[0], f2 * z[1], f2 * z[2]);
+            qz[0] += e0 * z[0];
+            qz[1] += e0 * z[1];
+            qz[2] += e0 * z[2];
+            qz[3] += e1 * z[1];
+            qz[4] += e1 * z[2];
+            qz[5] += e2 * z[2];
+        }
+        if !ok {
+            return None;
+        }
+        // The window gradient of dr is `N z`, `N = E^T M`: `E` maps the forms `P_{k-1}`
+        // {1,2}, `P_k` {2,3}, `S_{k-2}` {0..2}, `S_{k-1}` {1..3}, `S_k` {2..4} to the window
+        // positions they sum (`h_{k-2+u}`), and `d dr / dF = M z` has the rows
+        // `P_{k-1}: (-1, 1, 0) / P_{k-1}^2`, `P_k: (0, 1, -1) / P_k^2`,
+        // `S_{k-2}: (-1, 0, 0) / (P_{k-1} S_{k-2})`, `S_{k-1}: (0, 1/P_{k-1} + 1/P_k, 0) / S_{k-1}`,
+        // `S_k: (0, 0, -1) / (P_k S_k)`.
+        let (ip0_2, ip1_2) = (ip0 * ip0, ip1 * ip1);
+        let (ms0, ms1, ms2) = (-ip0 * is0, (ip0 + ip1) * is1, -ip1 * is2);
+        let na = -ip0_2 + ms0;
+        let nb1 = ip0_2 + ms1;
+        let nc3 = -ip1_2 + ms2;
+        let nrow: [[f64; 3]; 5] = [
+            [ms0, 0.0, 0.0],
+            [na, nb1, 0.0],
+            [na, nb1 + ip1_2, nc3],
+            [0.0, ip1_2 + ms1, nc3],
+            [0.0, 0.0, ms2],
+        ];
+        let qf = [
+            [qz[0], qz[1], qz[2]],
+            [qz[1], qz[3], qz[4]],
+            [qz[2], qz[4], qz[5]],
+        ];
+        let mut g = [0.0f64; 5];
+        let mut cw = [0.0f64; 5];
+        let mut nq = [[0.0f64; 3]; 5];
+        for u in 0..5 {
+            let r = &nrow[u];
+            g[u] = r[0] * gz[0] + r[1] * gz[1] + r[2] * gz[2];
+            cw[u] = r[0] * cz[0] + r[1] * cz[1] + r[2] * cz[2];
+            for j in 0..3 {
+                nq[u][j] = r[0] * qf[0][j] + r[1] * qf[1][j] + r[2] * qf[2][j];
+            }
+        }
+        g[2] += sw;
+        // sum psi_dr,dr (N z)(N z)^T, and the cross terms with W = h_k (position 2).
+        let mut hw: L5 = [0.0; 15];
+        for u in 0..5 {
+            let base = u * (u + 1) / 2;
+            for v in 0..=u {
+                hw[base + v] =
+                    nq[u][0] * nrow[v][0] + nq[u][1] * nrow[v][1] + nq[u][2] * nrow[v][2];
+            }
+        }
+        hw[3] += cw[0];
+        hw[4] += cw[1];
+        hw[5] += 2.0 * cw[2] + sww;
+        hw[8] += cw[3];
+        hw[12] += cw[4];
+        // sum_j (sum psi_dr z_j) H_j, the Hessian of dr in the forms (entries (f, f')), mapped
+        // to the window: row u sums the rows `R_f = sum_f' D_ff' E_f'` of the forms holding u.
+        let (ga, gb, gc) = (gz[0], gz[1], gz[2]);
+        let d_p0 = 2.0 * ip0_2 * ip0 * (ga - gb);
+        let d_p1 = 2.0 * ip1_2 * ip1 * (gc - gb);
+        let x02 = ip0_2 * is0 * ga;
+        let x03 = -ip0_2 * is1 * gb;
+        let x13 = -ip1_2 * is1 * gb;
+        let x14 = ip1_2 * is2 * gc;
+        let d_s0 = 2.0 * ip0 * is0 * is0 * ga;
+        let d_s1 = -2.0 * (ip0 + ip1) * is1 * is1 * gb;
+        let d_s2 = 2.0 * ip1 * is2 * is2 * gc;
+        // R_f over positions 0..4 (E_P0 = {1,2}, E_P1 = {2,3}, E_S0 = {0,1,2}, E_S1 = {1,2,3},
+        // E_S2 = {2,3,4}).
+        let r_p0 = [x02, d_p0 + x02 + x03, d_p0 + x02 + x03, x03, 0.0];
+        let r_p1 = [0.0, x13, d_p1 + x13 + x14, d_p1 + x13 + x14, x14];
+        let r_s0 = [d_s0, x02 + d_s0, x02 + d_s0, 0.0, 0.0];
+        let r_s1 = [0.0, x03 + d_s1, x03 + x13 + d_s1, x13 + d_s1, 0.0];
+        let r_s2 = [0.0, 0.0, x14 + d_s2, x14 + d_s2, d_s2];
+        for v in 0..5 {
+            let (p0, p1, s0, s1, s2) = (r_p0[v], r_p1[v], r_s0[v], r_s1[v], r_s2[v]);
+            let rows = [s0, p0 + s0 + s1, p0 + p1 + s0 + s1 + s2, p1 + s1 + s2, s2];
+            for (u, &x) in rows.iter().enumerate().skip(v) {
+                hw[u * (u + 1) / 2 + v] += x;
+            }
+        }
+        Some((g, hw))
+    }
+
+    /// Adds a window gradient `g` and lower-triangle Hessian `hw` of a jerk term of span `k`
+    /// (window `h_{k-2}..h_{k+2}`; half-bandwidth 4). Rows of fixed intervals are added too and
+    /// cleared by `derivs` at the end.
+    #[inline]
+    fn add_window5(k: usize, g: &[f64; 5], hw: &L5, grad: &mut [f64], hess: &mut SymBanded) {
+        let w1 = hess.bw + 1;
+        debug_assert!(hess.bw >= 4);
+        for u in 0..5 {
+            let iu = k - 2 + u;
+            grad[iu] += g[u];
+            let base = u * (u + 1) / 2;
+            let row = &mut hess.data[iu * w1..iu * w1 + u + 1];
+            for v in 0..=u {
+                row[u - v] += hw[base + v];
+            }
+        }
+    }
+
+    /// Adds the barrier of the Euclidean jerk constraint on span `k` (window
+    /// `h_{k-2}..h_{k+2}`): `-ln(w^2 - |dr|^2)`, `w = beta h_k`, `dr = r_k - r_{k-1}` (per-axis
+    /// bounds: [`Barrier::jerk_axis_span`]).
     /// Lower triangles only (`L5` packs `(u, v)`, `v <= u`, at `u (u + 1) / 2 + v`).
     fn add_jerk(
         &self,
@@ -810,7 +972,7 @@ impl<'a> Barrier<'a> {
         let d = self.d;
         let mut g = [0.0; 5];
         let mut hw: L5 = [0.0; 15];
-        // Euclidean accumulators: sum dr grad dr, sum (grad dr grad dr^T + dr hess dr), sum dr^2.
+        // Accumulators: sum dr grad dr, sum (grad dr grad dr^T + dr hess dr), sum dr^2.
         let mut eg = [0.0; 5];
         let mut eh: L5 = [0.0; 15];
         let mut esum = 0.0;
@@ -850,88 +1012,40 @@ impl<'a> Barrier<'a> {
                 }
                 x
             };
-            match self.limits.norm {
-                Norm::Axis => {
-                    let w = beta[a] * h[k];
-                    let q = (w - dr) * (w + dr);
-                    if !(q > 0.0 && w > dr.abs()) {
-                        return false;
-                    }
-                    let iq = 1.0 / q;
-                    // q = w^2 - dr^2: grad q = 2 w beta e2 - 2 dr gd,
-                    // hess q = 2 beta^2 e2 e2^T - 2 gd gd^T - 2 dr hd; -ln q adds
-                    // -grad q / q and -hess q / q + grad q grad q^T / q^2.
-                    let mut gq = [0.0; 5];
-                    for u in 0..5 {
-                        gq[u] = -2.0 * dr * gd[u];
-                    }
-                    gq[2] += 2.0 * w * beta[a];
-                    let mut idx = 0;
-                    for u in 0..5 {
-                        g[u] -= gq[u] * iq;
-                        for v in 0..=u {
-                            let mut hq = -2.0 * (gd[u] * gd[v] + dr * hd(u, v));
-                            if u == 2 && v == 2 {
-                                hq += 2.0 * beta[a] * beta[a];
-                            }
-                            hw[idx] += (gq[u] * gq[v] * iq - hq) * iq;
-                            idx += 1;
-                        }
-                    }
-                }
-                Norm::Euclidean => {
-                    esum += dr * dr;
-                    let mut idx = 0;
-                    for u in 0..5 {
-                        eg[u] += dr * gd[u];
-                        for v in 0..=u {
-                            eh[idx] += gd[u] * gd[v] + dr * hd(u, v);
-                            idx += 1;
-                        }
-                    }
-                }
-            }
-        }
-        if self.limits.norm == Norm::Euclidean {
-            let w = beta[0] * h[k];
-            let q = w * w - esum;
-            if !(q > 0.0) {
-                return false;
-            }
-            let iq = 1.0 / q;
-            let mut gq = [0.0; 5];
-            for u in 0..5 {
-                gq[u] = -2.0 * eg[u];
-            }
-            gq[2] += 2.0 * w * beta[0];
+            esum += dr * dr;
             let mut idx = 0;
             for u in 0..5 {
-                g[u] = -gq[u] * iq;
+                eg[u] += dr * gd[u];
                 for v in 0..=u {
-                    let mut hq = -2.0 * eh[idx];
-                    if u == 2 && v == 2 {
-                        hq += 2.0 * beta[0] * beta[0];
-                    }
-                    hw[idx] = (gq[u] * gq[v] * iq - hq) * iq;
+                    eh[idx] += gd[u] * gd[v] + dr * hd(u, v);
                     idx += 1;
                 }
             }
         }
+        let w = beta[0] * h[k];
+        let q = w * w - esum;
+        if !(q > 0.0) {
+            return false;
+        }
+        let iq = 1.0 / q;
+        let mut gq = [0.0; 5];
+        for u in 0..5 {
+            gq[u] = -2.0 * eg[u];
+        }
+        gq[2] += 2.0 * w * beta[0];
         let mut idx = 0;
         for u in 0..5 {
-            let iu = k - 2 + u;
-            let fu = self.free[iu];
-            if fu {
-                grad[iu] += g[u];
-            }
+            g[u] = -gq[u] * iq;
             for v in 0..=u {
-                let iv = k - 2 + v;
-                if fu && self.free[iv] {
-                    hess.add(iu, iv, hw[idx]);
+                let mut hq = -2.0 * eh[idx];
+                if u == 2 && v == 2 {
+                    hq += 2.0 * beta[0] * beta[0];
                 }
+                hw[idx] = (gq[u] * gq[v] * iq - hq) * iq;
                 idx += 1;
             }
         }
+        Self::add_window5(k, &g, &hw, grad, hess);
         true
     }
 }
@@ -1391,14 +1505,22 @@ mod tests {
     /// The analytic gradient and Hessian agree with central finite differences of the barrier.
     #[test]
     fn barrier_derivatives_match_finite_differences() {
-        for (norm, jerk) in [
-            (Norm::Axis, None),
-            (Norm::Euclidean, None),
-            (Norm::Axis, Some(3.0)),
-            (Norm::Euclidean, Some(3.0)),
+        // The last case holds one axis still: its jerk terms `-ln(w^2)` are in the barrier's
+        // value, so they must be in its derivatives too.
+        for (norm, jerk, still) in [
+            (Norm::Axis, None, false),
+            (Norm::Euclidean, None, false),
+            (Norm::Axis, Some(3.0), false),
+            (Norm::Euclidean, Some(3.0), false),
+            (Norm::Axis, Some(3.0), true),
         ] {
             let d = 3;
-            let pts = paths::random_smooth(12, d, 7);
+            let mut pts = paths::random_smooth(12, d, 7);
+            if still {
+                for row in pts.chunks_mut(d) {
+                    row[2] = 0.25;
+                }
+            }
             let j = jerk.map(|j| vec![j]);
             let limits = Limits::with_jerk(&[1.0], &[2.0], j.as_deref(), norm, d).unwrap();
             let st = state_for(&pts, d, &limits);
