@@ -74,42 +74,55 @@ impl SymBanded {
     /// [`SymBanded::cholesky_into`]). The factor also keeps the reciprocals of its diagonal, so
     /// that a row costs one square root and one division (the solve divides by none).
     pub fn cholesky_scaled_into(&self, shift: f64, rel: f64, out: &mut SymBanded) -> bool {
-        let (n, bw) = (self.n, self.bw);
-        let w = bw + 1;
+        let n = self.n;
         out.n = n;
-        out.bw = bw;
+        out.bw = self.bw;
         out.data.resize(self.data.len(), 0.0);
         out.inv_diag.resize(n, 0.0);
-        // Rows with a full band and half-bandwidth 3 (the barrier without jerk) unrolled: the
-        // same operations in the same order as the general loop below.
-        let full = if bw == 3 { n } else { 0 };
-        for i in 0..n {
+        // Half-bandwidths 3 (the barrier) and 4 (with a jerk bound) with the band's length
+        // known at compile time, so that full rows unroll; the operations and their order are
+        // those of the general loop.
+        match self.bw {
+            3 => self.cholesky_band::<3>(shift, rel, out),
+            4 => self.cholesky_band::<4>(shift, rel, out),
+            _ => self.cholesky_general(shift, rel, out),
+        }
+    }
+
+    #[inline(always)]
+    fn cholesky_band<const B: usize>(&self, shift: f64, rel: f64, out: &mut SymBanded) -> bool {
+        let w = B + 1;
+        for i in 0..self.n {
             let row = i * w;
             let a = self.data[row];
             let mut s = a + shift + rel * a.abs();
-            if i >= 3 && i < full {
-                let (a3, a2, a1) = (self.data[row + 3], self.data[row + 2], self.data[row + 1]);
-                let l3 = a3 * out.inv_diag[i - 3];
-                let l2 = (a2 - l3 * out.data[(i - 2) * w + 1]) * out.inv_diag[i - 2];
-                let r1 = (i - 1) * w;
-                let l1 = (a1 - l3 * out.data[r1 + 2] - l2 * out.data[r1 + 1]) * out.inv_diag[i - 1];
-                out.data[row + 3] = l3;
-                out.data[row + 2] = l2;
-                out.data[row + 1] = l1;
-                s -= l3 * l3;
-                s -= l2 * l2;
-                s -= l1 * l1;
+            if i >= B {
+                // L[i][j] for j = i - B + jj: (A[i][j] - sum_{kk < jj} L[i][k] L[j][k]) / L[j][j].
+                let j0 = i - B;
+                let mut l = [0.0f64; B];
+                for jj in 0..B {
+                    let j = j0 + jj;
+                    let mut t = self.data[row + B - jj];
+                    for kk in 0..jj {
+                        t -= l[kk] * out.data[j * w + (jj - kk)];
+                    }
+                    l[jj] = t * out.inv_diag[j];
+                }
+                for jj in 0..B {
+                    out.data[row + B - jj] = l[jj];
+                }
+                for lv in l {
+                    s -= lv * lv;
+                }
             } else {
-                let j0 = i.saturating_sub(bw);
-                for j in j0..i {
-                    // L[i][j] = (A[i][j] - sum_{k < j} L[i][k] L[j][k]) / L[j][j]
+                for j in 0..i {
                     let mut t = self.data[row + (i - j)];
-                    for k in j0..j {
+                    for k in 0..j {
                         t -= out.data[row + (i - k)] * out.data[j * w + (j - k)];
                     }
                     out.data[row + (i - j)] = t * out.inv_diag[j];
                 }
-                for k in j0..i {
+                for k in 0..i {
                     let l = out.data[row + (i - k)];
                     s -= l * l;
                 }
@@ -124,8 +137,83 @@ impl SymBanded {
         true
     }
 
+    fn cholesky_general(&self, shift: f64, rel: f64, out: &mut SymBanded) -> bool {
+        let (n, bw) = (self.n, self.bw);
+        let w = bw + 1;
+        for i in 0..n {
+            let row = i * w;
+            let a = self.data[row];
+            let mut s = a + shift + rel * a.abs();
+            let j0 = i.saturating_sub(bw);
+            for j in j0..i {
+                // L[i][j] = (A[i][j] - sum_{k < j} L[i][k] L[j][k]) / L[j][j]
+                let mut t = self.data[row + (i - j)];
+                for k in j0..j {
+                    t -= out.data[row + (i - k)] * out.data[j * w + (j - k)];
+                }
+                out.data[row + (i - j)] = t * out.inv_diag[j];
+            }
+            for k in j0..i {
+                let l = out.data[row + (i - k)];
+                s -= l * l;
+            }
+            if !(s > 0.0 && s.is_finite()) {
+                return false;
+            }
+            let l = s.sqrt();
+            out.data[row] = l;
+            out.inv_diag[i] = 1.0 / l;
+        }
+        true
+    }
+
     /// Solves `L L^T z = rhs` in place, `self` being a factor from [`SymBanded::cholesky_into`].
     pub fn solve_factored(&self, rhs: &mut [f64]) {
+        match self.bw {
+            3 => self.solve_band::<3>(rhs),
+            4 => self.solve_band::<4>(rhs),
+            _ => self.solve_general(rhs),
+        }
+    }
+
+    /// [`SymBanded::solve_factored`] with the half-bandwidth known at compile time (the same
+    /// operations in the same order as the general loop).
+    #[inline(always)]
+    fn solve_band<const B: usize>(&self, rhs: &mut [f64]) {
+        let n = self.n;
+        let w = B + 1;
+        let (data, inv) = (&self.data[..n * w], &self.inv_diag[..n]);
+        let rhs = &mut rhs[..n];
+        for i in 0..n {
+            let mut s = rhs[i];
+            if i >= B {
+                let r = &data[i * w..i * w + w];
+                for kk in 0..B {
+                    s -= r[B - kk] * rhs[i - B + kk];
+                }
+            } else {
+                for k in 0..i {
+                    s -= data[i * w + (i - k)] * rhs[k];
+                }
+            }
+            rhs[i] = s * inv[i];
+        }
+        for i in (0..n).rev() {
+            let mut s = rhs[i];
+            if i + B < n {
+                for kk in 1..=B {
+                    s -= data[(i + kk) * w + kk] * rhs[i + kk];
+                }
+            } else {
+                for k in i + 1..n {
+                    s -= data[k * w + (k - i)] * rhs[k];
+                }
+            }
+            rhs[i] = s * inv[i];
+        }
+    }
+
+    fn solve_general(&self, rhs: &mut [f64]) {
         let (n, bw) = (self.n, self.bw);
         let w = bw + 1;
         for i in 0..n {
@@ -159,7 +247,15 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
         };
-        for &(n, bw) in &[(1usize, 3usize), (5, 3), (40, 3), (33, 4), (7, 1)] {
+        for &(n, bw) in &[
+            (1usize, 3usize),
+            (5, 3),
+            (40, 3),
+            (33, 4),
+            (3, 4),
+            (7, 1),
+            (9, 2),
+        ] {
             let mut a = SymBanded::zeros(n, bw);
             let mut dense = DMatrix::<f64>::zeros(n, n);
             for i in 0..n {
@@ -177,10 +273,28 @@ mod tests {
             assert!(a.cholesky_into(0.0, &mut l));
             let mut z = b.clone();
             l.solve_factored(&mut z);
-            let want = dense.clone().lu().solve(&DVector::from_vec(b)).unwrap();
+            let want = dense
+                .clone()
+                .lu()
+                .solve(&DVector::from_vec(b.clone()))
+                .unwrap();
             for i in 0..n {
                 assert!((z[i] - want[i]).abs() < 1e-12, "n={n} bw={bw} i={i}");
             }
+            // The unrolled half-bandwidths give the general loop's numbers bit for bit.
+            let mut lg = SymBanded::zeros(0, bw);
+            lg.n = n;
+            lg.bw = bw;
+            lg.data.resize(a.data.len(), 0.0);
+            lg.inv_diag.resize(n, 0.0);
+            assert!(a.cholesky_general(0.0, 0.1, &mut lg));
+            assert!(a.cholesky_scaled_into(0.0, 0.1, &mut l));
+            assert_eq!(l.data, lg.data);
+            assert_eq!(l.inv_diag, lg.inv_diag);
+            let (mut z1, mut z2) = (b.clone(), b.clone());
+            l.solve_factored(&mut z1);
+            lg.solve_general(&mut z2);
+            assert_eq!(z1, z2);
             // An indefinite matrix is refused, and a shift repairs it.
             let mut bad = a.clone();
             bad.add(n / 2, n / 2, -100.0);
