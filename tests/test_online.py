@@ -283,6 +283,32 @@ def test_a_dense_stream_at_the_floor_continues_by_sweeps_as_offline():
     assert end / off.duration <= 1.02, end / off.duration
 
 
+def test_a_stream_that_reaches_the_floor_later_switches_to_sweeps_there():
+    # The first points of this CAM stream are not at the floor (the first commit keeps the
+    # barrier); later ones are, where knot removal shortens the motion. The commit batches
+    # check for that (FLOOR_CHECK_BATCHES) and continue by sweeps: without the check the
+    # 40,000-point stream ended 12% above the offline plan, with it 1.4% below.
+    points = ex.cam_like(40_000)[:3000]
+    v, a = ex.DEFAULT_BOUNDS["cam_like"]
+    off = knotshift.plan(points, v, a)
+    on = knotshift.OnlinePlanner(v, a, dim=2)
+    segments_before_switch = None
+    for row in points:
+        on.push(row)
+        if segments_before_switch is None and on.stats["at_floor"]:
+            segments_before_switch = on.stats["segments"]
+    segs = on.finish()
+    assert segments_before_switch is not None and segments_before_switch > 0, (
+        "the switch must come after the first commit",
+        segments_before_switch,
+    )
+    assert on.stats["knots_removed"] > 500, on.stats
+    final = on.committed
+    check_trajectory(final, points, v, a, label="cam stream switched to sweeps")
+    assert final.duration / off.duration <= 1.02, final.duration / off.duration
+    assert segs[-1].t_end == final.duration
+
+
 def test_single_points_of_any_layout_and_type_give_the_same_motion():
     """One point per push by the fast path (a float64 ``(d,)`` array, strided or not) and by
     the general one (lists, float32, ``(1, d)``) commit the same segments."""

@@ -131,7 +131,10 @@ class OnlinePlanner:
     are removed just before intervals are committed (those at the floor ``eta``) and by
     ``finish``. At the first commit the window is also swept: where that is more than 2%
     shorter (dense points at the floor), the planner continues by sweeps
-    (``stats["at_floor"]``), as :func:`knotshift.plan` skips its barrier there.
+    (``stats["at_floor"]``), as :func:`knotshift.plan` skips its barrier there. Streams that
+    reach the floor later are caught at every eighth commit batch: where half the free
+    intervals are within 1% of ``eta`` and knot removal shortens the free part by more than 2%,
+    the planner continues by sweeps from there.
 
     ``method="sweep"``: the plan is continued through the old end point, the intervals next to
     the old stop and the new ones start over at the running uniform stretch (as the offline

@@ -9,6 +9,8 @@ fn main() {
         .unwrap_or(15);
     let only = std::env::var("ONLY").ok();
     for (name, pts, d) in [
+        ("circle60", paths::circle(60, 1.0), 2),
+        ("rand200", paths::random_smooth(200, 6, 0), 6),
         ("circle1k", paths::circle(1000, 1.0), 2),
         ("rand1k", paths::random_smooth(1000, 6, 0), 6),
     ] {

@@ -81,6 +81,13 @@ pub const POLISH_SLACK: f64 = 1e-6;
 /// of the window is shorter than the barrier's by more than this fraction (knot removal at the
 /// floor, which the barrier cannot do: dense points).
 pub const SWEEP_SWITCH: f64 = 0.02;
+/// Interior-point mode: every this many commit batches, where at least half the free intervals
+/// are within 1% of the floor `eta`, the planner sweeps two copies of the free part, with and
+/// without knot removal, and continues by sweeps (`stats.at_floor`) if removal shortens it by
+/// more than [`SWEEP_SWITCH`]: dense points that reach the floor only later in the stream (the
+/// first commit decides on the first points alone). Measured on cam_like streams of 30,000 and
+/// 40,000 points: online / offline 1.025 and 1.124 without it.
+pub const FLOOR_CHECK_BATCHES: usize = 8;
 /// Interior-point mode: doublings of the appended intervals tried before stop-and-go.
 const STRICT_DOUBLINGS: usize = 64;
 
@@ -213,6 +220,8 @@ pub struct OnlinePlanner {
     cold_done: bool,
     /// Buffers of the tracking steps (no allocation per push).
     track_work: TrackWork,
+    /// Interior-point mode: commit batches so far (see [`FLOOR_CHECK_BATCHES`]).
+    batches: usize,
 }
 
 impl OnlinePlanner {
@@ -273,6 +282,7 @@ impl OnlinePlanner {
             last_delta: [0.0; 2],
             cold_done: false,
             track_work: TrackWork::default(),
+            batches: 0,
         })
     }
 
@@ -466,9 +476,14 @@ impl OnlinePlanner {
             if self.pieces_ending_by(until, COMMIT_BATCH) < COMMIT_BATCH {
                 return Ok(Vec::new());
             }
-            self.polish_before_commit(until, &mut evals);
+            self.batches += 1;
+            if self.batches % FLOOR_CHECK_BATCHES == 0 && self.reconsider_sweeps(&mut evals) {
+                until = self.commit_line(false);
+            } else {
+                self.polish_before_commit(until, &mut evals);
+                until = self.commit_line(ip);
+            }
             self.stats.constraint_evaluations += evals;
-            until = self.commit_line(ip);
         }
         let segs = self.commit_while(|t_end, _| t_end <= until);
         Ok(segs)
@@ -584,6 +599,60 @@ impl OnlinePlanner {
             self.stats.at_floor = true;
         }
         Ok(())
+    }
+
+    /// Interior-point mode, at a commit batch: whether to continue by sweeps from here (see
+    /// [`FLOOR_CHECK_BATCHES`]); if so, the plan is the swept copy with knot removal.
+    fn reconsider_sweeps(&mut self, evals: &mut u64) -> bool {
+        let eta = self.opts.plan.eta;
+        let first = self.first_free_local().max(3);
+        let st = self.state.as_ref().expect("a plan exists");
+        let n = st.big_n();
+        if first > n {
+            return false;
+        }
+        let near = st.h[first..=n].iter().filter(|&&h| h < 1.01 * eta).count();
+        if 2 * near < n + 1 - first {
+            return false;
+        }
+        let contour = self.contour_owned();
+        let mut with = st.clone();
+        let out = sweep_to_fixpoint(
+            &mut with,
+            first,
+            first,
+            &self.limits,
+            &self.opts.plan,
+            borrow(&contour).as_ref(),
+            evals,
+        );
+        // Near the floor a removal saves about one interval of about eta: too few removals
+        // cannot make the switch pay, and the second sweep is skipped.
+        if (out.removed as f64) * 2.0 * eta < SWEEP_SWITCH * with.duration() {
+            return false;
+        }
+        let mut without = st.clone();
+        let keep = PlanOptions {
+            remove_knots: false,
+            ..self.opts.plan.clone()
+        };
+        sweep_to_fixpoint(
+            &mut without,
+            first,
+            first,
+            &self.limits,
+            &keep,
+            borrow(&contour).as_ref(),
+            evals,
+        );
+        if with.duration() < without.duration() * (1.0 - SWEEP_SWITCH) {
+            self.record(out);
+            self.state = Some(with);
+            self.opts.plan.method = Method::Sweep;
+            self.stats.at_floor = true;
+            return true;
+        }
+        false
     }
 
     fn record(&mut self, out: crate::plan::SweepOutcome) {
