@@ -344,24 +344,29 @@ impl<'a> Barrier<'a> {
         // `moving[k]`: row `k` of the differences is nonzero (then, from `k = 2`, whether the
         // acceleration point moves at all: `D_{k-1}` or `D_k` nonzero).
         reset(&mut moving, big_n + 1, false);
+        let alim_of = |a: usize| match limits.norm {
+            Norm::Axis => limits.alim[a],
+            Norm::Euclidean => limits.alim[0],
+        };
         for k in 1..=big_n {
-            let mut nonzero = false;
-            for a in 0..d {
-                let v = x[k * d + a] - x[(k - 1) * d + a];
-                diff[a] = v;
-                let lim = match limits.norm {
-                    Norm::Axis => limits.alim[a],
-                    Norm::Euclidean => limits.alim[0],
-                };
-                let q = v / lim;
-                dl[k * d + a] = q;
-                nonzero |= q != 0.0;
+            let (prev, cur) = (&x[(k - 1) * d..k * d], &x[k * d..(k + 1) * d]);
+            let row = &mut dl[k * d..(k + 1) * d];
+            for (a, ((o, q), (&xc, &xp))) in row
+                .iter_mut()
+                .zip(diff.iter_mut())
+                .zip(cur.iter().zip(prev))
+                .enumerate()
+            {
+                let v = xc - xp;
+                *q = v;
+                *o = v / alim_of(a);
             }
-            moving[k] = nonzero;
-            let mut c = norm_ratio(&diff, &limits.vlim, limits.norm);
-            if !touches(&free, k, k + 2) {
-                c = 0.0;
-            }
+            moving[k] = row.iter().any(|&q| q != 0.0);
+            let c = if touches(&free, k, k + 2) {
+                norm_ratio(&diff, &limits.vlim, limits.norm)
+            } else {
+                0.0
+            };
             if c > 0.0 {
                 terms += 1;
             }
