@@ -138,3 +138,24 @@ def test_bad_jerk_bounds_are_typed_errors(jmax, exc, pattern):
 def test_euclidean_jerk_must_be_a_scalar():
     with pytest.raises(knotshift.ShapeError, match="jmax: has length 2; with norm='euclidean'"):
         knotshift.plan(ex.circle(10), 1.0, 2.0, jmax=[1.0, 2.0], norm="euclidean")
+
+
+def test_the_jerk_bound_holds_on_the_returned_knots_of_a_long_plan():
+    # Found by a randomised campaign: on long plans with short intervals the jerk
+    # (x''_k - x''_{k-1}) / h_k amplifies the rounding of the returned absolute knots by about
+    # A / (J h); the plain rounding margin let it exceed its bound by 2.6e-8 here. The jerk
+    # bound now gets a margin that grows with A / (J eta) (Limits::for_rounding).
+    from pathlib import Path
+
+    points = np.load(Path(__file__).parent / "fixtures" / "jerk_rounding.npz")["points"]
+    v, a, j, eta = 0.06730856132706156, 0.10402412962321342, 0.01310434, 0.0007368304963521571
+    traj = knotshift.plan(points, v, a, jmax=j, eta=eta)
+    report = traj.verify()
+    assert report.ok, report
+    assert report.jerk_ratio <= 1.0, report.jerk_ratio
+    # The exact jerk from the returned knots and control points, per span.
+    knots, cps = traj.knots, traj.control_points
+    spline = ScipyBSpline(knots, cps, 3)
+    mids = 0.5 * (knots[3:-4] + knots[4:-3])
+    jerk = np.abs(spline.derivative(3)(mids[np.diff(knots)[3:-3] > 0]))
+    assert np.max(jerk) / j <= 1.0 + 1e-12, np.max(jerk) / j

@@ -184,6 +184,29 @@ class Limits:
         jlim = None if self.jlim is None else self.jlim * factor
         return Limits(self.norm, self.vlim * factor, self.alim * factor, jlim, self.exact_velocity)
 
+    def for_rounding(self, margin: float, eta: float) -> Limits:
+        """The limits a plan is made against so that its bounds hold on the returned absolute
+        knots (constraints.rs ``Limits::for_rounding``): every bound times ``1 - margin``, the
+        jerk bound times ``1 - margin (1 + A / (J eta))`` per axis (the jerk's difference of
+        accelerations over an interval amplifies the interval's rounding by about
+        ``A / (J h)``); refused beyond a jerk margin of ``1e-3``."""
+        out = self.scaled(1.0 - margin)
+        if self.jlim is None:
+            return out
+        jlim = np.empty_like(self.jlim)
+        for i, ji in enumerate(self.jlim):
+            a = self.alim[min(i, len(self.alim) - 1)]
+            m = margin * (1.0 + a / (ji * eta))
+            if not m <= 1e-3:
+                from ._core import ParameterError
+
+                raise ParameterError(
+                    f"jmax = {6.0 * ji!r}: the jerk bound is too small for intervals of {eta} s"
+                    " over a motion this long in double precision"
+                )
+            jlim[i] = ji * (1.0 - m)
+        return Limits(out.norm, out.vlim, out.alim, jlim, out.exact_velocity)
+
     def without_exact_velocity(self) -> Limits:
         """The same limits with the control-polygon velocity bound of (5)."""
         return Limits(self.norm, self.vlim, self.alim, self.jlim, False)
@@ -2048,7 +2071,7 @@ def plan(
     # The result's absolute knots round each interval by up to 2 eps T / eta relative: plan
     # against bounds shrunk by 16 eps T0 / eta so that they hold on the returned knots.
     margin = rounding_margin(initial_intervals(x, limits, eta), eta)
-    limits = limits.scaled(1.0 - margin)
+    limits = limits.for_rounding(margin, eta)
     state = State(x, initial_intervals(x, limits, eta), origin)
     lengths = None
     if arm is not None:

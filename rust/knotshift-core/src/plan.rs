@@ -731,7 +731,7 @@ pub fn plan_with_arm(
     // The result's absolute knots round each interval by up to 2 eps T / eta relative; plan
     // against bounds shrunk by more than that, so the bounds hold on the knots as returned.
     let margin = rounding_margin(&h, opts.eta)?;
-    let limits = limits.scaled(1.0 - margin);
+    let limits = limits.for_rounding(margin, opts.eta)?;
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
     let mut state = KnotState::new(x, h, dim, origin);
     let mut stats = PlanStats {
