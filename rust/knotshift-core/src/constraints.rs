@@ -243,7 +243,7 @@ impl Limits {
             for (i, (jo, ji)) in j_out.iter_mut().zip(j_in).enumerate() {
                 let a = self.alim[i.min(self.alim.len() - 1)];
                 let m = margin * (1.0 + a / (ji * eta));
-                if !(m <= MAX_JERK_MARGIN) {
+                if m.is_nan() || m > MAX_JERK_MARGIN {
                     return Err(KnotshiftError::parameter(
                         "jmax",
                         format!("{:?}", 6.0 * ji),
