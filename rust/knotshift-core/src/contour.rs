@@ -35,29 +35,92 @@ impl Polyline<'_> {
         }
         let mut best = f64::INFINITY;
         for k in lo..hi {
-            let (a, b) = (p(k), p(k + 1));
-            let (mut vv, mut wv) = (0.0, 0.0);
-            for i in 0..d {
-                let v = b[i] - a[i];
-                let w = q[i] - a[i];
-                vv += v * v;
-                wv += w * v;
-            }
-            let tau = if vv > 0.0 {
-                (wv / vv).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let mut s = 0.0;
-            for i in 0..d {
-                let r = q[i] - a[i] - tau * (b[i] - a[i]);
-                s += r * r;
-            }
-            let dist = s.sqrt();
+            let dist = self.segment_distance(q, k);
             if dist < best {
                 best = dist;
             }
         }
+        best
+    }
+
+    /// Distance from `q` to the segment from point `k` to point `k + 1`.
+    #[inline]
+    fn segment_distance(&self, q: &[f64], k: usize) -> f64 {
+        let d = self.d;
+        let (a, b) = (
+            &self.points[k * d..(k + 1) * d],
+            &self.points[(k + 1) * d..(k + 2) * d],
+        );
+        let (mut vv, mut wv) = (0.0, 0.0);
+        for i in 0..d {
+            let v = b[i] - a[i];
+            let w = q[i] - a[i];
+            vv += v * v;
+            wv += w * v;
+        }
+        let tau = if vv > 0.0 {
+            (wv / vv).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let mut s = 0.0;
+        for i in 0..d {
+            let r = q[i] - a[i] - tau * (b[i] - a[i]);
+            s += r * r;
+        }
+        s.sqrt()
+    }
+
+    /// [`Polyline::distance`], or, as soon as a segment is found within `enough` of `q`, that
+    /// segment's distance (an upper bound on the distance, at most `enough`). The search starts
+    /// at segment `*hint` and moves outwards; `*hint` becomes the segment found (the nearest
+    /// one on a full search). Where it searches in full the result is exactly
+    /// [`Polyline::distance`] (a minimum does not depend on the order).
+    pub fn distance_within(
+        &self,
+        q: &[f64],
+        lo: usize,
+        hi: usize,
+        enough: f64,
+        hint: &mut usize,
+    ) -> f64 {
+        if lo == hi {
+            return self.distance(q, lo, hi);
+        }
+        let start = (*hint).clamp(lo, hi - 1);
+        let mut best = f64::INFINITY;
+        let mut best_k = start;
+        let (mut left, mut right) = (start as isize - 1, start + 1);
+        let first = self.segment_distance(q, start);
+        if first <= enough {
+            *hint = start;
+            return first;
+        }
+        best = best.min(first);
+        while left >= lo as isize || right < hi {
+            for k in [right, left as usize] {
+                let inside = if k == right {
+                    right < hi
+                } else {
+                    left >= lo as isize
+                };
+                if !inside {
+                    continue;
+                }
+                let dist = self.segment_distance(q, k);
+                if dist <= enough {
+                    *hint = k;
+                    return dist;
+                }
+                if dist < best {
+                    best = dist;
+                    best_k = k;
+                }
+            }
+            right += 1;
+            left -= 1;
+        }
+        *hint = best_k;
         best
     }
 }
@@ -105,6 +168,24 @@ impl Contour<'_> {
         let hi = origin[(s + 1).min(origin.len() - 1)];
         let hs = h[s];
         let dtau = hs / SAMPLES_PER_PIECE as f64;
+        // The distance is Lipschitz in time with the curve's speed: at most `self.speed`, and
+        // on this piece at most the largest of its three velocity control points
+        // `3 (x_k - x_{k-1}) / (t_{k+3} - t_k)`, `k = s-2..=s` (the velocity is their convex
+        // combination). The working point of an arm keeps the global bound.
+        let speed = if self.arm.is_none() {
+            let mut local = 0.0f64;
+            for k in s - 2..=s {
+                let mut sq = 0.0;
+                for i in 0..d {
+                    let v = x[k * d + i] - x[(k - 1) * d + i];
+                    sq += v * v;
+                }
+                local = local.max(3.0 * sq.sqrt() / (h[k] + h[k + 1] + h[k + 2]));
+            }
+            local.min(self.speed)
+        } else {
+            self.speed
+        };
         let dist = |tau: f64, work: &mut [f64], q: &mut [f64]| {
             eval_piece(x, h, d, s, tau, work, q);
             match &self.arm {
@@ -112,14 +193,30 @@ impl Contour<'_> {
                 Some(arm) => self.poly.distance(&arm.forward_one(q[0], q[1]), lo, hi),
             }
         };
+        // The samples only need the distance where it could matter: below `enough` neither
+        // the test against the tolerance nor the refinement's trigger can fire on an upper
+        // bound that an exact distance would not fire on (the refinement itself measures
+        // exactly), so the search for the nearest segment may stop at one within `enough`.
+        let enough = self.tol - 0.5 * speed * dtau;
+        let mut hint = lo;
+        let mut sample = |tau: f64, work: &mut [f64], q: &mut [f64]| {
+            eval_piece(x, h, d, s, tau, work, q);
+            match &self.arm {
+                None => self.poly.distance_within(q, lo, hi, enough, &mut hint),
+                Some(arm) => {
+                    let p = arm.forward_one(q[0], q[1]);
+                    self.poly.distance_within(&p, lo, hi, enough, &mut hint)
+                }
+            }
+        };
         let mut prev = 0.0;
         for step in 0..=SAMPLES_PER_PIECE {
             let tau = hs * (step as f64 / SAMPLES_PER_PIECE as f64);
-            let cur = dist(tau, work, q);
+            let cur = sample(tau, work, q);
             if cur > self.tol {
                 return false;
             }
-            if step > 0 && 0.5 * (prev + cur) + 0.5 * self.speed * dtau > self.tol {
+            if step > 0 && 0.5 * (prev + cur) + 0.5 * speed * dtau > self.tol {
                 // Golden-section search for the largest distance in [tau - dtau, tau].
                 let g = 0.5 * (5f64.sqrt() - 1.0);
                 let (mut a, mut b) = (hs * ((step - 1) as f64 / SAMPLES_PER_PIECE as f64), tau);
@@ -129,6 +226,13 @@ impl Contour<'_> {
                 for _ in 0..REFINE_STEPS {
                     if fc.max(fe) > self.tol {
                         return false;
+                    }
+                    // Every later evaluation lies in [a, b], where the distance (`speed`-
+                    // Lipschitz in time) is below max(fc, fe) + speed (b - a): if that is within
+                    // the tolerance, none of them can break it, and the search may stop with the
+                    // decision it would reach.
+                    if fc.max(fe) + speed * (b - a) <= self.tol {
+                        break;
                     }
                     if fc > fe {
                         b = e;
