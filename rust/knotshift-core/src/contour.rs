@@ -12,16 +12,114 @@ use crate::kinematics::TwoLinkArm;
 /// Samples per curve piece (the piece's two ends included: `SAMPLES_PER_PIECE + 1` points).
 pub const SAMPLES_PER_PIECE: usize = 16;
 
-/// The programmed polyline (row-major `m x d`).
+/// The programmed polyline (row-major `m x d`), with optional bounding spheres of its segments
+/// in groups of [`GROUP`] ([`segment_spheres`]; empty: none) for the nearest-segment search.
 #[derive(Debug, Clone, Copy)]
 pub struct Polyline<'a> {
     pub points: &'a [f64],
     pub d: usize,
+    pub groups: &'a [f64],
+}
+
+/// Segments per bounding sphere of [`segment_spheres`].
+pub const GROUP: usize = 16;
+
+/// Bounding spheres of the segments `g GROUP .. (g + 1) GROUP` of the polyline through `points`
+/// (row-major, `d` columns): per group its centre (`d` values, the middle of the points' box)
+/// and radius (the largest distance from the centre to a point of the group, which bounds the
+/// distance to any point of its segments).
+pub fn segment_spheres(points: &[f64], d: usize) -> Vec<f64> {
+    let m = points.len() / d;
+    let mut out = Vec::new();
+    if m < 2 {
+        return out;
+    }
+    let segments = m - 1;
+    for g in 0..segments.div_ceil(GROUP) {
+        let (first, last) = (g * GROUP, ((g + 1) * GROUP).min(segments));
+        let rows = &points[first * d..(last + 1) * d];
+        let mut centre = vec![0.0; d];
+        for (i, c) in centre.iter_mut().enumerate() {
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for row in rows.chunks(d) {
+                lo = lo.min(row[i]);
+                hi = hi.max(row[i]);
+            }
+            *c = 0.5 * (lo + hi);
+        }
+        let mut r = 0.0f64;
+        for row in rows.chunks(d) {
+            let mut sq = 0.0;
+            for i in 0..d {
+                let w = row[i] - centre[i];
+                sq += w * w;
+            }
+            r = r.max(sq.sqrt());
+        }
+        out.extend_from_slice(&centre);
+        out.push(r);
+    }
+    out
 }
 
 impl Polyline<'_> {
-    /// Distance from `q` to the polyline through points `lo..=hi` (sums left to right).
+    /// Distance from `q` to the polyline through points `lo..=hi` (sums left to right). A group
+    /// of segments wholly inside the range whose bounding sphere is farther from `q` than the
+    /// nearest segment so far (with a margin far above rounding) is skipped: the minimum, and
+    /// so the result, is the one of the exhaustive search.
     pub fn distance(&self, q: &[f64], lo: usize, hi: usize) -> f64 {
+        if lo != hi && !self.groups.is_empty() {
+            return self.nearest(q, lo, hi).0;
+        }
+        self.distance_plain(q, lo, hi)
+    }
+
+    /// The distance to the polyline through points `lo..=hi` (`lo < hi`) and a segment at that
+    /// distance, skipping groups of segments by their bounding spheres (see
+    /// [`Polyline::distance`]) and stopping at a distance of zero.
+    fn nearest(&self, q: &[f64], lo: usize, hi: usize) -> (f64, usize) {
+        let d = self.d;
+        let qscale = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut best = f64::INFINITY;
+        let mut best_k = lo;
+        let mut k = lo;
+        let grouped = !self.groups.is_empty();
+        while k < hi {
+            let g = k / GROUP;
+            let end = ((g + 1) * GROUP).min(hi);
+            let whole = grouped && k == g * GROUP && (g + 1) * GROUP <= hi;
+            if whole && best.is_finite() {
+                let sphere = &self.groups[g * (d + 1)..(g + 1) * (d + 1)];
+                let (centre, r) = (&sphere[..d], sphere[d]);
+                let mut sq = 0.0;
+                let mut cscale = 0.0f64;
+                for i in 0..d {
+                    let w = q[i] - centre[i];
+                    sq += w * w;
+                    cscale = cscale.max(centre[i].abs());
+                }
+                let margin = 1e-9 * (r + best) + 1e-12 * (qscale + cscale);
+                if sq.sqrt() - r > best + margin {
+                    k = end;
+                    continue;
+                }
+            }
+            for kk in k..end {
+                let dist = self.segment_distance(q, kk);
+                if dist < best {
+                    best = dist;
+                    best_k = kk;
+                }
+            }
+            if best == 0.0 {
+                break; // no segment is nearer
+            }
+            k = end;
+        }
+        (best, best_k)
+    }
+
+    fn distance_plain(&self, q: &[f64], lo: usize, hi: usize) -> f64 {
         let d = self.d;
         let p = |k: usize| &self.points[k * d..(k + 1) * d];
         if lo == hi {
@@ -71,11 +169,10 @@ impl Polyline<'_> {
         s.sqrt()
     }
 
-    /// [`Polyline::distance`], or, as soon as a segment is found within `enough` of `q`, that
-    /// segment's distance (an upper bound on the distance, at most `enough`). The search starts
-    /// at segment `*hint` and moves outwards; `*hint` becomes the segment found (the nearest
-    /// one on a full search). Where it searches in full the result is exactly
-    /// [`Polyline::distance`] (a minimum does not depend on the order).
+    /// [`Polyline::distance`], or, if segment `*hint` or one next to it lies within `enough`
+    /// of `q`, that segment's distance (an upper bound on the distance, at most `enough`).
+    /// `*hint` becomes the segment used (the nearest one otherwise), so that consecutive samples
+    /// of a piece find theirs at once.
     pub fn distance_within(
         &self,
         q: &[f64],
@@ -88,38 +185,16 @@ impl Polyline<'_> {
             return self.distance(q, lo, hi);
         }
         let start = (*hint).clamp(lo, hi - 1);
-        let mut best = f64::INFINITY;
-        let mut best_k = start;
-        let (mut left, mut right) = (start as isize - 1, start + 1);
-        let first = self.segment_distance(q, start);
-        if first <= enough {
-            *hint = start;
-            return first;
-        }
-        best = best.min(first);
-        while left >= lo as isize || right < hi {
-            for k in [right, left as usize] {
-                let inside = if k == right {
-                    right < hi
-                } else {
-                    left >= lo as isize
-                };
-                if !inside {
-                    continue;
-                }
+        for k in [start, start + 1, start.wrapping_sub(1)] {
+            if k >= lo && k < hi {
                 let dist = self.segment_distance(q, k);
                 if dist <= enough {
                     *hint = k;
                     return dist;
                 }
-                if dist < best {
-                    best = dist;
-                    best_k = k;
-                }
             }
-            right += 1;
-            left -= 1;
         }
+        let (best, best_k) = self.nearest(q, lo, hi);
         *hint = best_k;
         best
     }
@@ -292,4 +367,64 @@ pub fn eval_piece(
         }
     }
     out.copy_from_slice(&work[3 * d..4 * d]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paths::SplitMix64;
+
+    /// The search through bounding spheres and the sample search from a hint give the
+    /// exhaustive minimum bit for bit (the latter, or a segment within `enough`), on random
+    /// polylines in 1 to 5 dimensions, also far from the origin, over random ranges.
+    #[test]
+    fn grouped_and_hinted_searches_match_the_exhaustive_one() {
+        let mut rng = SplitMix64::new(5);
+        for trial in 0..60 {
+            let d = 1 + trial % 5;
+            let m = 2 + (rng.next_f64() * 300.0) as usize;
+            let offset = if trial % 3 == 0 { 1e6 } else { 0.0 };
+            let mut pts = Vec::with_capacity(m * d);
+            let mut p = vec![offset; d];
+            for _ in 0..m {
+                for v in p.iter_mut() {
+                    *v += rng.next_f64() - 0.5;
+                }
+                pts.extend_from_slice(&p);
+            }
+            let spheres = segment_spheres(&pts, d);
+            let plain = Polyline {
+                points: &pts,
+                d,
+                groups: &[],
+            };
+            let grouped = Polyline {
+                points: &pts,
+                d,
+                groups: &spheres,
+            };
+            for _ in 0..40 {
+                let lo = (rng.next_f64() * (m - 1) as f64) as usize;
+                let hi = (lo + 1 + (rng.next_f64() * (m - lo - 1) as f64) as usize).min(m - 1);
+                let k = lo + (rng.next_f64() * (hi - lo) as f64) as usize;
+                let q: Vec<f64> = pts[k * d..(k + 1) * d]
+                    .iter()
+                    .map(|v| v + 2.0 * (rng.next_f64() - 0.5))
+                    .collect();
+                let exact = plain.distance_plain(&q, lo, hi);
+                assert_eq!(
+                    grouped.distance(&q, lo, hi),
+                    exact,
+                    "trial {trial} {lo}..{hi}"
+                );
+                let enough = exact * 2.0 * rng.next_f64();
+                let mut hint = lo + (rng.next_f64() * (hi - lo) as f64) as usize;
+                let got = grouped.distance_within(&q, lo, hi, enough, &mut hint);
+                assert!(
+                    got == exact || (got <= enough && got >= exact),
+                    "{got} {exact} {enough}"
+                );
+            }
+        }
+    }
 }

@@ -668,6 +668,9 @@ impl OnlinePlanner {
             points: self.points.clone(),
             d: self.dim,
             speed: self.limits.speed_bound(),
+            // No bounding spheres: the window's pieces span few points, and the copy is made
+            // per push.
+            spheres: Vec::new(),
         })
     }
 
@@ -1530,6 +1533,7 @@ struct OwnedContour {
     points: Vec<f64>,
     d: usize,
     speed: f64,
+    spheres: Vec<f64>,
 }
 
 impl OwnedContour {
@@ -1539,6 +1543,7 @@ impl OwnedContour {
             poly: Polyline {
                 points: &self.points,
                 d: self.d,
+                groups: &self.spheres,
             },
             speed: self.speed,
             arm: None,

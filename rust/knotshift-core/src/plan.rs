@@ -17,7 +17,7 @@
 
 use crate::bspline::BSpline;
 use crate::constraints::{all_ratios, jerk_ratio_between, ratios_between, Limits, Norm};
-use crate::contour::{Contour, Polyline};
+use crate::contour::{segment_spheres, Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::kinematics::TwoLinkArm;
 use crate::optimize::{optimize_intervals, BarrierOptions};
@@ -738,11 +738,18 @@ pub fn plan_with_arm(
         initial_duration: state.duration(),
         ..Default::default()
     };
+    let poly_points = cartesian.as_deref().unwrap_or(&kept);
+    let spheres = if opts.tolerance.is_some() {
+        segment_spheres(poly_points, dim)
+    } else {
+        Vec::new()
+    };
     let contour = opts.tolerance.map(|tol| Contour {
         tol,
         poly: Polyline {
-            points: cartesian.as_deref().unwrap_or(&kept),
+            points: poly_points,
             d: dim,
+            groups: &spheres,
         },
         speed: arm.map_or_else(|| limits.speed_bound(), |a| a.speed_bound(&limits)),
         arm: arm.copied(),
@@ -881,7 +888,11 @@ mod tests {
             let h = initial_intervals(&x, d, &limits, opts.eta).unwrap();
             let contour = tol.map(|tol| Contour {
                 tol,
-                poly: Polyline { points: &kept, d },
+                poly: Polyline {
+                    points: &kept,
+                    d,
+                    groups: &[],
+                },
                 speed: limits.speed_bound(),
                 arm: None,
             });
