@@ -9,6 +9,11 @@ fn main() {
             .and_then(|v| v.parse().ok())
             .unwrap_or(d)
     };
+    let list = |k: &str, d: f64| -> Vec<f64> {
+        std::env::var(k).map_or(vec![d], |v| {
+            v.split(',').map(|x| x.parse().unwrap()).collect()
+        })
+    };
     let text = std::fs::read_to_string(std::env::var("POINTS").expect("POINTS")).unwrap();
     let rows: Vec<Vec<f64>> = text
         .lines()
@@ -29,12 +34,13 @@ fn main() {
         ..Default::default()
     };
     let t = Instant::now();
-    let p = plan(&pts, d, &[get("V", 1.0)], &[get("A", 2.0)], Norm::Axis, &o).unwrap();
+    let p = plan(&pts, d, &list("V", 1.0), &list("A", 2.0), Norm::Axis, &o).unwrap();
     println!(
-        "T={:.6} in {:.3} s, removed {}, evals {}",
+        "T={:.6} in {:.3} s, removed {}, evals {}, sweeps {}",
         p.stats.duration,
         t.elapsed().as_secs_f64(),
         p.stats.knots_removed,
-        p.stats.constraint_evaluations
+        p.stats.constraint_evaluations,
+        p.stats.sweeps
     );
 }

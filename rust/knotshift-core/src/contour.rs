@@ -69,7 +69,7 @@ impl Polyline<'_> {
     /// so the result, is the one of the exhaustive search.
     pub fn distance(&self, q: &[f64], lo: usize, hi: usize) -> f64 {
         if lo != hi && !self.groups.is_empty() {
-            return self.nearest(q, lo, hi).0;
+            return self.nearest(q, lo, hi, None).0;
         }
         self.distance_plain(q, lo, hi)
     }
@@ -77,11 +77,19 @@ impl Polyline<'_> {
     /// The distance to the polyline through points `lo..=hi` (`lo < hi`) and a segment at that
     /// distance, skipping groups of segments by their bounding spheres (see
     /// [`Polyline::distance`]) and stopping at a distance of zero.
-    fn nearest(&self, q: &[f64], lo: usize, hi: usize) -> (f64, usize) {
+    /// `seed`: a segment to measure first (a good first `best` lets the spheres skip more).
+    fn nearest(&self, q: &[f64], lo: usize, hi: usize, seed: Option<usize>) -> (f64, usize) {
         let d = self.d;
         let qscale = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut best = f64::INFINITY;
         let mut best_k = lo;
+        if let Some(k) = seed.filter(|&k| k >= lo && k < hi) {
+            best = self.segment_distance(q, k);
+            best_k = k;
+            if best == 0.0 {
+                return (best, best_k);
+            }
+        }
         let mut k = lo;
         let grouped = !self.groups.is_empty();
         while k < hi {
@@ -117,6 +125,16 @@ impl Polyline<'_> {
             k = end;
         }
         (best, best_k)
+    }
+
+    /// The exact distance (as [`Polyline::distance`]) and a nearest segment, measuring segment
+    /// `seed` first.
+    fn nearest_or_plain(&self, q: &[f64], lo: usize, hi: usize, seed: usize) -> (f64, usize) {
+        if lo == hi {
+            (self.distance_plain(q, lo, hi), lo)
+        } else {
+            self.nearest(q, lo, hi, Some(seed))
+        }
     }
 
     fn distance_plain(&self, q: &[f64], lo: usize, hi: usize) -> f64 {
@@ -194,7 +212,7 @@ impl Polyline<'_> {
                 }
             }
         }
-        let (best, best_k) = self.nearest(q, lo, hi);
+        let (best, best_k) = self.nearest(q, lo, hi, Some(start));
         *hint = best_k;
         best
     }
@@ -247,6 +265,11 @@ impl Contour<'_> {
         // on this piece at most the largest of its three velocity control points
         // `3 (x_k - x_{k-1}) / (t_{k+3} - t_k)`, `k = s-2..=s` (the velocity is their convex
         // combination). The working point of an arm keeps the global bound.
+        // Rounding of a computed distance: a few ulps of the coordinates involved.
+        let scale = x[(s - 3) * d..(s + 1) * d]
+            .iter()
+            .fold(self.tol, |m, v| m.max(v.abs()));
+        let noise = 64.0 * f64::EPSILON * scale;
         let speed = if self.arm.is_none() {
             let mut local = 0.0f64;
             for k in s - 2..=s {
@@ -261,12 +284,18 @@ impl Contour<'_> {
         } else {
             self.speed
         };
+        let near = std::cell::Cell::new(lo);
         let dist = |tau: f64, work: &mut [f64], q: &mut [f64]| {
             eval_piece(x, h, d, s, tau, work, q);
-            match &self.arm {
-                None => self.poly.distance(q, lo, hi),
-                Some(arm) => self.poly.distance(&arm.forward_one(q[0], q[1]), lo, hi),
-            }
+            let (v, k) = match &self.arm {
+                None => self.poly.nearest_or_plain(q, lo, hi, near.get()),
+                Some(arm) => {
+                    self.poly
+                        .nearest_or_plain(&arm.forward_one(q[0], q[1]), lo, hi, near.get())
+                }
+            };
+            near.set(k);
+            v
         };
         // The samples only need the distance where it could matter: below `enough` neither
         // the test against the tolerance nor the refinement's trigger can fire on an upper
@@ -302,11 +331,13 @@ impl Contour<'_> {
                     if fc.max(fe) > self.tol {
                         return false;
                     }
-                    // Every later evaluation lies in [a, b], where the distance (`speed`-
-                    // Lipschitz in time) is below max(fc, fe) + speed (b - a): if that is within
-                    // the tolerance, none of them can break it, and the search may stop with the
-                    // decision it would reach.
-                    if fc.max(fe) + speed * (b - a) <= self.tol {
+                    // Every later evaluation lies in [a, b], each point of which is within
+                    // (1 - g) (b - a) of c or e, so the distance (`speed`-Lipschitz in time)
+                    // stays below max(fc, fe) + speed (1 - g) (b - a), up to the rounding of
+                    // the computed distances (`noise`): if that is within the tolerance, none of
+                    // them can break it, and the search may stop with the decision it would
+                    // reach.
+                    if fc.max(fe) + speed * (1.0 - g) * (b - a) + noise <= self.tol {
                         break;
                     }
                     if fc > fe {
