@@ -159,3 +159,18 @@ def test_the_jerk_bound_holds_on_the_returned_knots_of_a_long_plan():
     mids = 0.5 * (knots[3:-4] + knots[4:-3])
     jerk = np.abs(spline.derivative(3)(mids[np.diff(knots)[3:-3] > 0]))
     assert np.max(jerk) / j <= 1.0 + 1e-12, np.max(jerk) / j
+
+
+def test_a_jerk_bound_far_below_the_acceleration_over_eta_still_plans_and_holds():
+    # A / (J eta) = 40,000: the jerk's rounding margin is capped (at 1e-3 of the bound) and the
+    # plan re-checks the jerk on its returned knots (stretching time by what is left), instead
+    # of refusing the input as it did when the margin first grew with A / (J eta).
+    s = np.linspace(0.0, 2.0 * np.pi, 100)
+    points = np.c_[np.cos(s), np.sin(s)]
+    traj = knotshift.plan(points, 1.0, 2.0, jmax=0.05, eta=1e-4)
+    report = traj.verify()
+    assert report.ok and report.jerk_ratio <= 1.0, report
+    spline = ScipyBSpline(traj.knots, traj.control_points, 3)
+    mids = 0.5 * (traj.knots[3:-4] + traj.knots[4:-3])
+    jerk = np.abs(spline.derivative(3)(mids[np.diff(traj.knots)[3:-3] > 0]))
+    assert np.max(jerk) / 0.05 <= 1.0 + 1e-12

@@ -189,21 +189,14 @@ class Limits:
         knots (constraints.rs ``Limits::for_rounding``): every bound times ``1 - margin``, the
         jerk bound times ``1 - margin (1 + A / (J eta))`` per axis (the jerk's difference of
         accelerations over an interval amplifies the interval's rounding by about
-        ``A / (J h)``); refused beyond a jerk margin of ``1e-3``."""
+        ``A / (J h)``), at most ``1e-3``."""
         out = self.scaled(1.0 - margin)
         if self.jlim is None:
             return out
         jlim = np.empty_like(self.jlim)
         for i, ji in enumerate(self.jlim):
             a = self.alim[min(i, len(self.alim) - 1)]
-            m = margin * (1.0 + a / (ji * eta))
-            if not m <= 1e-3:
-                from ._core import ParameterError
-
-                raise ParameterError(
-                    f"jmax = {6.0 * ji!r}: the jerk bound is too small for intervals of {eta} s"
-                    " over a motion this long in double precision"
-                )
+            m = min(margin * (1.0 + a / (ji * eta)), 1e-3)
             jlim[i] = ji * (1.0 - m)
         return Limits(out.norm, out.vlim, out.alim, jlim, out.exact_velocity)
 

@@ -231,31 +231,23 @@ impl Limits {
     /// The limits a plan is made against so that the bounds hold on its absolute knots as
     /// returned (each interval rounds by a relative `2 eps T / eta` at most, see
     /// [`crate::plan::rounding_margin`]): velocity and acceleration bounds times `1 - margin`;
-    /// the jerk bound times `1 - margin (1 + A / (J eta))` per axis, since the jerk
-    /// `(x''_k - x''_{k-1}) / h_k` turns an interval's relative rounding `delta` into an error of
-    /// up to about `delta A / (J h)` of its bound (a difference of accelerations of size `A`
-    /// over an interval `h >= eta`). Measured on plans whose jerk the plain margin let exceed
-    /// its bound by up to `2.6e-8` on the returned knots: a hundredth of this margin would have
-    /// done. Errors if the jerk's margin exceeds [`MAX_JERK_MARGIN`].
-    pub fn for_rounding(&self, margin: f64, eta: f64) -> Result<Self> {
+    /// the jerk bound times `1 - min(margin (1 + A / (J eta)), MAX_JERK_MARGIN)` per axis, since
+    /// the jerk `(x''_k - x''_{k-1}) / h_k` turns an interval's relative rounding `delta` into
+    /// an error of up to about `delta A / (J h)` of its bound (a difference of accelerations of
+    /// size `A` over an interval `h >= eta`). Measured on plans whose jerk the plain margin let
+    /// exceed its bound by up to `2.6e-8` on the returned knots: a hundredth of this margin
+    /// would have done. Where the cap binds, `plan` stretches the result by the little that is
+    /// left (it re-checks the jerk on the returned knots).
+    pub fn for_rounding(&self, margin: f64, eta: f64) -> Self {
         let mut out = self.scaled(1.0 - margin);
         if let (Some(j_in), Some(j_out)) = (self.jlim.as_ref(), out.jlim.as_mut()) {
             for (i, (jo, ji)) in j_out.iter_mut().zip(j_in).enumerate() {
                 let a = self.alim[i.min(self.alim.len() - 1)];
-                let m = margin * (1.0 + a / (ji * eta));
-                if m.is_nan() || m > MAX_JERK_MARGIN {
-                    return Err(KnotshiftError::parameter(
-                        "jmax",
-                        format!("{:?}", 6.0 * ji),
-                        format!(
-                            "the jerk bound is too small for intervals of {eta:e} s over a motion this long in double precision (knot rounding would take {m:e} of it); raise jmax or eta"
-                        ),
-                    ));
-                }
+                let m = (margin * (1.0 + a / (ji * eta))).min(MAX_JERK_MARGIN);
                 *jo = ji * (1.0 - m);
             }
         }
-        Ok(out)
+        out
     }
 
     /// An upper bound on the Euclidean speed `|x'(t)|` of any motion within the limits:
@@ -813,14 +805,13 @@ mod rounding_tests {
     use super::*;
 
     /// Knot rounding: velocity and acceleration bounds shrink by the margin, each axis's jerk
-    /// bound by the margin times `1 + A / (J eta)`; a jerk margin beyond `MAX_JERK_MARGIN` is
-    /// refused, naming jmax.
+    /// bound by the margin times `1 + A / (J eta)`, at most by `MAX_JERK_MARGIN`.
     #[test]
     fn the_jerk_bound_gets_the_amplified_rounding_margin() {
         let limits =
             Limits::with_jerk(&[1.0, 2.0], &[3.0, 4.0], Some(&[6.0, 12.0]), Norm::Axis, 2).unwrap();
         let (margin, eta) = (1e-9, 0.01);
-        let r = limits.for_rounding(margin, eta).unwrap();
+        let r = limits.for_rounding(margin, eta);
         for i in 0..2 {
             assert_eq!(r.vlim[i], limits.vlim[i] * (1.0 - margin));
             assert_eq!(r.alim[i], limits.alim[i] * (1.0 - margin));
@@ -837,10 +828,12 @@ mod rounding_tests {
         }
         let no_jerk = Limits::new(&[1.0], &[3.0], Norm::Axis, 2).unwrap();
         assert_eq!(
-            no_jerk.for_rounding(margin, eta).unwrap(),
+            no_jerk.for_rounding(margin, eta),
             no_jerk.scaled(1.0 - margin)
         );
-        let err = limits.for_rounding(1e-5, 1e-4).unwrap_err().to_string();
-        assert!(err.contains("jmax") && err.contains("too small"), "{err}");
+        let capped = limits.for_rounding(1e-5, 1e-4);
+        for (c, j) in capped.jlim.as_ref().unwrap().iter().zip(j) {
+            assert_eq!(*c, j * (1.0 - MAX_JERK_MARGIN));
+        }
     }
 }

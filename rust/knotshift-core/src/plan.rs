@@ -731,7 +731,8 @@ pub fn plan_with_arm(
     // The result's absolute knots round each interval by up to 2 eps T / eta relative; plan
     // against bounds shrunk by more than that, so the bounds hold on the knots as returned.
     let margin = rounding_margin(&h, opts.eta)?;
-    let limits = limits.for_rounding(margin, opts.eta)?;
+    let user_limits = limits.clone();
+    let limits = limits.for_rounding(margin, opts.eta);
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
     let mut state = KnotState::new(x, h, dim, origin);
     let mut stats = PlanStats {
@@ -812,7 +813,30 @@ pub fn plan_with_arm(
             ),
         ));
     }
-    let spline = BSpline::new(3, knots, state.x, dim)?;
+    let x = if user_limits.jlim.is_some() {
+        state.x.clone()
+    } else {
+        Vec::new()
+    };
+    let mut spline = BSpline::new(3, knots, std::mem::take(&mut state.x), dim)?;
+    if user_limits.jlim.is_some() {
+        // The jerk on the knots as returned: where the rounding margin was capped (or fell
+        // short), stretch time uniformly by what is left (velocity scales by 1/f, acceleration
+        // by 1/f^2, jerk by 1/f^3; the curve is unchanged).
+        for _ in 0..4 {
+            let r = crate::verify::jerk_ratio_of(&spline, &user_limits);
+            if r.is_nan() || r <= 1.0 {
+                break;
+            }
+            let f = r.cbrt() * (1.0 + 16.0 * f64::EPSILON);
+            let big_n = state.big_n();
+            for v in &mut state.h[3..=big_n] {
+                *v *= f;
+            }
+            spline = BSpline::new(3, state.knots(), x.clone(), dim)?;
+            stats.duration = state.duration();
+        }
+    }
     // Debug builds (the test suites) re-check every result from its coefficients.
     #[cfg(debug_assertions)]
     {

@@ -31,6 +31,22 @@ pub struct VerifyReport {
     pub problems: Vec<String>,
 }
 
+/// Exact `max |x'''| / J` of a cubic (the jerk is constant on each span: from the third
+/// derivative's coefficients); infinite if one is not a number. Precondition: `limits` has a
+/// jerk bound.
+pub fn jerk_ratio_of(spline: &BSpline, limits: &Limits) -> f64 {
+    let x3 = &spline.derivative_control_points()[2];
+    let d = spline.dim();
+    let mut m = 0.0f64;
+    for row in x3.chunks(d) {
+        let r = limits.jerk_ratio(row);
+        if r > m || r.is_nan() {
+            m = if r.is_nan() { f64::INFINITY } else { r };
+        }
+    }
+    m
+}
+
 /// Re-checks a cubic motion: finite, interior knots strictly increasing (C2), every interval
 /// at least `eta` (if given, to rounding of the absolute knots), at rest at both ends, every
 /// velocity and acceleration within `limits` to `1 + VERIFY_SLACK`.
@@ -98,18 +114,7 @@ pub fn verify(spline: &BSpline, limits: &Limits, eta: Option<f64>) -> VerifyRepo
             problems.push("a jerk bound needs a cubic".to_string());
             f64::NAN
         }
-        Some(_) => {
-            let x3 = &spline.derivative_control_points()[2];
-            let d = spline.dim();
-            let mut m = 0.0f64;
-            for row in x3.chunks(d) {
-                let r = limits.jerk_ratio(row);
-                if r > m || r.is_nan() {
-                    m = if r.is_nan() { f64::INFINITY } else { r };
-                }
-            }
-            m
-        }
+        Some(_) => jerk_ratio_of(spline, limits),
     };
     if jerk_ratio.is_nan() || jerk_ratio > 1.0 + VERIFY_SLACK {
         problems.push(format!("jerk reaches {jerk_ratio:?} of its bound"));
