@@ -164,8 +164,10 @@ def test_errors():
         on.finish()
     on.push([1.0, 0.0])
     on.finish()
-    with pytest.raises(knotshift.ParameterError, match="finished"):
+    with pytest.raises(knotshift.ParameterError, match=r"^push = \(after finish\).*finished"):
         on.push([2.0, 0.0])
+    with pytest.raises(knotshift.ParameterError, match=r"^finish = \(after finish\).*finished"):
+        on.finish()
 
 
 @settings(

@@ -342,10 +342,11 @@ impl OnlinePlanner {
         t
     }
 
-    fn check_open(&self) -> Result<()> {
+    /// `call`: the method refused once the path is finished (`push` or `finish`).
+    fn check_open(&self, call: &'static str) -> Result<()> {
         if self.finished {
             return Err(KnotshiftError::parameter(
-                "push",
+                call,
                 "(after finish)",
                 "the path was finished; start a new OnlinePlanner",
             ));
@@ -356,7 +357,7 @@ impl OnlinePlanner {
     /// Appends programmed points (row-major `k x dim`); returns the segments committed by this
     /// call. Exact repeats of the previous point are merged.
     pub fn push(&mut self, pts: &[f64]) -> Result<Vec<Segment>> {
-        self.check_open()?;
+        self.check_open("push")?;
         let d = self.dim;
         if pts.len() % d != 0 {
             return Err(KnotshiftError::shape(
@@ -1348,7 +1349,7 @@ impl OnlinePlanner {
 
     /// The path is complete: commits the rest (ending at rest at the last point).
     pub fn finish(&mut self) -> Result<Vec<Segment>> {
-        self.check_open()?;
+        self.check_open("finish")?;
         if self.state.is_none() {
             let m = self.points.len() / self.dim;
             return Err(KnotshiftError::shape(
