@@ -311,6 +311,31 @@ def test_a_stream_that_reaches_the_floor_later_switches_to_sweeps_there():
     assert segs[-1].t_end == final.duration
 
 
+@pytest.mark.parametrize("offset", [0.0, 1e3, 1e6])
+def test_segments_evaluate_as_accurately_far_from_the_origin(offset):
+    # Found by a randomised campaign: Segment(t, nu) went through the clamped form, whose knot
+    # insertion rounds control points to an ulp of the coordinates; far from the origin that
+    # was an acceleration error of 0.067 amax (1e3) and 82 amax (1e6) over 1e-4 s pieces. It
+    # evaluates the window form now, with differenced control points.
+    s = np.linspace(0.0, 2.0 * np.pi, 200)
+    points = offset + 1e-3 * np.c_[np.cos(s), np.sin(s)]
+    v = a = 1e-3
+    on = knotshift.OnlinePlanner(v, a, dim=2, eta=1e-4, method="sweep")
+    segs = [g for row in points for g in on.push(row)] + on.finish()
+    worst = [0.0, 0.0, 0.0]
+    for g in segs:
+        t = np.linspace(g.t_start, g.t_end, 9)
+        ref = [np.array([on.sample(x)[nu] for x in t]) for nu in range(3)]
+        for nu, scale in enumerate((1.0, v, a)):
+            got = g(t, nu)
+            assert got.shape == (len(t), 2)
+            worst[nu] = max(worst[nu], float(np.max(np.abs(got - ref[nu]))) / scale)
+        assert np.allclose(g(g.t_start, 1), ref[1][0], rtol=0, atol=1e-9 * v)  # scalar t: (d,)
+    ulp = np.spacing(max(offset, 1e-3))
+    assert worst[0] <= 8 * ulp, worst
+    assert worst[1] <= 1e-9 and worst[2] <= 1e-9, worst
+
+
 def test_single_points_of_any_layout_and_type_give_the_same_motion():
     """One point per push by the fast path (a float64 ``(d,)`` array, strided or not) and by
     the general one (lists, float32, ``(1, d)``) commit the same segments."""

@@ -44,13 +44,53 @@ class Segment:
         return self.knots.size - 7
 
     def to_bspline(self) -> BSpline:
-        """The same curve as a clamped :class:`BSpline` on ``[t_start, t_end]``."""
+        """The same curve as a clamped :class:`BSpline` on ``[t_start, t_end]``.
+
+        Knot insertion rounds the clamped control points to about one ulp of the coordinates,
+        which far from the origin (CNC coordinates in the thousands) is a visible error in the
+        derivatives over short pieces; :meth:`__call__` evaluates the window form instead."""
         inner = _core.restrict(self.knots, self.control_points, self.t_start, self.t_end)
         return BSpline._wrap(inner)
 
     def __call__(self, t: Any, nu: int = 0) -> np.ndarray:
-        """Evaluate the ``nu``-th derivative at times inside ``[t_start, t_end]``."""
-        return self.to_bspline()(t, nu)
+        r"""Evaluate the ``nu``-th derivative (``0 <= nu <= 3``) at times inside
+        ``[t_start, t_end]`` (outside, the end states are held), shape ``(d,)`` for a scalar
+        ``t``, else ``(n, d)``.
+
+        De Boor's algorithm on the window form itself, the derivatives from the differenced
+        control points :math:`c^{(r+1)}_i = (3 - r)(c^{(r)}_{i+1} - c^{(r)}_i) / (t_{i+4} -
+        t_{i+1+r})`: differences of nearby points are exact in floating point, so the
+        derivatives are as accurate far from the origin as near it."""
+        nu = int(nu)
+        if not 0 <= nu <= 3:
+            raise _core.ParameterError(f"nu = {nu!r}: must be 0, 1, 2 or 3 for a cubic")
+        tt = np.asarray(t, dtype=np.float64)
+        scalar = tt.ndim == 0
+        # Outside the base interval the end states are held (as the clamped form does).
+        tt = np.clip(np.atleast_1d(tt).ravel(), self.t_start, self.t_end)
+        knots = np.asarray(self.knots, dtype=np.float64)
+        c = np.asarray(self.control_points, dtype=np.float64)
+        p = 3
+        for _ in range(nu):
+            den = knots[p + 1 : p + 1 + c.shape[0] - 1] - knots[1 : c.shape[0]]
+            c = p * (c[1:] - c[:-1]) / den[:, None]
+            knots = knots[1:-1]
+            p -= 1
+        n = c.shape[0]
+        # Span k with knots[k] <= t < knots[k + 1], p <= k <= n - 1 (the base interval's
+        # right end belongs to the last span).
+        k = np.clip(np.searchsorted(knots, tt, side="right") - 1, p, n - 1)
+        idx = k[:, None] - p + np.arange(p + 1)[None, :]
+        dd = c[idx]  # (m, p + 1, d)
+        for r in range(1, p + 1):
+            for j in range(p, r - 1, -1):
+                left = knots[k - p + j]
+                right = knots[k + 1 + j - r]
+                den = right - left
+                alpha = np.where(den > 0, (tt - left) / np.where(den > 0, den, 1.0), 0.0)
+                dd[:, j] = (1.0 - alpha)[:, None] * dd[:, j - 1] + alpha[:, None] * dd[:, j]
+        out = dd[:, p]
+        return out[0] if scalar else out
 
     def __repr__(self) -> str:
         return (
