@@ -24,10 +24,38 @@ pub struct Polyline<'a> {
 /// Segments per bounding sphere of [`segment_spheres`].
 pub const GROUP: usize = 16;
 
-/// Bounding spheres of the segments `g GROUP .. (g + 1) GROUP` of the polyline through `points`
-/// (row-major, `d` columns): per group its centre (`d` values, the middle of the points' box)
-/// and radius (the largest distance from the centre to a point of the group, which bounds the
-/// distance to any point of its segments).
+/// Groups of [`GROUP`] per sphere of the second level of [`segment_spheres`].
+pub const SUPER: usize = 16;
+
+/// The sphere `(centre, radius)` around points `first..=last` (rows of `d`): centre the middle
+/// of their box, radius the largest distance from it to a point (which bounds the distance to
+/// any point of the segments between them).
+fn sphere_of(points: &[f64], d: usize, first: usize, last: usize, out: &mut Vec<f64>) {
+    let rows = &points[first * d..(last + 1) * d];
+    let start = out.len();
+    for i in 0..d {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for row in rows.chunks(d) {
+            lo = lo.min(row[i]);
+            hi = hi.max(row[i]);
+        }
+        out.push(0.5 * (lo + hi));
+    }
+    let mut r = 0.0f64;
+    for row in rows.chunks(d) {
+        let mut sq = 0.0;
+        for i in 0..d {
+            let w = row[i] - out[start + i];
+            sq += w * w;
+        }
+        r = r.max(sq.sqrt());
+    }
+    out.push(r);
+}
+
+/// Bounding spheres of the segments of the polyline through `points` (row-major, `d`
+/// columns), `d + 1` numbers each (centre, radius): first one per group of [`GROUP`] segments
+/// (`g GROUP .. (g + 1) GROUP`), then one per [`SUPER`] groups.
 pub fn segment_spheres(points: &[f64], d: usize) -> Vec<f64> {
     let m = points.len() / d;
     let mut out = Vec::new();
@@ -36,28 +64,23 @@ pub fn segment_spheres(points: &[f64], d: usize) -> Vec<f64> {
     }
     let segments = m - 1;
     for g in 0..segments.div_ceil(GROUP) {
-        let (first, last) = (g * GROUP, ((g + 1) * GROUP).min(segments));
-        let rows = &points[first * d..(last + 1) * d];
-        let mut centre = vec![0.0; d];
-        for (i, c) in centre.iter_mut().enumerate() {
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for row in rows.chunks(d) {
-                lo = lo.min(row[i]);
-                hi = hi.max(row[i]);
-            }
-            *c = 0.5 * (lo + hi);
-        }
-        let mut r = 0.0f64;
-        for row in rows.chunks(d) {
-            let mut sq = 0.0;
-            for i in 0..d {
-                let w = row[i] - centre[i];
-                sq += w * w;
-            }
-            r = r.max(sq.sqrt());
-        }
-        out.extend_from_slice(&centre);
-        out.push(r);
+        sphere_of(
+            points,
+            d,
+            g * GROUP,
+            ((g + 1) * GROUP).min(segments),
+            &mut out,
+        );
+    }
+    let span = GROUP * SUPER;
+    for u in 0..segments.div_ceil(span) {
+        sphere_of(
+            points,
+            d,
+            u * span,
+            ((u + 1) * span).min(segments),
+            &mut out,
+        );
     }
     out
 }
@@ -92,25 +115,39 @@ impl Polyline<'_> {
         }
         let mut k = lo;
         let grouped = !self.groups.is_empty();
+        let n_groups = (self.points.len() / d - 1).div_ceil(GROUP);
+        // Whether the sphere at `at` (in `groups`) lies farther from q than `best` (with a
+        // margin far above the rounding of the test).
+        let far = |at: usize, best: f64| -> bool {
+            let sphere = &self.groups[at * (d + 1)..(at + 1) * (d + 1)];
+            let (centre, r) = (&sphere[..d], sphere[d]);
+            let mut sq = 0.0;
+            let mut cscale = 0.0f64;
+            for i in 0..d {
+                let w = q[i] - centre[i];
+                sq += w * w;
+                cscale = cscale.max(centre[i].abs());
+            }
+            let margin = 1e-9 * (r + best) + 1e-12 * (qscale + cscale);
+            sq.sqrt() - r > best + margin
+        };
+        let span = GROUP * SUPER;
         while k < hi {
+            if grouped
+                && best.is_finite()
+                && k % span == 0
+                && k + span <= hi
+                && far(n_groups + k / span, best)
+            {
+                k += span;
+                continue;
+            }
             let g = k / GROUP;
             let end = ((g + 1) * GROUP).min(hi);
             let whole = grouped && k == g * GROUP && (g + 1) * GROUP <= hi;
-            if whole && best.is_finite() {
-                let sphere = &self.groups[g * (d + 1)..(g + 1) * (d + 1)];
-                let (centre, r) = (&sphere[..d], sphere[d]);
-                let mut sq = 0.0;
-                let mut cscale = 0.0f64;
-                for i in 0..d {
-                    let w = q[i] - centre[i];
-                    sq += w * w;
-                    cscale = cscale.max(centre[i].abs());
-                }
-                let margin = 1e-9 * (r + best) + 1e-12 * (qscale + cscale);
-                if sq.sqrt() - r > best + margin {
-                    k = end;
-                    continue;
-                }
+            if whole && best.is_finite() && far(g, best) {
+                k = end;
+                continue;
             }
             for kk in k..end {
                 let dist = self.segment_distance(q, kk);
