@@ -825,7 +825,7 @@ pub fn plan_with_arm(
         // by 1/f^2, jerk by 1/f^3; the curve is unchanged).
         for _ in 0..4 {
             let r = crate::verify::jerk_ratio_of(&spline, &user_limits);
-            if r.is_nan() || r <= 1.0 {
+            if !r.is_finite() || r <= 1.0 {
                 break;
             }
             let f = r.cbrt() * (1.0 + 16.0 * f64::EPSILON);
