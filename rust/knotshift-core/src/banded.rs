@@ -115,17 +115,7 @@ impl SymBanded {
                     s -= lv * lv;
                 }
             } else {
-                for j in 0..i {
-                    let mut t = self.data[row + (i - j)];
-                    for k in 0..j {
-                        t -= out.data[row + (i - k)] * out.data[j * w + (j - k)];
-                    }
-                    out.data[row + (i - j)] = t * out.inv_diag[j];
-                }
-                for k in 0..i {
-                    let l = out.data[row + (i - k)];
-                    s -= l * l;
-                }
+                s = self.factor_row(i, s, out);
             }
             if !(s > 0.0 && s.is_finite()) {
                 return false;
@@ -137,26 +127,33 @@ impl SymBanded {
         true
     }
 
+    /// Row `i` of the factor left of the diagonal, `L[i][j] = (A[i][j] - sum_{k < j} L[i][k]
+    /// L[j][k]) / L[j][j]`, into `out`; returns `s` (the shifted diagonal) minus their squares.
+    fn factor_row(&self, i: usize, mut s: f64, out: &mut SymBanded) -> f64 {
+        let w = self.bw + 1;
+        let row = i * w;
+        let j0 = i.saturating_sub(self.bw);
+        for j in j0..i {
+            let mut t = self.data[row + (i - j)];
+            for k in j0..j {
+                t -= out.data[row + (i - k)] * out.data[j * w + (j - k)];
+            }
+            out.data[row + (i - j)] = t * out.inv_diag[j];
+        }
+        for k in j0..i {
+            let l = out.data[row + (i - k)];
+            s -= l * l;
+        }
+        s
+    }
+
     fn cholesky_general(&self, shift: f64, rel: f64, out: &mut SymBanded) -> bool {
         let (n, bw) = (self.n, self.bw);
         let w = bw + 1;
         for i in 0..n {
             let row = i * w;
             let a = self.data[row];
-            let mut s = a + shift + rel * a.abs();
-            let j0 = i.saturating_sub(bw);
-            for j in j0..i {
-                // L[i][j] = (A[i][j] - sum_{k < j} L[i][k] L[j][k]) / L[j][j]
-                let mut t = self.data[row + (i - j)];
-                for k in j0..j {
-                    t -= out.data[row + (i - k)] * out.data[j * w + (j - k)];
-                }
-                out.data[row + (i - j)] = t * out.inv_diag[j];
-            }
-            for k in j0..i {
-                let l = out.data[row + (i - k)];
-                s -= l * l;
-            }
+            let s = self.factor_row(i, a + shift + rel * a.abs(), out);
             if !(s > 0.0 && s.is_finite()) {
                 return false;
             }

@@ -63,24 +63,11 @@ pub fn segment_spheres(points: &[f64], d: usize) -> Vec<f64> {
         return out;
     }
     let segments = m - 1;
-    for g in 0..segments.div_ceil(GROUP) {
-        sphere_of(
-            points,
-            d,
-            g * GROUP,
-            ((g + 1) * GROUP).min(segments),
-            &mut out,
-        );
-    }
-    let span = GROUP * SUPER;
-    for u in 0..segments.div_ceil(span) {
-        sphere_of(
-            points,
-            d,
-            u * span,
-            ((u + 1) * span).min(segments),
-            &mut out,
-        );
+    for span in [GROUP, GROUP * SUPER] {
+        for g in 0..segments.div_ceil(span) {
+            let last = ((g + 1) * span).min(segments);
+            sphere_of(points, d, g * span, last, &mut out);
+        }
     }
     out
 }
@@ -91,10 +78,17 @@ impl Polyline<'_> {
     /// nearest segment so far (with a margin far above rounding) is skipped: the minimum, and
     /// so the result, is the one of the exhaustive search.
     pub fn distance(&self, q: &[f64], lo: usize, hi: usize) -> f64 {
-        if lo != hi && !self.groups.is_empty() {
-            return self.nearest(q, lo, hi, None).0;
+        self.nearest_from(q, lo, hi, None).0
+    }
+
+    /// [`Polyline::distance`] and a nearest segment (`lo` for a single point), measuring
+    /// segment `seed` first.
+    fn nearest_from(&self, q: &[f64], lo: usize, hi: usize, seed: Option<usize>) -> (f64, usize) {
+        if lo == hi {
+            (self.distance_plain(q, lo, hi), lo)
+        } else {
+            self.nearest(q, lo, hi, seed)
         }
-        self.distance_plain(q, lo, hi)
     }
 
     /// The distance to the polyline through points `lo..=hi` (`lo < hi`) and a segment at that
@@ -162,16 +156,6 @@ impl Polyline<'_> {
             k = end;
         }
         (best, best_k)
-    }
-
-    /// The exact distance (as [`Polyline::distance`]) and a nearest segment, measuring segment
-    /// `seed` first.
-    fn nearest_or_plain(&self, q: &[f64], lo: usize, hi: usize, seed: usize) -> (f64, usize) {
-        if lo == hi {
-            (self.distance_plain(q, lo, hi), lo)
-        } else {
-            self.nearest(q, lo, hi, Some(seed))
-        }
     }
 
     fn distance_plain(&self, q: &[f64], lo: usize, hi: usize) -> f64 {
@@ -325,10 +309,10 @@ impl Contour<'_> {
         let dist = |tau: f64, work: &mut [f64], q: &mut [f64]| {
             eval_piece(x, h, d, s, tau, work, q);
             let (v, k) = match &self.arm {
-                None => self.poly.nearest_or_plain(q, lo, hi, near.get()),
+                None => self.poly.nearest_from(q, lo, hi, Some(near.get())),
                 Some(arm) => {
                     self.poly
-                        .nearest_or_plain(&arm.forward_one(q[0], q[1]), lo, hi, near.get())
+                        .nearest_from(&arm.forward_one(q[0], q[1]), lo, hi, Some(near.get()))
                 }
             };
             near.set(k);
