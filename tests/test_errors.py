@@ -390,6 +390,32 @@ def test_unscalable_problem_names_points():
     )
 
 
+def test_a_motion_too_long_for_double_precision_names_the_points_and_bound_that_set_it():
+    # The refusal names eta (the remedy), and also the constraint whose uniform stretch makes
+    # the motion that long: the rows it reads and its bound.
+    pts = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]])
+    check(
+        ParameterError,
+        knotshift.plan,
+        pts,
+        1e-200,
+        1.0,
+        match=r"^eta = .*velocity through points \[0, 1\] against vmax",
+    )
+    check(
+        ParameterError,
+        knotshift.plan,
+        pts,
+        1.0,
+        1e-200,
+        match=r"acceleration through points \[0, 1, 2\] against amax",
+    )
+    far = np.array([[0.0, 0.0], [1.0, 1.0], [-1e308, 2.0]])
+    check(ParameterError, knotshift.plan, far, 1.0, 1.0, match=r"through points \[1, 2\]")
+    online = knotshift.OnlinePlanner(1e-200, 1.0, dim=2)
+    check(ParameterError, online.push, pts, match=r"velocity through points \[0, 1\] against vmax")
+
+
 def test_eta_too_long_for_double_precision_names_eta():
     check(ParameterError, knotshift.plan, P, 1.0, 1.0, eta=1e308, match=r"^eta = ")
 

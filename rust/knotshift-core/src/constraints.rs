@@ -581,23 +581,36 @@ pub fn ratios_between_fast(
         inv_a[a] = 1.0 / limits.alim[a];
     }
     let (mut rv, mut ra) = (0.0f64, 0.0f64);
+    // NaN anywhere makes the answer undecided (`max` by comparison alone would drop it).
+    let mut nan = false;
+    let x1 = |k: usize, out: &mut [f64]| {
+        let inv_s = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
+        let (a, b) = (&x[(k - 1) * d..k * d], &x[k * d..(k + 1) * d]);
+        for ((o, &xa), &xb) in out.iter_mut().zip(a).zip(b) {
+            *o = (xb - xa) * inv_s;
+        }
+    };
     if lo >= 2 {
-        first_derivative_point(x, h, d, lo - 1, prev);
+        x1(lo - 1, prev);
     }
     for k in lo..=hi {
-        first_derivative_point(x, h, d, k, cur);
-        for a in 0..d {
-            rv = rv.max(cur[a].abs() * inv_v[a]);
+        x1(k, cur);
+        for (&c, &iv) in cur.iter().zip(inv_v.iter()) {
+            let v = c.abs() * iv;
+            nan |= v.is_nan();
+            rv = if v > rv { v } else { rv };
         }
         if k >= 2 {
-            let inv_p = 1.0 / span(h, k, k + 2);
-            for a in 0..d {
-                ra = ra.max(((cur[a] - prev[a]) * inv_p).abs() * inv_a[a]);
+            let inv_p = 1.0 / (h[k] + h[k + 1]);
+            for ((&c, &p), &ia) in cur.iter().zip(prev.iter()).zip(inv_a.iter()) {
+                let v = ((c - p) * inv_p).abs() * ia;
+                nan |= v.is_nan();
+                ra = if v > ra { v } else { ra };
             }
         }
         prev.copy_from_slice(cur);
     }
-    (rv.is_finite() && ra.is_finite()).then_some((rv, ra))
+    (!nan && rv.is_finite() && ra.is_finite()).then_some((rv, ra))
 }
 
 /// Whether every velocity and acceleration ratio of [`ratios_between`] over `lo..=hi` is below
@@ -797,6 +810,21 @@ mod fast_ratio_tests {
             vec![0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0],
         );
         assert!(ratios_between_fast(&x, &h, 2, &limits, (1, 5), &mut [0.0; 8]).is_none());
+        // A NaN ratio leaves the decision to the exact check (which counts it infeasible).
+        let limits = Limits::new(&[1.0], &[1.0], Norm::Axis, 2).unwrap();
+        let mut x = vec![0.0; 12];
+        x[6] = f64::NAN;
+        assert!(ratios_between_fast(&x, &h, 2, &limits, (1, 5), &mut [0.0; 8]).is_none());
+        assert!(!ratios_below(
+            &x,
+            &h,
+            2,
+            &limits,
+            (1, 5),
+            1.0,
+            true,
+            &mut [0.0; 8]
+        ));
     }
 }
 

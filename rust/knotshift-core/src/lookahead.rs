@@ -58,8 +58,14 @@ pub const ONLINE_GAP: f64 = 3e-2;
 /// ([`crate::optimize::TRACK_PROXIMAL`]): 24 kept every stream within 2% of the offline
 /// duration, as 32 did, at three quarters of the cost; 16 did not (dense streams, 1.03).
 pub const TRACK_WINDOW: usize = 24;
-/// Interior-point mode: Newton steps per push on the tail block (fewer when centred).
-pub const TRACK_STEPS: usize = 3;
+/// Interior-point mode: Newton steps per push on the tail block (fewer when centred; the tail
+/// is hardly ever centred, so this sets the cost of a push). Measured over 360 streams
+/// (benches/bench_online_streams.py --sets 18): 2 steps gave a median of 1.0038 of the offline
+/// duration (largest 1.0155, none above 1.02) against 1.0025 (1.0124) with 3, for 18% fewer
+/// instructions per push (online_probe, N = 3,000: 716M against 869M); 3 steps on the tail
+/// with the older block only every other push saved as much but put the dense 6-D stream at
+/// 1.021.
+pub const TRACK_STEPS: usize = 2;
 /// Interior-point mode: Newton steps per push on the older block, whose proximal weight is
 /// [`crate::optimize::TRACK_PROXIMAL_OLDER`]. Measured over 360 streams: 2 steps at weight 1 kept
 /// the quality of 3 steps at weight 5 (median 1.0037 of the offline duration, none above 1.02)
@@ -783,7 +789,13 @@ impl OnlinePlanner {
         let (x, origin) = tripled_control_points(&self.points, d);
         if fresh_margin {
             let h = initial_intervals(&x, d, &self.base_limits, eta)?;
-            self.margin = rounding_margin(&h, eta)?;
+            self.margin = rounding_margin(&h, eta).map_err(|e| {
+                // Rows counted among the distinct points received (repeats are dropped).
+                let index: Vec<usize> = (0..self.points.len() / d)
+                    .map(|r| self.point_base + r)
+                    .collect();
+                crate::plan::with_stretch_cause(e, &x, d, &self.base_limits, &origin, &index)
+            })?;
             self.limits = self.base_limits.scaled(1.0 - self.margin);
         }
         let h = initial_intervals(&x, d, &self.limits, eta)?;

@@ -518,14 +518,18 @@ impl<'a> Barrier<'a> {
                 Norm::Axis => {
                     // -ln(1 - r) - ln(1 + r) = -ln(1 - r^2) per axis; the point's factors
                     // (each in (0, 1]) multiplied first, one at a time if that underflows.
+                    // (The domain check after the loop keeps the loop
+                    // free of branches; the product is the same.)
                     let mut prod = 1.0;
-                    for a in 0..d {
-                        let r = (r1[a] * i1 - r0[a] * i0) * ip;
+                    let mut inside = true;
+                    for (&l0, &l1) in r0.iter().zip(r1) {
+                        let r = (l1 * i1 - l0 * i0) * ip;
                         let q = 1.0 - r * r;
-                        if !(q > 0.0) {
-                            return f64::INFINITY;
-                        }
+                        inside &= q > 0.0;
                         prod *= q;
+                    }
+                    if !inside {
+                        return f64::INFINITY;
                     }
                     if prod >= 1e-280 {
                         logs.push(prod);

@@ -298,6 +298,81 @@ pub fn initial_intervals(x: &[f64], d: usize, limits: &Limits, eta: f64) -> Resu
     ))
 }
 
+/// Which constraint sets the uniform stretch of [`initial_intervals`] (the largest of the
+/// velocity ratio, the square root of the acceleration ratio and the cube root of the jerk
+/// ratio at unit intervals), named by the input rows it reads (`origin`: kept row of each control
+/// point; `index`: input row of each kept row) and its bound: for the error of a motion too
+/// long for double precision, which the path's extent against the bounds causes rather than
+/// `eta` alone.
+fn stretch_cause(
+    x: &[f64],
+    d: usize,
+    limits: &Limits,
+    origin: &[usize],
+    index: &[usize],
+) -> String {
+    let big_n = x.len() / d - 1;
+    let mut h = vec![0.0; big_n + 4];
+    for v in &mut h[3..=big_n] {
+        *v = 1.0;
+    }
+    // (stretch, what, bound, first control point read, constraint index)
+    let mut best: Option<(f64, &str, &str, usize, usize)> = None;
+    for k in 1..=big_n {
+        let (rv, ra) = ratios_between(x, &h, d, limits, k, k);
+        let rj = if k >= 3 && limits.jlim.is_some() {
+            jerk_ratio_between(x, &h, d, limits, k, k)
+        } else {
+            0.0
+        };
+        let mut candidates = vec![(rv, "velocity", "vmax", k - 1)];
+        if k >= 2 {
+            candidates.push((ra.sqrt(), "acceleration", "amax", k - 2));
+        }
+        if k >= 3 {
+            candidates.push((rj.cbrt(), "jerk", "jmax", k - 3));
+        }
+        for (c, what, bound, first) in candidates {
+            // NaN (an overflowing difference) wins too: it is the cause.
+            if best.is_none_or(|b| c > b.0 || (c.is_nan() && !b.0.is_nan())) {
+                best = Some((c, what, bound, first, k));
+            }
+        }
+    }
+    let Some((c, what, bound, first, k)) = best else {
+        return String::new();
+    };
+    let mut rows: Vec<usize> = (first..=k).map(|j| index[origin[j]]).collect();
+    rows.dedup();
+    let rows = rows
+        .iter()
+        .map(|r| r.to_string())
+        .collect::<Vec<_>>()
+        .join(", ");
+    format!(
+        "; the longest interval is set by the {what} through points [{rows}] against {bound} (a uniform stretch of {c:e} s per interval)"
+    )
+}
+
+/// `err` (from [`rounding_margin`]) with [`stretch_cause`] appended to its rule.
+pub(crate) fn with_stretch_cause(
+    err: KnotshiftError,
+    x: &[f64],
+    d: usize,
+    limits: &Limits,
+    origin: &[usize],
+    index: &[usize],
+) -> KnotshiftError {
+    match err {
+        KnotshiftError::Parameter { arg, value, rule } => KnotshiftError::Parameter {
+            arg,
+            value,
+            rule: rule + &stretch_cause(x, d, limits, origin, index),
+        },
+        other => other,
+    }
+}
+
 /// How far left of a changed interval the next sweep must look again (see
 /// [`sweep_to_fixpoint`]).
 pub const SWEEP_REACH: usize = 6;
@@ -730,7 +805,8 @@ pub fn plan_with_arm(
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
     // The result's absolute knots round each interval by up to 2 eps T / eta relative; plan
     // against bounds shrunk by more than that, so the bounds hold on the knots as returned.
-    let margin = rounding_margin(&h, opts.eta)?;
+    let margin = rounding_margin(&h, opts.eta)
+        .map_err(|e| with_stretch_cause(e, &x, dim, &limits, &origin, &index))?;
     let user_limits = limits.clone();
     let limits = limits.for_rounding(margin, opts.eta);
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
