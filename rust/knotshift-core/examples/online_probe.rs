@@ -17,14 +17,25 @@ fn main() {
         keep_history: false,
     };
     let mut on = OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, opts).unwrap();
+    let slow: f64 = std::env::var("SLOW")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(500.0);
     let mut times = Vec::new();
     for (i, row) in pts.chunks(dim).enumerate() {
+        let before = on.stats();
         let t = Instant::now();
-        on.push(row).unwrap();
+        let segs = on.push(row).unwrap();
         let dt = t.elapsed().as_secs_f64() * 1e6;
         times.push(dt);
-        if dt > 500.0 {
-            println!("push {i}: {dt:.0} us {:?}", on.stats());
+        if dt > slow {
+            let after = on.stats();
+            println!(
+                "push {i}: {dt:.0} us, {} segments, {} sweeps, {} Newton steps",
+                segs.len(),
+                after.sweeps - before.sweeps,
+                after.newton_steps - before.newton_steps
+            );
         }
     }
     times.sort_by(f64::total_cmp);

@@ -87,13 +87,20 @@ pub const POLISH_SLACK: f64 = 1e-6;
 /// of the window is shorter than the barrier's by more than this fraction (knot removal at the
 /// floor, which the barrier cannot do: dense points).
 pub const SWEEP_SWITCH: f64 = 0.02;
-/// Interior-point mode: every this many commit batches, where at least half the free intervals
+/// Interior-point mode: every this many commit batches at first (see
+/// [`FLOOR_CHECK_MAX_BATCHES`]), where at least half the free intervals
 /// are within 1% of the floor `eta`, the planner sweeps two copies of the free part, with and
 /// without knot removal, and continues by sweeps (`stats.at_floor`) if removal shortens it by
 /// more than [`SWEEP_SWITCH`]: dense points that reach the floor only later in the stream (the
 /// first commit decides on the first points alone). Measured on cam_like streams of 30,000 and
 /// 40,000 points: online / offline 1.025 and 1.124 without it.
 pub const FLOOR_CHECK_BATCHES: usize = 8;
+/// Interior-point mode: each check of [`FLOOR_CHECK_BATCHES`] that sweeps and does not switch
+/// doubles the batches until the next one, up to this many. A check sweeps the whole free part
+/// (about 150 us on a dense 6-D stream at the default horizon), so at every eighth batch the
+/// checks alone were 1.6% of the pushes, and the 99th percentile of a push was a check
+/// (random_smooth(10000, 6): 290 us against 49 us without them).
+pub const FLOOR_CHECK_MAX_BATCHES: usize = 128;
 /// Interior-point mode: doublings of the appended intervals tried before stop-and-go.
 const STRICT_DOUBLINGS: usize = 64;
 
@@ -226,8 +233,11 @@ pub struct OnlinePlanner {
     cold_done: bool,
     /// Buffers of the tracking steps (no allocation per push).
     track_work: TrackWork,
-    /// Interior-point mode: commit batches so far (see [`FLOOR_CHECK_BATCHES`]).
+    /// Interior-point mode: commit batches so far, the batch of the next floor check and the
+    /// present spacing of the checks (see [`FLOOR_CHECK_BATCHES`]).
     batches: usize,
+    floor_check_at: usize,
+    floor_check_gap: usize,
 }
 
 impl OnlinePlanner {
@@ -289,6 +299,8 @@ impl OnlinePlanner {
             cold_done: false,
             track_work: TrackWork::default(),
             batches: 0,
+            floor_check_at: FLOOR_CHECK_BATCHES,
+            floor_check_gap: FLOOR_CHECK_BATCHES,
         })
     }
 
@@ -484,7 +496,12 @@ impl OnlinePlanner {
                 return Ok(Vec::new());
             }
             self.batches += 1;
-            if self.batches % FLOOR_CHECK_BATCHES == 0 && self.reconsider_sweeps(&mut evals) {
+            let check = self.batches >= self.floor_check_at;
+            let switched = check && self.reconsider_sweeps(&mut evals);
+            if check && !switched {
+                self.floor_check_at = self.batches + self.floor_check_gap;
+            }
+            if switched {
                 until = self.commit_line(false);
             } else {
                 self.polish_before_commit(until, &mut evals);
@@ -622,7 +639,11 @@ impl OnlinePlanner {
         if 2 * near < n + 1 - first {
             return false;
         }
+        // From here the check costs a sweep of the free part: the next one comes later unless
+        // this one switches.
+        self.floor_check_gap = (2 * self.floor_check_gap).min(FLOOR_CHECK_MAX_BATCHES);
         let contour = self.contour_owned();
+        let st = self.state.as_ref().expect("a plan exists");
         let mut with = st.clone();
         let out = sweep_to_fixpoint(
             &mut with,
@@ -1725,5 +1746,37 @@ mod tests {
         on.finish().unwrap();
         let c = on.committed().unwrap().unwrap();
         assert!(feasible(&c, &limits));
+    }
+
+    /// A dense 6-D stream, half its free intervals at the floor, whose floor checks sweep but
+    /// never switch: the checks space out (8, 16, .. up to FLOOR_CHECK_MAX_BATCHES batches), so
+    /// only a few of its pushes pay for one (a check sweeps the free part).
+    #[test]
+    fn floor_checks_that_do_not_switch_space_out() {
+        let dim = 6;
+        let pts = paths::random_smooth(4000, dim, 0);
+        let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, dim).unwrap();
+        let o = OnlineOptions {
+            keep_history: false,
+            ..opts(default_horizon(&limits, 0.005))
+        };
+        let mut on = OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, o).unwrap();
+        let mut swept_checks = 0;
+        for row in pts.chunks(dim) {
+            let gap = on.floor_check_gap;
+            on.push(row).unwrap();
+            swept_checks += usize::from(on.floor_check_gap != gap);
+        }
+        assert!(!on.stats().at_floor, "the stream switched to sweeps");
+        assert!(on.batches > 400, "{} commit batches", on.batches);
+        // Checked every 8 batches, about 50 checks would have swept; spaced out, at most
+        // 1 + log2(batches / 8).
+        let most = 1 + (on.batches / FLOOR_CHECK_BATCHES).ilog2() as usize;
+        assert!(
+            (1..=most).contains(&swept_checks),
+            "{swept_checks} sweeping checks in {} batches (at most {most})",
+            on.batches
+        );
+        assert!(on.floor_check_gap > FLOOR_CHECK_BATCHES);
     }
 }
