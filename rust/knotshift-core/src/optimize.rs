@@ -613,7 +613,38 @@ impl<'a> Barrier<'a> {
         hess: &mut SymBanded,
         scratch: &mut Scratch,
     ) -> bool {
+        self.derivs_impl::<false>(h, tau, grad, hess, scratch)
+            .is_some()
+    }
+
+    /// [`Barrier::derivs`] and the barrier's value at `h` ([`Barrier::value`], the same number:
+    /// the same factors pushed in the same order, or without a jerk bound a separate pass), or
+    /// `None` where `derivs` is `false`.
+    fn derivs_and_value(
+        &self,
+        h: &[f64],
+        tau: f64,
+        grad: &mut [f64],
+        hess: &mut SymBanded,
+        scratch: &mut Scratch,
+    ) -> Option<f64> {
+        let v = self.derivs_impl::<true>(h, tau, grad, hess, scratch)?;
+        debug_assert_eq!(v.to_bits(), self.value(h).to_bits());
+        Some(v)
+    }
+
+    /// The derivative pass; with `VALUE`, also the value's logarithms (`LogSum`, in
+    /// [`Barrier::value`]'s order), else `Some(0.0)` on success.
+    fn derivs_impl<const VALUE: bool>(
+        &self,
+        h: &[f64],
+        tau: f64,
+        grad: &mut [f64],
+        hess: &mut SymBanded,
+        scratch: &mut Scratch,
+    ) -> Option<f64> {
         let (d, big_n) = (self.d, self.big_n);
+        let mut logs = LogSum::new();
         grad.iter_mut().for_each(|v| *v = 0.0);
         hess.clear();
         for i in 3..=big_n {
@@ -622,7 +653,10 @@ impl<'a> Barrier<'a> {
             }
             let g = h[i] - self.eta;
             if !(g > 0.0) {
-                return false;
+                return None;
+            }
+            if VALUE {
+                logs.push(g);
             }
             let ig = 1.0 / g;
             grad[i] += tau - ig;
@@ -636,7 +670,10 @@ impl<'a> Barrier<'a> {
             }
             let g = h[k] + h[k + 1] + h[k + 2] - c;
             if !(g > 0.0) {
-                return false;
+                return None;
+            }
+            if VALUE {
+                logs.push(g);
             }
             let ig = 1.0 / g;
             let g2 = ig * ig;
@@ -653,9 +690,20 @@ impl<'a> Barrier<'a> {
             for k in 2..=big_n {
                 if self.accel[k] {
                     let forms = Self::inv_forms_after(h, k, &mut last);
-                    let Some((g, hm)) = self.accel_axis_point(k, forms) else {
-                        return false;
-                    };
+                    let (g, hm, prod) = self.accel_axis_point(k, forms)?;
+                    if VALUE {
+                        if prod >= 1e-280 {
+                            logs.push(prod);
+                        } else {
+                            let (ip, i0, i1) = forms;
+                            let (r0, r1) =
+                                (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
+                            for a in 0..d {
+                                let r = (r1[a] * i1 - r0[a] * i0) * ip;
+                                logs.push(1.0 - r * r);
+                            }
+                        }
+                    }
                     self.add_accel_window(k, g, &hm, grad, hess);
                 }
             }
@@ -687,7 +735,10 @@ impl<'a> Barrier<'a> {
                 }
                 let q = 1.0 - sum_sq;
                 if !(q > 0.0) {
-                    return false;
+                    return None;
+                }
+                if VALUE {
+                    logs.push(q);
                 }
                 let iq = 1.0 / q;
                 for u in 0..3 {
@@ -707,9 +758,7 @@ impl<'a> Barrier<'a> {
                     if !self.jerk[k] {
                         continue;
                     }
-                    let Some((g, hw)) = self.jerk_axis_span(h, k, beta) else {
-                        return false;
-                    };
+                    let (g, hw) = self.jerk_axis_span(h, k, beta)?;
                     Self::add_window5(k, &g, &hw, grad, hess);
                 }
             } else {
@@ -731,7 +780,7 @@ impl<'a> Barrier<'a> {
                 }
                 for k in 3..=big_n {
                     if self.jerk[k] && !self.add_jerk(h, k, beta, grad, hess, scratch) {
-                        return false;
+                        return None;
                     }
                 }
             }
@@ -747,12 +796,22 @@ impl<'a> Barrier<'a> {
                 }
             }
         }
-        true
+        if !VALUE {
+            return Some(0.0);
+        }
+        if self.beta.is_some() {
+            // The jerk terms' factors are formed differently here: a separate value pass.
+            let v = self.value(h);
+            return v.is_finite().then_some(v);
+        }
+        let v = -logs.ln();
+        Some(if v.is_nan() { f64::INFINITY } else { v })
     }
 
     /// The per-axis acceleration terms of point `k`, `sum_a -ln(1 - r_a^2)`: their gradient and
-    /// Hessian in the forms `(P, S_{k-1}, S_k)` (given as their inverses `(ip, i0, i1)`), or
-    /// `None` if some `|r_a| >= 1`.
+    /// Hessian in the forms `(P, S_{k-1}, S_k)` (given as their inverses `(ip, i0, i1)`), and the
+    /// product of the factors `q_a` in axis order (as [`Barrier::value`] forms it), or `None` if
+    /// some `|r_a| >= 1`.
     ///
     /// With `u0 = D_{k-1} / (lim S_{k-1})`, `u1 = D_k / (lim S_k)`, `r = (u1 - u0) / P`,
     /// `psi' = 2 r / q`, `psi'' = 2 (1 + r^2) / q^2` (`q = 1 - r^2`), the gradient of `r` is
@@ -765,9 +824,10 @@ impl<'a> Barrier<'a> {
         &self,
         k: usize,
         (ip, i0, i1): (f64, f64, f64),
-    ) -> Option<([f64; 3], Sym3)> {
+    ) -> Option<([f64; 3], Sym3, f64)> {
         let d = self.d;
         let (dl0, dl1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
+        let mut prod = 1.0;
         let (mut a_r, mut a_0, mut a_1) = (0.0, 0.0, 0.0);
         let (mut b_rr, mut b_r0, mut b_r1, mut b_00, mut b_01, mut b_11) =
             (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -778,6 +838,7 @@ impl<'a> Barrier<'a> {
             let r = (u1 - u0) * ip;
             let q = 1.0 - r * r;
             ok &= q > 0.0;
+            prod *= q;
             let iq = 1.0 / q;
             let d1p = 2.0 * r * iq;
             let d2p = 2.0 * (1.0 + r * r) * iq * iq;
@@ -806,6 +867,7 @@ impl<'a> Barrier<'a> {
                 -i0 * i1 * ip2 * b_01,
                 i1 * i1 * ip * (ip * b_11 + 2.0 * a_1),
             ],
+            prod,
         ))
     }
 
@@ -1286,18 +1348,31 @@ pub fn track_intervals(
     }
     h.clear();
     h.extend_from_slice(h_state);
-    let mut value = bar.value(h);
-    out.evaluations += 1;
-    if value.is_finite() {
-        out.strict = true;
+    // The start's value comes with the first derivative pass (the same number as `value`).
+    let mut value = if max_steps == 0 {
+        out.evaluations += 1;
+        bar.value(h)
+    } else {
+        f64::NAN
+    };
+    if max_steps > 0 || value.is_finite() {
         let bw = if bar.beta.is_some() { 4 } else { 3 };
         hess.reset(n, bw);
         reset(grad, n, 0.0);
         reset(dir, n, 0.0);
         trial.clear();
         trial.extend_from_slice(h);
-        for _ in 0..max_steps {
-            if !bar.derivs(h, tau, grad, hess, scratch) {
+        out.strict = value.is_finite();
+        for step in 0..max_steps {
+            if step == 0 {
+                match bar.derivs_and_value(h, tau, grad, hess, scratch) {
+                    Some(v) if v.is_finite() => {
+                        value = v;
+                        out.strict = true;
+                    }
+                    _ => break,
+                }
+            } else if !bar.derivs(h, tau, grad, hess, scratch) {
                 break;
             }
             out.evaluations += 1;
@@ -1452,6 +1527,45 @@ mod tests {
             &mut 0.0,
             &mut TrackWork::default(),
         )
+    }
+
+    /// The value the first derivative pass of a track returns is `Barrier::value` bit for bit,
+    /// for both norms, with and without a jerk bound, and `None` exactly where `value` is
+    /// infinite.
+    #[test]
+    fn the_derivative_pass_returns_the_barriers_value() {
+        for (norm, jmax) in [
+            (Norm::Axis, None),
+            (Norm::Euclidean, None),
+            (Norm::Axis, Some(8.0)),
+            (Norm::Euclidean, Some(8.0)),
+        ] {
+            let d = 6;
+            let pts = paths::random_smooth(60, d, 3);
+            let mut limits = Limits::new(&[1.0], &[2.0], norm, d).unwrap();
+            if let Some(j) = jmax {
+                limits = Limits::with_jerk(&[1.0], &[2.0], Some(&[j]), norm, d).unwrap();
+            }
+            let st = state_for(&pts, d, &limits);
+            let frozen = vec![false; st.h.len()];
+            let bar = Barrier::new(&st, &limits, 0.005, &frozen);
+            let n = st.h.len();
+            let bw = if jmax.is_some() { 4 } else { 3 };
+            let (mut grad, mut hess) = (vec![0.0; n], SymBanded::zeros(n, bw));
+            let mut scratch = Scratch::default();
+            // Inside (the stretched start), at the bound to 1e-9 (the uniform stretch makes one
+            // constraint tight), and outside (shrunk too far).
+            for f in [1.05, 1.0 + 1e-9, 0.7] {
+                let h: Vec<f64> = st.h.iter().map(|v| v * f).collect();
+                let v = bar.value(&h);
+                let got = bar.derivs_and_value(&h, 10.0, &mut grad, &mut hess, &mut scratch);
+                match got {
+                    Some(g) => assert_eq!(g.to_bits(), v.to_bits(), "{norm:?} {jmax:?} f {f}"),
+                    None => assert!(v.is_infinite(), "{norm:?} {jmax:?} f {f}: value {v}"),
+                }
+                assert_eq!(got.is_some(), v.is_finite(), "{norm:?} {jmax:?} f {f}");
+            }
+        }
     }
 
     /// Warm-started steps at growing weights approach the offline optimum (the barrier's gap
