@@ -35,21 +35,31 @@ def rss_mib() -> float:
 METHODS = ("interior-point", "sweep")
 
 
-def push_latency(n: int) -> None:
+def push_latency(n: int, runs: int = 3) -> None:
+    """Per-push wall time from Python, ``runs`` streams per method (interleaved, so that a slow
+    spell of the host hits both): the median and p99 over all pushes, and each run's median."""
     pts = ex.random_smooth(n, 6, 0)
-    print(f"push of one 6-D point (random_smooth({n}, 6)), default horizon, after 50 points")
+    print(
+        f"push of one 6-D point (random_smooth({n}, 6)), default horizon, after 50 points, "
+        f"{runs} runs per method"
+    )
+    times: dict[str, list[np.ndarray]] = {m: [] for m in METHODS}
+    for _ in range(runs):
+        for method in METHODS:
+            planner = knotshift.OnlinePlanner(1.0, 2.0, dim=6, keep_history=False, method=method)
+            t = np.empty(n)
+            for k, row in enumerate(pts):
+                t0 = time.perf_counter()
+                planner.push(row)
+                t[k] = time.perf_counter() - t0
+            times[method].append(t[50:] * 1e6)  # skip the start-up
     for method in METHODS:
-        planner = knotshift.OnlinePlanner(1.0, 2.0, dim=6, keep_history=False, method=method)
-        times = np.empty(n)
-        for k, row in enumerate(pts):
-            t0 = time.perf_counter()
-            planner.push(row)
-            times[k] = time.perf_counter() - t0
-        times = times[50:] * 1e6  # skip the start-up
-        med, p99 = np.median(times), np.percentile(times, 99)
+        pooled = np.concatenate(times[method])
+        med, p99 = np.median(pooled), np.percentile(pooled, 99)
+        per_run = ", ".join(f"{np.median(t):.1f}" for t in times[method])
         print(
             f"  {method:15s} Python-level: median {med:.1f} us, p99 {p99:.1f} us, "
-            f"max {np.max(times):.1f} us"
+            f"max {np.max(pooled):.1f} us (run medians {per_run} us)"
         )
     print("  (criterion: cargo bench -p knotshift-core --bench plan -- online)")
 

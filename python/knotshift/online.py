@@ -275,8 +275,14 @@ class OnlinePlanner:
 
     @property
     def stats(self) -> dict[str, int]:
-        """Counters: points, pushes, continuations, stop_and_go, sweeps, knots_removed,
-        constraint_evaluations, segments."""
+        """Counters of the stream so far.
+
+        ``points`` (distinct points received), ``pushes``, ``continuations`` and
+        ``stop_and_go`` (how each extension joined the plan), ``sweeps``, ``knots_removed``,
+        ``constraint_evaluations``, ``segments`` (committed), ``newton_steps`` and
+        ``tracking_skipped`` (interior-point tracking), and ``at_floor`` (``True`` once an
+        interior-point planner continues by sweeps because its intervals sit at the floor
+        ``eta``, where only knot removal shortens the motion)."""
         return dict(self._inner.stats())
 
     def _timed(self, fn, *args):
@@ -287,8 +293,35 @@ class OnlinePlanner:
             self._wall += time.perf_counter() - t0
 
     def push(self, points: Any) -> list[Segment]:
-        """Append one point ``(d,)`` or a batch ``(k, d)``; returns the segments committed by
-        this call (pieces ending more than ``horizon`` before the new plan's end)."""
+        r"""Append points to the path and re-plan its free tail.
+
+        Parameters
+        ----------
+        points : array_like, shape ``(d,)`` or ``(k, d)``
+            The next point or points of the path (finite; a point equal to the one before it
+            is dropped, as :func:`knotshift.plan` merges duplicates).
+
+        Returns
+        -------
+        list of Segment
+            The segments this call committed (possibly none): the pieces ending more than
+            ``horizon`` before the new plan's end, in interior-point mode in batches of eight
+            pieces and never the last 16 intervals. They never change afterwards.
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            For a wrong shape or a NaN or infinite coordinate (naming the row and column).
+        ParameterError
+            After :meth:`finish`, or when the stream has lasted too long for intervals of
+            ``eta`` in double precision (start a new planner at rest).
+
+        Notes
+        -----
+        After every push, the committed motion followed by :meth:`provisional`'s rest is one
+        C2 rest-to-rest motion through every point received, within ``vmax`` and ``amax``
+        (:math:`3 |x^{(1)}_k| \le V`, :math:`6 |x^{(2)}_k| \le A` on its control points, as
+        offline). Cost: amortised O(1) per point, memory bounded by the horizon."""
         if (
             type(points) is np.ndarray
             and points.dtype == np.float64
@@ -322,12 +355,31 @@ class OnlinePlanner:
         return segs
 
     def advance(self, t: float) -> list[Segment]:
-        """The machine's clock has reached ``t``: commit everything it may need before
-        ``t + lead`` (the stopping tail too when input starves)."""
+        """Tell the planner the machine's clock has reached ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time in seconds since the motion started.
+
+        Returns
+        -------
+        list of Segment
+            What had to be committed so that everything the machine may need before
+            ``t + lead`` is committed: when input starves, that includes the stopping tail, so
+            the machine slows to rest at the last point received and a later :meth:`push`
+            resumes from rest (stop-and-go). After :meth:`finish` everything is committed
+            already and the list is empty."""
         return _segments(self._timed(self._inner.advance, as_real(t, "t")))
 
     def finish(self) -> list[Segment]:
-        """The path is complete: commit and return the rest, ending at rest at the last point."""
+        """The path is complete: commit and return the rest, ending at rest at the last point.
+
+        With nothing committed before (the whole path within one horizon, or pushed at once)
+        the result is the offline :func:`knotshift.plan` of the points received; otherwise
+        the free part is optimised to the offline gap from the planner's iterate (or swept),
+        the committed part kept. Later :meth:`push` or :meth:`finish` calls raise
+        :class:`knotshift.ParameterError`."""
         return _segments(self._timed(self._inner.finish))
 
     def _trajectory(self, inner: Any) -> Trajectory | None:
@@ -366,9 +418,28 @@ class OnlinePlanner:
         return self._trajectory(self._inner.provisional())
 
     def sample(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position, velocity and acceleration of the committed motion at time ``t`` (for a
-        controller loop; the core's sampler does not allocate and is O(1) for increasing
-        ``t``)."""
+        """Position, velocity and acceleration of the committed motion at time ``t``.
+
+        For a controller loop: the core's sampler does not allocate and is O(1) for
+        increasing ``t``.
+
+        Parameters
+        ----------
+        t : float
+            Time in seconds, within the committed motion ``[0, committed_until]``; with
+            ``keep_history=False`` only its recent part is kept (the window's committed pieces
+            not yet drained), as a controller loop samples it.
+
+        Returns
+        -------
+        tuple of ndarray
+            ``(x(t), x'(t), x''(t))``, each of shape ``(d,)``.
+
+        Raises
+        ------
+        DomainError
+            For a time outside what is committed (or already drained), naming it and the
+            committed range."""
         out = self._inner.sample(as_real(t, "t"))
         return out[0], out[1], out[2]
 
