@@ -244,6 +244,28 @@ def test_interior_point_random_streams_are_within_two_percent(seed):
     assert ratio <= 1.02, f"random_smooth({m}, {d}, {5000 + seed}): online / offline = {ratio:.4f}"
 
 
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("horizon", [None, 0.5])
+def test_a_sparse_jagged_stream_continues_in_sweep_mode_without_stopping(seed, horizon):
+    # Random points in a 3 x 3 box at vmax 1: each knot interval can be longer than the
+    # horizon, and committing `horizon` before the plan's end used to take the pieces a
+    # continuation needs, so the sweep-mode stream stopped at almost every point (195 stops of
+    # 300, twice the offline duration). The last 16 intervals now stay free in both modes.
+    rng = np.random.default_rng(40 + seed)
+    points = rng.uniform(0.0, 3.0, size=(120, 2))
+    off = knotshift.plan(points, 1.0, 2.0, method="sweep", remove_knots=False)
+    on = knotshift.OnlinePlanner(
+        1.0, 2.0, dim=2, method="sweep", remove_knots=False, horizon=horizon
+    )
+    for row in points:
+        on.push(row)
+    on.finish()
+    check_trajectory(on.committed, points, 1.0, 2.0, label=f"sparse jagged seed {seed}")
+    assert on.stats["stop_and_go"] == 0, on.stats
+    ratio = on.committed.duration / off.duration
+    assert ratio <= 1.02, f"seed {seed}, horizon {horizon}: online / offline sweep = {ratio:.4f}"
+
+
 @pytest.mark.parametrize("method", METHODS)
 def test_a_tiny_segment_after_a_stop_keeps_every_interval_at_least_eta(method):
     # Found by the nasty-stream property test: a point 2e-18 from the last one, pushed where the

@@ -71,7 +71,12 @@ pub const TRACK_STEPS: usize = 2;
 /// the quality of 3 steps at weight 5 (median 1.0037 of the offline duration, none above 1.02)
 /// at a sixth less work per push; 1 step did not (dense streams, 1.02-1.035).
 pub const TRACK_STEPS_OLDER: usize = 2;
-/// Interior-point mode: a push never commits the last this many intervals.
+/// A push never commits the last this many intervals. In interior-point mode appended
+/// intervals start long and shrink over a few pushes. In sweep mode (where this came later) a
+/// continuation needs `x_{N-1}`, `x_N` and the junction free: on sparse points, whose knot
+/// intervals can each be longer than the horizon, committing `horizon` before the end took the
+/// whole tail, and every next point had to stop and go (300 random points in a 3 x 3 box:
+/// 195 stops, 1100.6 s online against 524.0 s offline; with 16 kept free: no stop, 523.5 s).
 pub const MIN_FREE: usize = 16;
 /// Interior-point mode: a push commits (and shrinks before freezing, see
 /// `OnlinePlanner::polish_before_commit`) only once at least this many pieces are due, so the
@@ -478,7 +483,7 @@ impl OnlinePlanner {
             // and finished is the offline plan (finish replans while nothing is committed).
             return Ok(Vec::new());
         }
-        let mut until = self.commit_line(ip);
+        let mut until = self.commit_line();
         if ip && !self.cold_done && self.next_piece == 3 && until >= self.knot_time(4) {
             // The first commit is made from a plan solved as offline from the uniform stretch:
             // the continued iterate still carries the optimum of the first few points, which
@@ -487,7 +492,7 @@ impl OnlinePlanner {
             self.cold_done = true;
             self.cold_ip(&mut evals)?;
             self.stats.constraint_evaluations += evals;
-            until = self.commit_line(ip);
+            until = self.commit_line();
         }
         if ip {
             // Pieces are committed (and first shrunk) in batches: the last ones stay free a
@@ -501,12 +506,10 @@ impl OnlinePlanner {
             if check && !switched {
                 self.floor_check_at = self.batches + self.floor_check_gap;
             }
-            if switched {
-                until = self.commit_line(false);
-            } else {
+            if !switched {
                 self.polish_before_commit(until, &mut evals);
-                until = self.commit_line(ip);
             }
+            until = self.commit_line();
             self.stats.constraint_evaluations += evals;
         }
         let segs = self.commit_while(|t_end, _| t_end <= until);
@@ -582,13 +585,11 @@ impl OnlinePlanner {
     }
 
     /// Pieces ending by this time are committed by a push: `horizon` before the plan's end, and
-    /// in interior-point mode never the last [`MIN_FREE`] intervals (appended intervals start
-    /// long and shrink over a few pushes).
-    fn commit_line(&self, ip: bool) -> f64 {
+    /// never the last [`MIN_FREE`] intervals (in interior-point mode appended intervals start
+    /// long and shrink over a few pushes; in both modes the next continuation needs the last
+    /// pieces free).
+    fn commit_line(&self) -> f64 {
         let until = self.end_time() - self.opts.horizon;
-        if !ip {
-            return until;
-        }
         let n = self.state.as_ref().expect("a plan exists").big_n();
         if n > MIN_FREE + 3 {
             until.min(self.knot_time(n - MIN_FREE + self.base))
