@@ -995,8 +995,9 @@ impl OnlinePlanner {
     }
 
     /// Interior-point mode: at most `steps` Newton steps of the barrier at the tracked weight on
-    /// the last [`TRACK_WINDOW`] free intervals, and, where more of the plan is free, at most
-    /// `older` on a block of as many older free intervals that moves back by 3/4 of a block per push
+    /// the last [`TRACK_WINDOW`] free intervals (`steps + older` where nothing else is free),
+    /// and, where more of the plan is free, at most `older` on a block of as many older free
+    /// intervals that moves back by 3/4 of a block per push
     /// (cycling through the free part). The weight puts the barrier's gap at [`ONLINE_GAP`] of the free
     /// intervals' mean (one weight for all: a weight falling towards the stop was tried and
     /// measured worse, 1.10-1.39 against 1.04-1.11 of the offline duration, as it led the
@@ -1014,7 +1015,17 @@ impl OnlinePlanner {
         let tau = self.tracked_weight(&st.h[first..=n]);
         let tail = first.max(n.saturating_sub(TRACK_WINDOW));
         let tail_step = (tau, crate::optimize::TRACK_PROXIMAL);
-        self.track_block(tail, n, tail_step, steps, evals);
+        // Where the tail block is all that is free, it also takes the older block's steps (the
+        // same work per push). Measured over 300 random streams (random bounds per axis, eta
+        // 1e-4 to 5e-3, 20-500 points, 2-7 dimensions): median 1.0040 -> 1.0021 and 90th
+        // percentile 1.0104 -> 1.0044 of the offline duration, and a 33-point 7-D stream of the
+        // randomised campaign 1.097 -> 1.0005; 360 streams median 1.0038 -> 1.0024.
+        let tail_steps = if tail > first {
+            steps
+        } else {
+            steps.saturating_add(older)
+        };
+        self.track_block(tail, n, tail_step, tail_steps, evals);
         if tail > first {
             let mut lo = self.track_cursor.saturating_sub(self.base);
             if lo < first || lo >= tail {
