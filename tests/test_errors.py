@@ -416,6 +416,26 @@ def test_a_motion_too_long_for_double_precision_names_the_points_and_bound_that_
     check(ParameterError, online.push, pts, match=r"velocity through points \[0, 1\] against vmax")
 
 
+def test_points_without_columns_name_points_whatever_the_bounds():
+    # With per-axis bounds the bounds were matched to d = 0 axes first, blaming vmax.
+    for v, a in [(np.ones(7), np.ones(7)), (1.0, 1.0)]:
+        check(ShapeError, knotshift.plan, np.zeros((16, 0)), v, a, match=r"^points: .*column")
+
+
+def test_online_eta_whose_defaults_overflow_names_eta():
+    # The default horizon and lead grow with eta (10 eta): at 1e308 they overflowed and the
+    # error named `horizon`, which the caller never passed.
+    check(
+        ParameterError,
+        knotshift.OnlinePlanner,
+        1.0,
+        2.0,
+        dim=3,
+        eta=1e308,
+        match=r"^eta = 1e308: too large: the default horizon",
+    )
+
+
 def test_eta_too_long_for_double_precision_names_eta():
     check(ParameterError, knotshift.plan, P, 1.0, 1.0, eta=1e308, match=r"^eta = ")
 

@@ -149,6 +149,21 @@ pub fn default_horizon(limits: &Limits, eta: f64) -> f64 {
     (4.0 * worst).max(10.0 * eta)
 }
 
+/// [`default_horizon`] and the default lead `10 eta`, or an error naming `eta` where they are
+/// not finite (an `eta` near the largest double).
+pub fn default_horizon_and_lead(limits: &Limits, eta: f64) -> Result<(f64, f64)> {
+    let (horizon, lead) = (default_horizon(limits, eta), 10.0 * eta);
+    if horizon.is_finite() && lead.is_finite() {
+        Ok((horizon, lead))
+    } else {
+        Err(KnotshiftError::parameter(
+            "eta",
+            format!("{eta:?}"),
+            "too large: the default horizon (at least 10 eta) and lead (10 eta) are not finite; pass a smaller eta",
+        ))
+    }
+}
+
 /// A run of committed pieces `first_piece..first_piece + pieces`, as an unclamped cubic B-spline
 /// on `[t_start, t_end]`: knots `t_{a-3}..t_{b+4}` and control points `x_{a-3}..x_b` for pieces
 /// `a..=b` (`scipy.interpolate.BSpline(knots, control_points, 3)` evaluates it on its base

@@ -787,6 +787,13 @@ pub fn plan_with_arm(
 ) -> Result<Plan> {
     let started = Instant::now();
     opts.validate()?;
+    if dim == 0 {
+        // Before the bounds are matched to the axes (a per-axis bound would be blamed).
+        return Err(KnotshiftError::shape(
+            "points",
+            "must have at least one column (dimension d >= 1)",
+        ));
+    }
     if arm.is_some() && dim != 2 {
         return Err(KnotshiftError::shape(
             "points",

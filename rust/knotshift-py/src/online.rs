@@ -2,7 +2,7 @@
 
 use crate::{matrix, parse_norm, rows, to_py, vector, PyBSpline};
 use knotshift_core as core;
-use knotshift_core::lookahead::{default_horizon, OnlineOptions, OnlinePlanner, Segment};
+use knotshift_core::lookahead::{default_horizon_and_lead, OnlineOptions, OnlinePlanner, Segment};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -73,9 +73,13 @@ impl PyOnline {
         };
         plan.validate().map_err(to_py)?;
         let limits = core::Limits::new(&v, &a, norm, dim.max(1)).map_err(to_py)?;
+        let (default_h, default_lead) = match (horizon, lead) {
+            (Some(h), Some(l)) => (h, l),
+            _ => default_horizon_and_lead(&limits, eta).map_err(to_py)?,
+        };
         let opts = OnlineOptions {
-            horizon: horizon.unwrap_or_else(|| default_horizon(&limits, eta)),
-            lead: lead.unwrap_or(10.0 * eta),
+            horizon: horizon.unwrap_or(default_h),
+            lead: lead.unwrap_or(default_lead),
             plan,
             keep_history,
         };
