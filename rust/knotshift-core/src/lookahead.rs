@@ -64,7 +64,8 @@ pub const TRACK_WINDOW: usize = 24;
 /// duration (largest 1.0155, none above 1.02) against 1.0025 (1.0124) with 3, for 18% fewer
 /// instructions per push (online_probe, N = 3,000: 716M against 869M); 3 steps on the tail
 /// with the older block only every other push saved as much but put the dense 6-D stream at
-/// 1.021.
+/// 1.021. (With the tail taking the older block's steps where nothing else is free, see
+/// `track`, the 360 streams give a median of 1.0024, largest 1.0175.)
 pub const TRACK_STEPS: usize = 2;
 /// Interior-point mode: Newton steps per push on the older block, whose proximal weight is
 /// [`crate::optimize::TRACK_PROXIMAL_OLDER`]. Measured over 360 streams: 2 steps at weight 1 kept
@@ -76,7 +77,7 @@ pub const TRACK_STEPS_OLDER: usize = 2;
 /// continuation needs `x_{N-1}`, `x_N` and the junction free: on sparse points, whose knot
 /// intervals can each be longer than the horizon, committing `horizon` before the end took the
 /// whole tail, and every next point had to stop and go (300 random points in a 3 x 3 box:
-/// 195 stops, 1100.6 s online against 524.0 s offline; with 16 kept free: no stop, 523.5 s).
+/// 195 stops, 1100.6 s online against 524.0 s offline; with 16 kept free: no stop, 524.05 s).
 pub const MIN_FREE: usize = 16;
 /// Interior-point mode: a push commits (and shrinks before freezing, see
 /// `OnlinePlanner::polish_before_commit`) only once at least this many pieces are due, so the
