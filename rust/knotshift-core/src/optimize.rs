@@ -517,9 +517,8 @@ impl<'a> Barrier<'a> {
             match self.limits.norm {
                 Norm::Axis => {
                     // -ln(1 - r) - ln(1 + r) = -ln(1 - r^2) per axis; the point's factors
-                    // (each in (0, 1]) multiplied first, one at a time if that underflows.
-                    // (The domain check after the loop keeps the loop
-                    // free of branches; the product is the same.)
+                    // (each in (0, 1]) multiplied first, one at a time if that underflows. The
+                    // domain check after the loop keeps the loop free of branches.
                     let mut prod = 1.0;
                     let mut inside = true;
                     for (&l0, &l1) in r0.iter().zip(r1) {
@@ -618,7 +617,7 @@ impl<'a> Barrier<'a> {
     }
 
     /// [`Barrier::derivs`] and the barrier's value at `h` ([`Barrier::value`], the same number:
-    /// the same factors pushed in the same order, or without a jerk bound a separate pass), or
+    /// the same factors pushed in the same order; with a jerk bound, a separate value pass), or
     /// `None` where `derivs` is `false`.
     fn derivs_and_value(
         &self,
