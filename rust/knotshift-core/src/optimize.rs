@@ -530,14 +530,7 @@ impl<'a> Barrier<'a> {
                     if !inside {
                         return f64::INFINITY;
                     }
-                    if prod >= 1e-280 {
-                        logs.push(prod);
-                    } else {
-                        for a in 0..d {
-                            let r = (r1[a] * i1 - r0[a] * i0) * ip;
-                            logs.push(1.0 - r * r);
-                        }
-                    }
+                    self.push_axis_point(&mut logs, k, prod, (ip, i0, i1));
                 }
                 Norm::Euclidean => {
                     let mut sum_sq = 0.0;
@@ -599,6 +592,24 @@ impl<'a> Barrier<'a> {
             f64::INFINITY
         } else {
             v
+        }
+    }
+
+    /// The logarithms of acceleration point `k`'s per-axis factors `1 - r_a^2`, whose product
+    /// (in axis order) is `prod`: as one factor, or one at a time where the product underflows
+    /// (the value pass and the derivative pass push the same numbers).
+    #[inline]
+    fn push_axis_point(&self, logs: &mut LogSum, k: usize, prod: f64, forms: (f64, f64, f64)) {
+        if prod >= 1e-280 {
+            logs.push(prod);
+            return;
+        }
+        let (ip, i0, i1) = forms;
+        let d = self.d;
+        let (r0, r1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
+        for (&l0, &l1) in r0.iter().zip(r1) {
+            let r = (l1 * i1 - l0 * i0) * ip;
+            logs.push(1.0 - r * r);
         }
     }
 
@@ -691,17 +702,7 @@ impl<'a> Barrier<'a> {
                     let forms = Self::inv_forms_after(h, k, &mut last);
                     let (g, hm, prod) = self.accel_axis_point(k, forms)?;
                     if VALUE {
-                        if prod >= 1e-280 {
-                            logs.push(prod);
-                        } else {
-                            let (ip, i0, i1) = forms;
-                            let (r0, r1) =
-                                (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
-                            for a in 0..d {
-                                let r = (r1[a] * i1 - r0[a] * i0) * ip;
-                                logs.push(1.0 - r * r);
-                            }
-                        }
+                        self.push_axis_point(&mut logs, k, prod, forms);
                     }
                     self.add_accel_window(k, g, &hm, grad, hess);
                 }
