@@ -400,3 +400,47 @@ def test_interior_point_pushes_commit_in_batches_of_eight_pieces():
     tail = planner.finish()
     check_trajectory(planner.committed, points, 1.0, 2.0, label="batches")
     assert tail[-1].t_end == planner.committed.duration
+
+
+def jagged_walk(seed):
+    """A random walk with random per-axis bounds and eta (the randomised campaign's kind)."""
+    rng = np.random.default_rng(seed)
+    n, d = int(rng.integers(100, 700)), int(rng.integers(1, 6))
+    step = 10 ** rng.uniform(-3, 0)
+    pts = np.cumsum(rng.uniform(-step, step, (n, d)), axis=0)
+    v, a = 10 ** rng.uniform(-1, 1, d), 10 ** rng.uniform(-1, 1.5, d)
+    return pts, v, a, 10 ** rng.uniform(-4, np.log10(5e-3))
+
+
+@pytest.mark.parametrize("seed", [3, 8, 15, 16])
+def test_a_jagged_walk_with_knot_removal_continues_by_sweeps(seed):
+    # Offline, the paper's knot removal takes out many of a jagged walk's points; online, the
+    # interior-point mode kept them all and ended 1.23-1.53 x the offline duration on these
+    # streams. A sweep-mode copy (before the first commit, then replays of 64 pushes) shows
+    # where the sweep mode's continuations remove knots, and the planner switches to it.
+    pts, v, a, eta = jagged_walk(seed)
+    off = knotshift.plan(pts, v, a, eta=eta)
+    on = knotshift.OnlinePlanner(v, a, dim=pts.shape[1], eta=eta)
+    segs = []
+    for row in pts:
+        segs += on.push(row)
+    segs += on.finish()
+    assert on.stats["switched_to_sweeps"], on.stats
+    check_trajectory(on.committed, pts, v, a, label=f"jagged walk {seed}")
+    for seg in segs:
+        segment_matches(seg, on.committed)
+    ratio = on.committed.duration / off.duration
+    assert ratio <= 1.02, f"seed {seed}: online / offline {ratio:.4f}, {on.stats}"
+
+
+def test_a_smooth_dense_stream_with_knot_removal_stays_in_interior_point_mode():
+    # The sweep-mode trials run on every stream with knot removal; on smooth points the sweep
+    # mode is slower, and its replays must give up without switching.
+    pts = ex.random_smooth(1500, 6, 0)
+    on = knotshift.OnlinePlanner(1.0, 2.0, dim=6)
+    for row in pts:
+        on.push(row)
+    on.finish()
+    assert not on.stats["switched_to_sweeps"] and not on.stats["at_floor"], on.stats
+    ratio = on.committed.duration / knotshift.plan(pts, 1.0, 2.0).duration
+    assert ratio <= 1.02, ratio

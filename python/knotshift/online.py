@@ -174,7 +174,13 @@ class OnlinePlanner:
     (``stats["at_floor"]``), as :func:`knotshift.plan` skips its barrier there. Streams that
     reach the floor later are caught at every eighth commit batch: where half the free
     intervals are within 1% of ``eta`` and knot removal shortens the free part by more than 2%,
-    the planner continues by sweeps from there.
+    the planner continues by sweeps from there. With knot removal the sweep mode is also
+    tried directly: a sweep-mode copy fed every push until the first commit replaces the plan
+    there if it ends more than 2% sooner, and later a copy taken after a push replays the next
+    64 pushes in sweep mode (given up when it falls far behind); if it ends more than 2% of
+    those pushes' time sooner, the planner continues by sweeps
+    (``stats["switched_to_sweeps"]``). On jagged paths the sweep mode's continuations remove
+    knots that the barrier's iterate never brings to the floor.
 
     ``method="sweep"``: the plan is continued through the old end point, the intervals next to
     the old stop and the new ones start over at the running uniform stretch (as the offline
@@ -282,7 +288,9 @@ class OnlinePlanner:
         ``constraint_evaluations``, ``segments`` (committed), ``newton_steps`` and
         ``tracking_skipped`` (interior-point tracking), and ``at_floor`` (``True`` once an
         interior-point planner continues by sweeps because its intervals sit at the floor
-        ``eta``, where only knot removal shortens the motion)."""
+        ``eta``, where only knot removal shortens the motion) and ``switched_to_sweeps``
+        (``True`` once an interior-point planner with knot removal continues by sweeps because
+        a sweep-mode trial of its pushes ended sooner)."""
         return dict(self._inner.stats())
 
     def _timed(self, fn, *args):

@@ -110,6 +110,20 @@ pub const FLOOR_CHECK_MAX_BATCHES: usize = 128;
 /// Interior-point mode: doublings of the appended intervals tried before stop-and-go.
 const STRICT_DOUBLINGS: usize = 64;
 
+/// Interior-point mode with knot removal: pushes a sweep-mode trial replays (see
+/// [`OnlinePlanner::shadow_trial`]).
+pub const TRIAL_PUSHES: usize = 64;
+
+/// Interior-point mode with knot removal: most pushes between the end of one sweep-mode trial
+/// and the start of the next (the gap doubles from 0 after each trial that does not switch).
+pub const TRIAL_MAX_GAP: usize = 32 * TRIAL_PUSHES;
+
+/// A trial's replay is given up after this many pushes once the copy's plan ends more than
+/// [`TRIAL_GIVE_UP`] of the time added since the trial started later than the planner's did.
+pub const TRIAL_GIVE_UP_AFTER: usize = 8;
+/// See [`TRIAL_GIVE_UP_AFTER`].
+pub const TRIAL_GIVE_UP: f64 = 0.5;
+
 /// Options of the online planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OnlineOptions {
@@ -211,6 +225,9 @@ pub struct OnlineStats {
     /// Interior-point mode: the plan reached the floor `(N - 2) eta` at the first commit and is
     /// continued by sweeps (see `OnlinePlanner::cold_ip`).
     pub at_floor: bool,
+    /// Interior-point mode with knot removal: a sweep-mode trial did better, and the planner
+    /// continues by sweeps (see `OnlinePlanner::shadow_trial`).
+    pub switched_to_sweeps: bool,
 }
 
 /// The online look-ahead planner (see the module docs). Not shareable across threads while in
@@ -259,6 +276,27 @@ pub struct OnlinePlanner {
     batches: usize,
     floor_check_at: usize,
     floor_check_gap: usize,
+    /// Interior-point mode with knot removal: the running sweep-mode trial, the push count at
+    /// which the next one starts and the present gap between trials.
+    trial: Option<Box<Trial>>,
+    trial_at: usize,
+    trial_gap: usize,
+    /// Interior-point mode with knot removal, before the first commit: a copy of the planner
+    /// in sweep mode that commits nothing, fed every push (see [`OnlinePlanner::cold_ip`]).
+    cold_shadow: Option<Box<OnlinePlanner>>,
+}
+
+/// A sweep-mode trial: a copy of the planner (history dropped) switched to sweep mode when the
+/// trial started, the points pushed since, and the plan's end time then.
+#[derive(Debug, Clone)]
+struct Trial {
+    planner: OnlinePlanner,
+    rows: Vec<f64>,
+    /// Per push since: the values pushed and the plan's end time after it.
+    counts: Vec<usize>,
+    ends: Vec<f64>,
+    end_at_start: f64,
+    pushes_at_start: usize,
 }
 
 impl OnlinePlanner {
@@ -296,7 +334,7 @@ impl OnlinePlanner {
                 "must be a non-negative finite number of seconds",
             ));
         }
-        Ok(OnlinePlanner {
+        let mut planner = OnlinePlanner {
             dim,
             base_limits: limits.clone(),
             limits,
@@ -322,7 +360,19 @@ impl OnlinePlanner {
             batches: 0,
             floor_check_at: FLOOR_CHECK_BATCHES,
             floor_check_gap: FLOOR_CHECK_BATCHES,
-        })
+            trial: None,
+            trial_at: 0,
+            trial_gap: TRIAL_PUSHES,
+            cold_shadow: None,
+        };
+        if planner.opts.plan.method == Method::InteriorPoint && planner.opts.plan.remove_knots {
+            let mut shadow = planner.clone();
+            shadow.opts.plan.method = Method::Sweep;
+            shadow.opts.horizon = f64::INFINITY;
+            shadow.opts.keep_history = false;
+            planner.cold_shadow = Some(Box::new(shadow));
+        }
+        Ok(planner)
     }
 
     /// Local index of the first free interval: committed pieces `s < next_piece` freeze the
@@ -423,6 +473,16 @@ impl OnlinePlanner {
             return Ok(Vec::new());
         }
         self.stats.points += fresh.len() / d;
+        if self.next_piece > 3 {
+            // Something was committed without the cold solve (`advance`): no adoption is
+            // possible any more.
+            self.cold_shadow = None;
+        }
+        if let Some(shadow) = self.cold_shadow.as_mut() {
+            if shadow.push(&fresh).is_err() {
+                self.cold_shadow = None;
+            }
+        }
         let first_plan = self.state.is_none();
         let old_len = self.points.len() / d;
         self.points.extend_from_slice(&fresh);
@@ -514,6 +574,9 @@ impl OnlinePlanner {
             // Pieces are committed (and first shrunk) in batches: the last ones stay free a
             // few pushes longer, and the per-commit work is shared.
             if self.pieces_ending_by(until, COMMIT_BATCH) < COMMIT_BATCH {
+                if self.opts.plan.remove_knots && self.next_piece > 3 {
+                    self.shadow_trial(&fresh);
+                }
                 return Ok(Vec::new());
             }
             self.batches += 1;
@@ -529,7 +592,100 @@ impl OnlinePlanner {
             self.stats.constraint_evaluations += evals;
         }
         let segs = self.commit_while(|t_end, _| t_end <= until);
+        if ip && self.opts.plan.remove_knots && self.next_piece > 3 {
+            self.shadow_trial(&fresh);
+        }
         Ok(segs)
+    }
+
+    /// Interior-point mode with knot removal: whether the sweep mode would have done better on
+    /// the last [`TRIAL_PUSHES`] pushes; if so, the planner continues by sweeps.
+    ///
+    /// The paper's knot removal fires where sweeps shrink an interval to the floor `eta`
+    /// against slower neighbours, which the sweep mode's continuation (new points start at the
+    /// running uniform stretch) provides at every push, and the barrier iterate (balanced
+    /// intervals) does not. On jagged paths removal can take out most points and shorten the
+    /// motion severalfold, but the first commit's window rarely shows it. So a copy of the
+    /// planner taken after a push replays the next pushes' points one by one in sweep mode,
+    /// and if it then ends more than [`SWEEP_SWITCH`] of those pushes' added time sooner, the
+    /// free part is swept (with removal) and the planner continues by sweeps. The copy is
+    /// made after a commit and replayed in one push (a latency spike every
+    /// `TRIAL_PUSHES + gap` pushes; the gap doubles up to [`TRIAL_MAX_GAP`]).
+    fn shadow_trial(&mut self, fresh: &[f64]) {
+        if let Some(mut trial) = self.trial.take() {
+            trial.rows.extend_from_slice(fresh);
+            trial.ends.push(self.end_time());
+            trial.counts.push(fresh.len());
+            if trial.ends.len() < TRIAL_PUSHES {
+                self.trial = Some(trial);
+                return;
+            }
+            // Replayed push by push (as they came: the sweep mode's removals depend on it),
+            // given up once the copy is far behind (on smooth paths the sweep mode is slower).
+            let mut complete = true;
+            let mut rows = trial.rows.as_slice();
+            for (&count, &end) in trial.counts.iter().zip(&trial.ends) {
+                let (now, rest) = rows.split_at(count);
+                rows = rest;
+                let replayed = trial.planner.push(now).is_ok();
+                let pushed = trial.planner.stats.pushes - trial.pushes_at_start;
+                let behind = trial.planner.end_time() - end;
+                if !replayed
+                    || (pushed > TRIAL_GIVE_UP_AFTER
+                        && behind > TRIAL_GIVE_UP * (end - trial.end_at_start))
+                {
+                    complete = false;
+                    break;
+                }
+            }
+            let added = self.end_time() - trial.end_at_start;
+            let ahead = self.end_time() - trial.planner.end_time();
+            if complete && ahead > SWEEP_SWITCH * added {
+                let mut evals = 0;
+                let first = self.first_free_local().max(3);
+                let contour = self.contour_owned();
+                let st = self.state.as_mut().expect("a plan exists");
+                let out = sweep_to_fixpoint(
+                    st,
+                    first,
+                    first,
+                    &self.limits,
+                    &self.opts.plan,
+                    borrow(&contour).as_ref(),
+                    &mut evals,
+                );
+                self.record(out);
+                self.stats.constraint_evaluations += evals;
+                self.opts.plan.method = Method::Sweep;
+                self.stats.switched_to_sweeps = true;
+                return;
+            }
+            self.trial_at = self.stats.pushes + self.trial_gap;
+            self.trial_gap = (2 * self.trial_gap).min(TRIAL_MAX_GAP);
+            return;
+        }
+        if self.stats.pushes < self.trial_at || self.opts.plan.method != Method::InteriorPoint {
+            return;
+        }
+        let history = (
+            std::mem::take(&mut self.history_x),
+            std::mem::take(&mut self.history_h),
+        );
+        let mut planner = self.clone();
+        (self.history_x, self.history_h) = history;
+        let pushes_at_start = planner.stats.pushes;
+        planner.opts.keep_history = false;
+        planner.opts.plan.method = Method::Sweep;
+        planner.cursor = None;
+        let end_at_start = self.end_time();
+        self.trial = Some(Box::new(Trial {
+            planner,
+            rows: Vec::with_capacity(TRIAL_PUSHES * self.dim),
+            counts: Vec::with_capacity(TRIAL_PUSHES),
+            ends: Vec::with_capacity(TRIAL_PUSHES),
+            end_at_start,
+            pushes_at_start,
+        }));
     }
 
     /// How many uncommitted pieces end by time `until`, counted up to `most`.
@@ -638,6 +794,33 @@ impl OnlinePlanner {
             self.state = Some(swept);
             self.opts.plan.method = Method::Sweep;
             self.stats.at_floor = true;
+        }
+        // The sweep mode's own plan of the same pushes (its continuations restart the new
+        // points at the running uniform stretch, where the sweeps remove knots that a sweep of
+        // the window from its uniform stretch does not): adopted if shorter by SWEEP_SWITCH.
+        if let Some(shadow) = self.cold_shadow.take() {
+            let now = self.state.as_ref().expect("a plan exists").duration();
+            if self.next_piece == 3
+                && shadow.next_piece == 3
+                && shadow.state.is_some()
+                && shadow.end_time() < now * (1.0 - SWEEP_SWITCH)
+            {
+                let real = std::mem::replace(self, *shadow);
+                let mut stats = self.stats;
+                stats.pushes = real.stats.pushes;
+                stats.points = real.stats.points;
+                stats.newton_steps += real.stats.newton_steps;
+                stats.constraint_evaluations += real.stats.constraint_evaluations + *evals;
+                stats.switched_to_sweeps = true;
+                *evals = 0;
+                self.opts = real.opts;
+                self.opts.plan.method = Method::Sweep;
+                self.stats = stats;
+                self.history_x = real.history_x;
+                self.history_h = real.history_h;
+                self.cursor = real.cursor;
+                self.cold_done = true;
+            }
         }
         Ok(())
     }
@@ -920,8 +1103,16 @@ impl OnlinePlanner {
             // From the interval before the stop's (the last ones are long: they stop).
             let seed = st.h[n.saturating_sub(3).max(3)].max(eta);
             st.h.truncate(n + 1);
-            st.h.extend(std::iter::repeat_n(seed, k));
+            st.h.extend(std::iter::repeat_n(1.0, k));
             st.h.extend([0.0; 3]);
+            // The running uniform stretch, as the sweep mode keeps it (for a switch to it):
+            // the new constraints from unit intervals.
+            let kept = [st.h[n - 2], st.h[n - 1], st.h[n]];
+            st.h[n - 2..=n].fill(1.0);
+            let (rv, ra) = ratios_between(&st.x, &st.h, d, &self.limits, n - 1, n_new);
+            self.lambda = self.lambda.max(rv.max(ra.sqrt())).max(eta);
+            st.h[n - 2..=n].copy_from_slice(&kept);
+            st.h[n + 1..=n_new].fill(seed);
             let limits = &self.limits;
             let mut work = vec![0.0; 4 * d];
             let mut strict = |x: &[f64], h: &[f64], lo: usize| {
@@ -1779,6 +1970,74 @@ mod tests {
     /// A dense 6-D stream, half its free intervals at the floor, whose floor checks sweep but
     /// never switch: the checks space out (8, 16, .. up to FLOOR_CHECK_MAX_BATCHES batches), so
     /// only a few of its pushes pay for one (a check sweeps the free part).
+    /// A 1-D random walk of `m` steps of at most `step` (splitmix64).
+    fn jagged_walk(m: usize, step: f64, seed: u64) -> Vec<f64> {
+        let mut state = seed;
+        let mut next = move || {
+            state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = state;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut x = 0.0;
+        (0..m)
+            .map(|_| {
+                x += step * (2.0 * next() - 1.0);
+                x
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_jagged_walk_with_knot_removal_continues_by_sweeps() {
+        // Knot removal takes out most of a jagged walk's points where sweeps shrink intervals
+        // to eta against slower neighbours (the sweep mode's continuations); the barrier
+        // iterate never gets there, and the first commit's window does not show the gain.
+        // 16 walks, each streamed with and without the sweep-mode trials (the cold shadow and
+        // the later replays). Measured when written: without, 11 of 16 end more than 2% after
+        // the offline plan (up to 1.52 x); with, 4 (up to 1.19 x), median 0.80.
+        let (v, a, eta) = (0.36, 0.52, 2e-4);
+        let limits = Limits::new(&[v], &[a], Norm::Axis, 1).unwrap();
+        let mut ratios = [Vec::new(), Vec::new()];
+        for seed in 0..16 {
+            let pts = jagged_walk(400, 0.03, seed);
+            let plan_opts = PlanOptions {
+                eta,
+                ..Default::default()
+            };
+            let off = plan(&pts, 1, &[v], &[a], Norm::Axis, &plan_opts).unwrap();
+            for (r, trials) in [true, false].into_iter().enumerate() {
+                let o = OnlineOptions {
+                    plan: plan_opts.clone(),
+                    ..opts(default_horizon(&limits, eta))
+                };
+                let mut on = OnlinePlanner::new(1, &[v], &[a], Norm::Axis, o).unwrap();
+                if !trials {
+                    on.cold_shadow = None;
+                    on.trial_at = usize::MAX;
+                }
+                for row in &pts {
+                    on.push(std::slice::from_ref(row)).unwrap();
+                }
+                on.finish().unwrap();
+                let c = on.committed().unwrap().unwrap();
+                assert!(feasible(&c, &limits), "seed {seed}, trials {trials}");
+                assert!(trials || !on.stats().switched_to_sweeps);
+                ratios[r].push(on.committed_until() / off.stats.duration);
+            }
+        }
+        let late = |r: &[f64]| r.iter().filter(|&&q| q > 1.02).count();
+        let mut with = ratios[0].clone();
+        with.sort_by(f64::total_cmp);
+        assert!(
+            late(&ratios[0]) <= 4 && with[8] < 1.0 && late(&ratios[1]) >= 8,
+            "online / offline with the trials {:?}, without {:?}",
+            ratios[0],
+            ratios[1]
+        );
+    }
+
     #[test]
     fn floor_checks_that_do_not_switch_space_out() {
         let dim = 6;
