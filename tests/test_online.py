@@ -444,3 +444,46 @@ def test_a_smooth_dense_stream_with_knot_removal_stays_in_interior_point_mode():
     assert not on.stats["switched_to_sweeps"] and not on.stats["at_floor"], on.stats
     ratio = on.committed.duration / knotshift.plan(pts, 1.0, 2.0).duration
     assert ratio <= 1.02, ratio
+
+
+@settings(
+    max_examples=int(__import__("os").environ.get("KNOTSHIFT_HYPOTHESIS_EXAMPLES", "40")) // 2,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    seed=st.integers(0, 10_000),
+    m=st.integers(90, 260),
+    d=st.integers(1, 3),
+    tolerance=st.sampled_from([None, None, 0.05]),
+    data=st.data(),
+)
+def test_long_jagged_streams_through_the_sweep_mode_trials(seed, m, d, tolerance, data):
+    # Streams long enough for the sweep-mode copy before the first commit and the replays
+    # after it (64 pushes each) to run and, on jagged points, to switch: invariants 1-3 with
+    # small chunks and a clock that sometimes starves the plan.
+    rng = np.random.default_rng(seed)
+    points = np.cumsum(rng.uniform(-0.1, 0.1, size=(m, d)), axis=0)
+    v, a = rng.uniform(0.3, 2.0, d), rng.uniform(0.5, 5.0, d)
+    eta = float(10 ** rng.uniform(-4, -2.5))
+    on = knotshift.OnlinePlanner(v, a, dim=d, eta=eta, tolerance=tolerance)
+    segs, history = [], []
+    i, clock, k = 0, 0.0, 0
+    while i < m:
+        size = data.draw(st.integers(1, 3))
+        segs += on.push(points[i : i + size])
+        i = min(m, i + size)
+        if data.draw(st.integers(0, 9)) == 0:
+            clock = max(clock, on.committed.duration if on.committed is not None else 0.0)
+            clock += data.draw(st.floats(0.0, 0.5))
+            segs += on.advance(clock)
+        history.append(list(segs))
+        k += 1
+        if k % 20 == 0 and on.provisional() is not None:
+            check_trajectory(on.provisional(), points[:i], v, a, label=f"seed {seed} after {i}")
+    segs += on.finish()
+    final = on.committed
+    check_trajectory(final, points, v, a, label=f"seed {seed} final {on.stats}")
+    for segs_then in history[::10] + [history[-1]]:
+        for s in segs_then:
+            segment_matches(s, final)
