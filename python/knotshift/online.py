@@ -180,7 +180,10 @@ class OnlinePlanner:
     64 pushes in sweep mode (given up when it falls far behind); if it ends more than 2% of
     those pushes' time sooner, the planner continues by sweeps
     (``stats["switched_to_sweeps"]``). On jagged paths the sweep mode's continuations remove
-    knots that the barrier's iterate never brings to the floor.
+    knots that the barrier's iterate never brings to the floor. After any such switch, each
+    commit batch and the 24 intervals after it are first solved jointly by 8 barrier steps,
+    then the sweep pushes their bounds to equality again (as :func:`knotshift.plan` polishes
+    its sweep's result).
 
     ``method="sweep"``: the plan is continued through the old end point, the intervals next to
     the old stop and the new ones start over at the running uniform stretch (as the offline

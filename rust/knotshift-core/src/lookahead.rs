@@ -124,6 +124,16 @@ pub const TRIAL_GIVE_UP_AFTER: usize = 8;
 /// See [`TRIAL_GIVE_UP_AFTER`].
 pub const TRIAL_GIVE_UP: f64 = 0.5;
 
+/// Sweep mode entered from the interior-point mode: free intervals after those a commit batch
+/// freezes that the barrier solves with them ([`OnlinePlanner::joint_polish`]).
+pub const JOINT_POLISH_WINDOW: usize = 24;
+
+/// Newton steps of the barrier per commit batch in [`OnlinePlanner::joint_polish`]. Measured
+/// on 80 jagged random walks: 8 steps gave online / offline more than 1.02 on 9 of them, an
+/// uncapped solve 10 (from 23 without the polish), at a 99th percentile push of 57-66 us
+/// against 130-190 us.
+pub const JOINT_POLISH_STEPS: usize = 8;
+
 /// Options of the online planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OnlineOptions {
@@ -284,6 +294,12 @@ pub struct OnlinePlanner {
     /// Interior-point mode with knot removal, before the first commit: a copy of the planner
     /// in sweep mode that commits nothing, fed every push (see [`OnlinePlanner::cold_ip`]).
     cold_shadow: Option<Box<OnlinePlanner>>,
+    /// Sweep mode entered from the interior-point mode: before a commit the intervals it
+    /// freezes are also solved jointly (see [`OnlinePlanner::joint_polish`]).
+    joint_polish: bool,
+    /// Whether a switch to sweeps turns [`OnlinePlanner::joint_polish`] on (off in tests that
+    /// measure without it).
+    joint_polish_allowed: bool,
 }
 
 /// A sweep-mode trial: a copy of the planner (history dropped) switched to sweep mode when the
@@ -364,6 +380,8 @@ impl OnlinePlanner {
             trial_at: 0,
             trial_gap: TRIAL_PUSHES,
             cold_shadow: None,
+            joint_polish: false,
+            joint_polish_allowed: true,
         };
         if planner.opts.plan.method == Method::InteriorPoint && planner.opts.plan.remove_knots {
             let mut shadow = planner.clone();
@@ -591,6 +609,17 @@ impl OnlinePlanner {
             until = self.commit_line();
             self.stats.constraint_evaluations += evals;
         }
+        if !ip && self.joint_polish {
+            // As in interior-point mode, pieces are committed in batches (the polish of a
+            // batch is shared).
+            if self.pieces_ending_by(until, COMMIT_BATCH) < COMMIT_BATCH {
+                return Ok(Vec::new());
+            }
+            let mut evals = 0;
+            self.joint_polish(until, &mut evals);
+            self.stats.constraint_evaluations += evals;
+            until = self.commit_line();
+        }
         let segs = self.commit_while(|t_end, _| t_end <= until);
         if ip && self.opts.plan.remove_knots && self.next_piece > 3 {
             self.shadow_trial(&fresh);
@@ -658,6 +687,7 @@ impl OnlinePlanner {
                 self.stats.constraint_evaluations += evals;
                 self.opts.plan.method = Method::Sweep;
                 self.stats.switched_to_sweeps = true;
+                self.joint_polish = self.joint_polish_allowed;
                 return;
             }
             self.trial_at = self.stats.pushes + self.trial_gap;
@@ -686,6 +716,99 @@ impl OnlinePlanner {
             end_at_start,
             pushes_at_start,
         }));
+    }
+
+    /// Sweep mode entered from the interior-point mode: before intervals are frozen by a
+    /// commit, the barrier solves them and the next ones jointly (the rest frozen), then the
+    /// sweep pushes their bounds to equality again (as `plan` polishes its sweep's result).
+    fn joint_polish(&mut self, until: f64, evals: &mut u64) {
+        let first = self.first_free_local().max(3);
+        let mut t = self.knot_time(self.next_piece);
+        let mut last = self.next_piece - self.base;
+        let st = self.state.as_ref().expect("a plan exists");
+        let n = st.big_n();
+        while last <= n && t + st.h[last] <= until {
+            t += st.h[last];
+            last += 1;
+        }
+        let hi = (last + 1 + JOINT_POLISH_WINDOW).min(n);
+        if first + 4 > hi || last + 1 < first {
+            return;
+        }
+        let eta = self.opts.plan.eta;
+        let d = self.dim;
+        // The block and the context its constraints read (x_{first-4}..x_{hi+2}, h up to
+        // hi+5): every constraint touching it is in the local barrier.
+        let o = first.saturating_sub(4);
+        let end = (hi + 2).min(n);
+        let mut local = KnotState::new(
+            st.x[o * d..(end + 1) * d].to_vec(),
+            st.h[o..end + 4].to_vec(),
+            d,
+            st.origin[o..=end].to_vec(),
+        );
+        let frozen: Vec<bool> = (0..local.h.len())
+            .map(|i| {
+                i + o < first
+                    || i + o > hi
+                    || st.guarded[(i + o).saturating_sub(2)..=(i + o + 2).min(n + 3)]
+                        .iter()
+                        .any(|&g| g)
+            })
+            .collect();
+        let bo = BarrierOptions {
+            max_newton: JOINT_POLISH_STEPS,
+            ..Default::default()
+        };
+        let out = optimize_intervals(&mut local, &self.limits, eta, &frozen, &bo);
+        *evals += out.evaluations;
+        self.stats.newton_steps += out.newton_steps;
+        if !out.improved {
+            return;
+        }
+        let contour = self.contour_owned();
+        let contour = borrow(&contour);
+        let st = self.state.as_mut().expect("a plan exists");
+        let before = st.h[first..=hi].to_vec();
+        st.h[first..=hi].copy_from_slice(&local.h[first - o..=hi - o]);
+        if !constraints_hold(
+            &st.x,
+            &st.h,
+            d,
+            &self.limits,
+            first.saturating_sub(3),
+            (hi + 2).min(n),
+        ) {
+            // (The barrier checks its result exactly; this guards the copy's context.)
+            st.h[first..=hi].copy_from_slice(&before);
+            return;
+        }
+        // The bounds to equality again, and knots at the floor removed (as the sweep does).
+        let remove = self.opts.plan.remove_knots;
+        let mut i = first;
+        let mut hi = hi;
+        while i <= hi {
+            let outcome = relax_interval(
+                st,
+                i,
+                &self.limits,
+                eta,
+                self.opts.plan.eps,
+                contour.as_ref(),
+                evals,
+                Bracket::Illinois,
+            );
+            if outcome == Relaxed::AtFloor
+                && remove
+                && removable(st, i + 1)
+                && try_remove(st, i + 1, &self.limits, contour.as_ref(), evals)
+            {
+                self.stats.knots_removed += 1;
+                hi -= 1;
+                continue;
+            }
+            i += 1;
+        }
     }
 
     /// How many uncommitted pieces end by time `until`, counted up to `most`.
@@ -794,6 +917,7 @@ impl OnlinePlanner {
             self.state = Some(swept);
             self.opts.plan.method = Method::Sweep;
             self.stats.at_floor = true;
+            self.joint_polish = self.joint_polish_allowed;
         }
         // The sweep mode's own plan of the same pushes (its continuations restart the new
         // points at the running uniform stretch, where the sweeps remove knots that a sweep of
@@ -820,6 +944,8 @@ impl OnlinePlanner {
                 self.history_h = real.history_h;
                 self.cursor = real.cursor;
                 self.cold_done = true;
+                self.joint_polish_allowed = real.joint_polish_allowed;
+                self.joint_polish = self.joint_polish_allowed;
             }
         }
         Ok(())
@@ -878,6 +1004,7 @@ impl OnlinePlanner {
             self.state = Some(with);
             self.opts.plan.method = Method::Sweep;
             self.stats.at_floor = true;
+            self.joint_polish = self.joint_polish_allowed;
             return true;
         }
         false
@@ -2033,6 +2160,51 @@ mod tests {
         assert!(
             late(&ratios[0]) <= 4 && with[8] < 1.0 && late(&ratios[1]) >= 8,
             "online / offline with the trials {:?}, without {:?}",
+            ratios[0],
+            ratios[1]
+        );
+    }
+
+    #[test]
+    fn sweeps_after_a_switch_polish_each_commit_batch_jointly() {
+        // The sweep mode entered from the interior-point mode solves each commit batch and the
+        // next intervals by a few barrier steps before the sweep pushes the bounds to equality
+        // again (offline, `plan` polishes its sweep's result the same way, over the whole path).
+        let (v, a, eta) = (0.36, 0.52, 2e-4);
+        let limits = Limits::new(&[v], &[a], Norm::Axis, 1).unwrap();
+        let mut ratios = [Vec::new(), Vec::new()];
+        for seed in 0..16 {
+            let pts = jagged_walk(400, 0.03, 100 + seed);
+            let plan_opts = PlanOptions {
+                eta,
+                ..Default::default()
+            };
+            let off = plan(&pts, 1, &[v], &[a], Norm::Axis, &plan_opts).unwrap();
+            for (r, polish) in [true, false].into_iter().enumerate() {
+                let o = OnlineOptions {
+                    plan: plan_opts.clone(),
+                    ..opts(default_horizon(&limits, eta))
+                };
+                let mut on = OnlinePlanner::new(1, &[v], &[a], Norm::Axis, o).unwrap();
+                on.joint_polish_allowed = polish;
+                let mut segs = Vec::new();
+                for row in &pts {
+                    segs.extend(on.push(std::slice::from_ref(row)).unwrap());
+                }
+                segs.extend(on.finish().unwrap());
+                let c = on.committed().unwrap().unwrap();
+                assert!(feasible(&c, &limits), "seed {seed}, polish {polish}");
+                assert!(on.joint_polish == (polish && on.opts.plan.method == Method::Sweep));
+                ratios[r].push(on.committed_until() / off.stats.duration);
+            }
+        }
+        // Measured when written: with the polish every stream at most 0.87 x offline (sum of
+        // the 16 ratios 10.25); without, one at 1.24 (sum 12.22).
+        let late = |r: &[f64]| r.iter().filter(|&&q| q > 1.02).count();
+        let total = |r: &[f64]| r.iter().sum::<f64>();
+        assert!(
+            late(&ratios[0]) == 0 && total(&ratios[0]) < 0.9 * total(&ratios[1]),
+            "online / offline with the polish {:?}, without {:?}",
             ratios[0],
             ratios[1]
         );
