@@ -110,7 +110,7 @@ pub const FLOOR_CHECK_MAX_BATCHES: usize = 128;
 /// Interior-point mode: doublings of the appended intervals tried before stop-and-go.
 const STRICT_DOUBLINGS: usize = 64;
 
-/// Interior-point mode with knot removal: pushes a sweep-mode trial replays (see
+/// Interior-point mode with knot removal: pushes a sweep-mode trial runs through (see
 /// [`OnlinePlanner::shadow_trial`]).
 pub const TRIAL_PUSHES: usize = 64;
 
@@ -118,11 +118,14 @@ pub const TRIAL_PUSHES: usize = 64;
 /// and the start of the next (the gap doubles from 0 after each trial that does not switch).
 pub const TRIAL_MAX_GAP: usize = 32 * TRIAL_PUSHES;
 
-/// A trial's replay is given up after this many pushes once the copy's plan ends more than
-/// [`TRIAL_GIVE_UP`] of the time added since the trial started later than the planner's did.
+/// A trial is given up after this many pushes once the copy's plan ends more than
+/// [`TRIAL_GIVE_UP`] of the time added since the trial started later than the planner's does.
 pub const TRIAL_GIVE_UP_AFTER: usize = 8;
 /// See [`TRIAL_GIVE_UP_AFTER`].
 pub const TRIAL_GIVE_UP: f64 = 0.5;
+
+/// Free intervals a sweep-mode trial's copy starts with (the rest are kept as if committed).
+pub const TRIAL_FREE: usize = 2 * MIN_FREE;
 
 /// Sweep mode entered from the interior-point mode: free intervals after those a commit batch
 /// freezes that the barrier solves with them ([`OnlinePlanner::joint_polish`]).
@@ -303,16 +306,14 @@ pub struct OnlinePlanner {
 }
 
 /// A sweep-mode trial: a copy of the planner (history dropped) switched to sweep mode when the
-/// trial started, the points pushed since, and the plan's end time then.
+/// trial started and fed every push since, and the plan's end time then.
 #[derive(Debug, Clone)]
 struct Trial {
     planner: OnlinePlanner,
-    rows: Vec<f64>,
-    /// Per push since: the values pushed and the plan's end time after it.
-    counts: Vec<usize>,
-    ends: Vec<f64>,
     end_at_start: f64,
     pushes_at_start: usize,
+    /// Global interval from which the copy was free (and a switch sweeps).
+    sweep_from: usize,
 }
 
 impl OnlinePlanner {
@@ -635,43 +636,39 @@ impl OnlinePlanner {
     /// running uniform stretch) provides at every push, and the barrier iterate (balanced
     /// intervals) does not. On jagged paths removal can take out most points and shorten the
     /// motion severalfold, but the first commit's window rarely shows it. So a copy of the
-    /// planner taken after a push replays the next pushes' points one by one in sweep mode,
-    /// and if it then ends more than [`SWEEP_SWITCH`] of those pushes' added time sooner, the
-    /// free part is swept (with removal) and the planner continues by sweeps. The copy is
-    /// made after a commit and replayed in one push (a latency spike every
-    /// `TRIAL_PUSHES + gap` pushes; the gap doubles up to [`TRIAL_MAX_GAP`]).
+    /// planner taken after a push (all but its last [`TRIAL_FREE`] intervals kept as if
+    /// committed) is fed the next [`TRIAL_PUSHES`] pushes in sweep mode, and if it then ends
+    /// more than [`SWEEP_SWITCH`] of those pushes' added time sooner, the free part from there
+    /// is swept (with removal) and the planner continues by sweeps. A trial adds about one
+    /// sweep-mode push to each push it runs through; the next starts `gap` pushes after one
+    /// that did not switch (the gap doubles up to [`TRIAL_MAX_GAP`]).
     fn shadow_trial(&mut self, fresh: &[f64]) {
         if let Some(mut trial) = self.trial.take() {
-            trial.rows.extend_from_slice(fresh);
-            trial.ends.push(self.end_time());
-            trial.counts.push(fresh.len());
-            if trial.ends.len() < TRIAL_PUSHES {
+            // Fed push by push as they come (the sweep mode's removals depend on it), given
+            // up once the copy is far behind (on smooth paths the sweep mode is slower).
+            let end = self.end_time();
+            let fed = trial.planner.push(fresh).is_ok();
+            let pushed = trial.planner.stats.pushes - trial.pushes_at_start;
+            let behind = trial.planner.end_time() - end;
+            if !fed
+                || (pushed > TRIAL_GIVE_UP_AFTER
+                    && behind > TRIAL_GIVE_UP * (end - trial.end_at_start))
+            {
+                self.trial_at = self.stats.pushes + self.trial_gap;
+                self.trial_gap = (2 * self.trial_gap).min(TRIAL_MAX_GAP);
+                return;
+            }
+            if pushed < TRIAL_PUSHES {
                 self.trial = Some(trial);
                 return;
             }
-            // Replayed push by push (as they came: the sweep mode's removals depend on it),
-            // given up once the copy is far behind (on smooth paths the sweep mode is slower).
-            let mut complete = true;
-            let mut rows = trial.rows.as_slice();
-            for (&count, &end) in trial.counts.iter().zip(&trial.ends) {
-                let (now, rest) = rows.split_at(count);
-                rows = rest;
-                let replayed = trial.planner.push(now).is_ok();
-                let pushed = trial.planner.stats.pushes - trial.pushes_at_start;
-                let behind = trial.planner.end_time() - end;
-                if !replayed
-                    || (pushed > TRIAL_GIVE_UP_AFTER
-                        && behind > TRIAL_GIVE_UP * (end - trial.end_at_start))
-                {
-                    complete = false;
-                    break;
-                }
-            }
             let added = self.end_time() - trial.end_at_start;
             let ahead = self.end_time() - trial.planner.end_time();
-            if complete && ahead > SWEEP_SWITCH * added {
+            if ahead > SWEEP_SWITCH * added {
                 let mut evals = 0;
-                let first = self.first_free_local().max(3);
+                let first = (trial.sweep_from.saturating_sub(self.base))
+                    .max(self.first_free_local())
+                    .max(3);
                 let contour = self.contour_owned();
                 let st = self.state.as_mut().expect("a plan exists");
                 let out = sweep_to_fixpoint(
@@ -707,14 +704,21 @@ impl OnlinePlanner {
         planner.opts.keep_history = false;
         planner.opts.plan.method = Method::Sweep;
         planner.cursor = None;
+        // The copy keeps all but the last free intervals as they are (as if committed): its
+        // sweeps then start near the end, where the sweep mode's continuations work, instead
+        // of sweeping the barrier's whole free part to a fixpoint first (milliseconds).
+        let n = self.state.as_ref().expect("a plan exists").big_n();
+        let keep_to = (n + self.base)
+            .saturating_sub(TRIAL_FREE)
+            .max(self.next_piece);
+        planner.next_piece = keep_to;
+        let sweep_from = keep_to + 2;
         let end_at_start = self.end_time();
         self.trial = Some(Box::new(Trial {
             planner,
-            rows: Vec::with_capacity(TRIAL_PUSHES * self.dim),
-            counts: Vec::with_capacity(TRIAL_PUSHES),
-            ends: Vec::with_capacity(TRIAL_PUSHES),
             end_at_start,
             pushes_at_start,
+            sweep_from,
         }));
     }
 
