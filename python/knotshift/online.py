@@ -157,11 +157,12 @@ class OnlinePlanner:
     (8), strictly inside every bound. When points arrive, the last point's two extra copies give
     way to them and the new intervals start long (doubled until every changed constraint holds
     strictly: as they grow, the changed constraints tend to their old values; at a turn the
-    last old intervals are stretched with them). Then each push takes at most three proximal
+    last old intervals are stretched with them). Then each push takes at most two proximal
     Newton steps, :math:`(H + 5\,\mathrm{diag}(h^{-2}))\,p = -g` from the damped length
     :math:`1 / (1 + \lambda)`, at one barrier weight (gap :math:`3 \cdot 10^{-2}` of the mean
-    free interval) on the last 24 free intervals, and two (proximal weight 1) on a block of older
-    free intervals that moves back through the free part push by push. Pieces are committed in
+    free interval) on the last 24 free intervals, and one (proximal weight 1) on a block of older
+    free intervals that moves back through the free part push by push; at each commit batch the
+    96 free intervals next to the committed part take two more. Pieces are committed in
     batches of 8 (``advance`` still commits whatever the machine needs); intervals about to be
     committed are first shrunk one-sidedly against the bounds times :math:`1 - 10^{-6}`; the
     first commit comes from a solve of the whole window from the uniform stretch; a push never

@@ -70,8 +70,30 @@ pub const TRACK_STEPS: usize = 2;
 /// Interior-point mode: Newton steps per push on the older block, whose proximal weight is
 /// [`crate::optimize::TRACK_PROXIMAL_OLDER`]. Measured over 360 streams: 2 steps at weight 1 kept
 /// the quality of 3 steps at weight 5 (median 1.0037 of the offline duration, none above 1.02)
-/// at a sixth less work per push; 1 step did not (dense streams, 1.02-1.035).
-pub const TRACK_STEPS_OLDER: usize = 2;
+/// at a sixth less work per push; 1 step alone did not (dense streams, 1.02-1.035). With the
+/// commit front's steps ([`COMMIT_FRONT_STEPS`]) 1 step is what is kept.
+pub const TRACK_STEPS_OLDER: usize = 1;
+
+/// Interior-point mode: Newton steps of the tail block where it is all that is free, beyond
+/// [`TRACK_STEPS`] (it takes the older block's, at least this many; see `track`).
+pub const TRACK_STEPS_TAIL_ALONE: usize = 2;
+
+/// Interior-point mode: free intervals next to the committed part that take
+/// [`COMMIT_FRONT_STEPS`] Newton steps at each commit batch.
+pub const COMMIT_FRONT_WINDOW: usize = 4 * TRACK_WINDOW;
+
+/// Interior-point mode: Newton steps on the [`COMMIT_FRONT_WINDOW`] intervals next to the
+/// committed part at each commit batch (before they are shrunk and frozen). Long dense streams
+/// with a small `eta` lost 4-18% against offline in their middle, where the intervals' period-3
+/// pattern (the velocity reads sums of three intervals) must shift phase and the tracked blocks
+/// of 24 intervals do not move it before it is committed. Measured on 40 random smooth streams
+/// of 2,000-3,000 points (2-6 axes, random per-axis bounds, eta 1e-4..1e-3, no removal), with
+/// the older block down to 1 step: the five above 1.01 went 1.037, 1.137, 1.177, 1.071, 1.083 ->
+/// 1.020, 1.086, 1.075, 1.025, 1.044; 360 streams median 1.0024 -> 1.0025, largest 1.0175 ->
+/// 1.0099; instructions per push +2% (random_smooth(3000, 6)), median push 17.1 -> 13.9 us, p99
+/// 41 -> 52-57 us (the commit batches carry the steps). 3 steps (+10%) gave 1.017-1.064 on the
+/// five; 8 steps on the block 1.019-1.031 at a p99 above 100 us.
+pub const COMMIT_FRONT_STEPS: usize = 2;
 /// A push never commits the last this many intervals. In interior-point mode appended
 /// intervals start long and shrink over a few pushes. In sweep mode (where this came later) a
 /// continuation needs `x_{N-1}`, `x_N` and the junction free: on sparse points, whose knot
@@ -303,6 +325,8 @@ pub struct OnlinePlanner {
     /// Whether a switch to sweeps turns [`OnlinePlanner::joint_polish`] on (off in tests that
     /// measure without it).
     joint_polish_allowed: bool,
+    /// [`COMMIT_FRONT_STEPS`] (0 in tests that measure without them).
+    front_steps: usize,
 }
 
 /// A sweep-mode trial: a copy of the planner (history dropped) switched to sweep mode when the
@@ -383,6 +407,7 @@ impl OnlinePlanner {
             cold_shadow: None,
             joint_polish: false,
             joint_polish_allowed: true,
+            front_steps: COMMIT_FRONT_STEPS,
         };
         if planner.opts.plan.method == Method::InteriorPoint && planner.opts.plan.remove_knots {
             let mut shadow = planner.clone();
@@ -605,6 +630,7 @@ impl OnlinePlanner {
                 self.floor_check_at = self.batches + self.floor_check_gap;
             }
             if !switched {
+                self.track_commit_front(&mut evals);
                 self.polish_before_commit(until, &mut evals);
             }
             until = self.commit_line();
@@ -1361,7 +1387,7 @@ impl OnlinePlanner {
         let tail_steps = if tail > first {
             steps
         } else {
-            steps.saturating_add(older)
+            steps.saturating_add(older.max(TRACK_STEPS_TAIL_ALONE))
         };
         self.track_block(tail, n, tail_step, tail_steps, evals);
         if tail > first {
@@ -1377,6 +1403,24 @@ impl OnlinePlanner {
                 self.track_cursor = 0;
             }
         }
+    }
+
+    /// Interior-point mode, at a commit batch: [`COMMIT_FRONT_STEPS`] Newton steps at the
+    /// tracked weight on the [`COMMIT_FRONT_WINDOW`] free intervals next to the committed part
+    /// (those the commit freezes first), a wider block than the older blocks' (see
+    /// [`COMMIT_FRONT_STEPS`] for what it measured).
+    fn track_commit_front(&mut self, evals: &mut u64) {
+        let st = self.state.as_ref().expect("a plan exists");
+        let guard = st.guarded.iter().rposition(|&g| g).map_or(0, |s| s + 3);
+        let first = self.first_free_local().max(3).max(guard);
+        let n = st.big_n();
+        if first + TRACK_WINDOW + 4 > n {
+            return;
+        }
+        let tau = self.tracked_weight(&st.h[first..=n]);
+        let hi = (first + COMMIT_FRONT_WINDOW).min(n - TRACK_WINDOW);
+        let step = (tau, crate::optimize::TRACK_PROXIMAL_OLDER);
+        self.track_block(first, hi, step, self.front_steps, evals);
     }
 
     /// Newton steps on the free intervals `lo..=hi` (local) of the window, on a copy of that
@@ -2209,6 +2253,46 @@ mod tests {
         assert!(
             late(&ratios[0]) == 0 && total(&ratios[0]) < 0.9 * total(&ratios[1]),
             "online / offline with the polish {:?}, without {:?}",
+            ratios[0],
+            ratios[1]
+        );
+    }
+
+    #[test]
+    fn the_commit_front_steps_move_a_dense_streams_interval_pattern() {
+        // A long dense stream with a small eta (found by the randomised suite of
+        // `COMMIT_FRONT_STEPS`): without the steps on the 96 intervals next to the committed
+        // part, its middle takes a slower period-3 pattern of intervals than offline.
+        let dim = 3;
+        let pts = paths::random_smooth(2604, dim, 2);
+        let (vmax, amax) = ([0.518, 3.128, 0.601], [0.696, 2.439, 0.294]);
+        let eta = 1.317e-4;
+        let plan_opts = PlanOptions {
+            eta,
+            remove_knots: false,
+            ..Default::default()
+        };
+        let off = plan(&pts, dim, &vmax, &amax, Norm::Axis, &plan_opts).unwrap();
+        let limits = Limits::new(&vmax, &amax, Norm::Axis, dim).unwrap();
+        let mut ratios = Vec::new();
+        for front in [COMMIT_FRONT_STEPS, 0] {
+            let o = OnlineOptions {
+                plan: plan_opts.clone(),
+                keep_history: false,
+                ..opts(default_horizon(&limits, eta))
+            };
+            let mut on = OnlinePlanner::new(dim, &vmax, &amax, Norm::Axis, o).unwrap();
+            on.front_steps = front;
+            for row in pts.chunks(dim) {
+                on.push(row).unwrap();
+            }
+            on.finish().unwrap();
+            ratios.push(on.committed_until() / off.stats.duration);
+        }
+        // Measured when written: 1.100 with the steps, 1.223 without.
+        assert!(
+            ratios[0] < 1.12 && ratios[0] < ratios[1] - 0.05,
+            "online / offline with the front steps {:.4}, without {:.4}",
             ratios[0],
             ratios[1]
         );
