@@ -65,7 +65,8 @@ pub const TRACK_WINDOW: usize = 24;
 /// instructions per push (online_probe, N = 3,000: 716M against 869M); 3 steps on the tail
 /// with the older block only every other push saved as much but put the dense 6-D stream at
 /// 1.021. (With the tail taking the older block's steps where nothing else is free, see
-/// `track`, the 360 streams give a median of 1.0024, largest 1.0175.)
+/// `track`, the 360 streams give a median of 1.0024, largest 1.0175; with the commit front's
+/// steps, [`COMMIT_FRONT_STEPS`], 1.0024 and 1.0099.)
 pub const TRACK_STEPS: usize = 2;
 /// Interior-point mode: Newton steps per push on the older block, whose proximal weight is
 /// [`crate::optimize::TRACK_PROXIMAL_OLDER`]. Measured over 360 streams: 2 steps at weight 1 kept
@@ -89,7 +90,7 @@ pub const COMMIT_FRONT_WINDOW: usize = 4 * TRACK_WINDOW;
 /// of 24 intervals do not move it before it is committed. Measured on 40 random smooth streams
 /// of 2,000-3,000 points (2-6 axes, random per-axis bounds, eta 1e-4..1e-3, no removal), with
 /// the older block down to 1 step: the five above 1.01 went 1.037, 1.137, 1.177, 1.071, 1.083 ->
-/// 1.020, 1.086, 1.075, 1.025, 1.044; 360 streams median 1.0024 -> 1.0025, largest 1.0175 ->
+/// 1.020, 1.086, 1.075, 1.025, 1.044; 360 streams median 1.0024 (unchanged), largest 1.0175 ->
 /// 1.0099; instructions per push +2% (random_smooth(3000, 6)), median push 17.1 -> 13.9 us, p99
 /// 41 -> 52-57 us (the commit batches carry the steps). 3 steps (+10%) gave 1.017-1.064 on the
 /// five; 8 steps on the block 1.019-1.031 at a p99 above 100 us.
