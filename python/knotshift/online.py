@@ -177,9 +177,9 @@ class OnlinePlanner:
     intervals are within 1% of ``eta`` and knot removal shortens the free part by more than 2%,
     the planner continues by sweeps from there. With knot removal the sweep mode is also
     tried directly: a sweep-mode copy fed every push until the first commit replaces the plan
-    there if it ends more than 2% sooner, and later a copy taken after a push replays the next
-    64 pushes in sweep mode (given up when it falls far behind); if it ends more than 2% of
-    those pushes' time sooner, the planner continues by sweeps
+    there if it ends more than 2% sooner, and later a copy taken after a push is fed the next
+    64 pushes in sweep mode as they come (given up when it falls far behind); if it ends more
+    than 2% of those pushes' time sooner, the planner continues by sweeps
     (``stats["switched_to_sweeps"]``). On jagged paths the sweep mode's continuations remove
     knots that the barrier's iterate never brings to the floor. After any such switch, each
     commit batch and the 24 intervals after it are first solved jointly by 8 barrier steps,
