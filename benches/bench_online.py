@@ -22,6 +22,9 @@ import numpy as np
 import knotshift
 from knotshift import examples as ex
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import bench_online_hard  # noqa: E402  (the script beside this one)
+
 
 def rss_mib() -> float:
     """Resident set size of this process in MiB (Linux)."""
@@ -182,6 +185,10 @@ def main() -> None:
         )
         dense(500 if args.quick else 2000)
         memory(20_000 if args.quick else 100_000)
+        if not args.quick:
+            print()
+            print("the hard stream classes (benches/bench_online_hard.py, which describes them)")
+            bench_online_hard.run(list(bench_online_hard.SUITES))
     if args.write:
         if args.quick:
             print("--write needs the full run; nothing written")

@@ -96,13 +96,8 @@ def ratio(pts, v, a, kw) -> tuple[float, dict]:
     return end / off.duration, on.stats
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--suite", choices=(*SUITES, "all"), default="all")
-    ap.add_argument("--verbose", action="store_true", help="every stream above 1.02")
-    args = ap.parse_args()
-    names = list(SUITES) if args.suite == "all" else [args.suite]
-    print(f"knotshift {knotshift.__version__}: online / offline plan, one point per push")
+def run(names: list[str], verbose: bool = False) -> None:
+    """Prints one line per suite in ``names`` (``verbose``: every stream above 1.02 too)."""
     print(f"{'suite':10s} {'streams':>7s} {'median':>8s} {'p90':>8s} {'max':>8s} {'> 1.02':>6s}")
     for name in names:
         make, count = SUITES[name]
@@ -110,7 +105,7 @@ def main() -> None:
         for seed in range(count):
             r, stats = ratio(*make(seed))
             rows.append(r)
-            if args.verbose and r > 1.02:
+            if verbose and r > 1.02:
                 flags = [k for k in ("switched_to_sweeps", "at_floor") if stats[k]]
                 print(f"  {name} seed {seed}: {r:.4f} {' '.join(flags)}")
         r = np.array(rows)
@@ -119,6 +114,15 @@ def main() -> None:
             f"{r.max():8.4f} {int((r > 1.02).sum()):6d}",
             flush=True,
         )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--suite", choices=(*SUITES, "all"), default="all")
+    ap.add_argument("--verbose", action="store_true", help="every stream above 1.02")
+    args = ap.parse_args()
+    print(f"knotshift {knotshift.__version__}: online / offline plan, one point per push")
+    run(list(SUITES) if args.suite == "all" else [args.suite], args.verbose)
 
 
 if __name__ == "__main__":
