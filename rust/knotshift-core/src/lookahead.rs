@@ -815,31 +815,13 @@ impl OnlinePlanner {
             return;
         }
         // The bounds to equality again, and knots at the floor removed (as the sweep does).
-        let remove = self.opts.plan.remove_knots;
-        let mut i = first;
-        let mut hi = hi;
-        while i <= hi {
-            let outcome = relax_interval(
-                st,
-                i,
-                &self.limits,
-                eta,
-                self.opts.plan.eps,
-                contour.as_ref(),
-                evals,
-                Bracket::Illinois,
-            );
-            if outcome == Relaxed::AtFloor
-                && remove
-                && removable(st, i + 1)
-                && try_remove(st, i + 1, &self.limits, contour.as_ref(), evals)
-            {
-                self.stats.knots_removed += 1;
-                hi -= 1;
-                continue;
-            }
-            i += 1;
-        }
+        let rules = (
+            &self.limits,
+            eta,
+            self.opts.plan.eps,
+            self.opts.plan.remove_knots,
+        );
+        self.stats.knots_removed += relax_range(st, first, hi, rules, contour.as_ref(), evals);
     }
 
     /// How many uncommitted pieces end by time `until`, counted up to `most`.
@@ -872,7 +854,7 @@ impl OnlinePlanner {
             t += st.h[last];
             last += 1;
         }
-        let mut hi = (last + 1).min(n.saturating_sub(MIN_FREE));
+        let hi = (last + 1).min(n.saturating_sub(MIN_FREE));
         if first > hi {
             return; // nothing free gets frozen by this commit
         }
@@ -883,31 +865,10 @@ impl OnlinePlanner {
         let contour = self.contour_owned();
         let contour = borrow(&contour);
         let st = self.state.as_mut().expect("a plan exists");
-        let mut i = first;
-        while i <= hi {
-            let outcome = relax_interval(
-                st,
-                i,
-                &limits,
-                eta,
-                eps,
-                contour.as_ref(),
-                evals,
-                Bracket::Illinois,
-            );
-            // As the sweep does: an interval at the floor may lose its knot (checked against
-            // the same shrunk bounds, so the barrier stays strictly inside).
-            if outcome == Relaxed::AtFloor
-                && remove
-                && removable(st, i + 1)
-                && try_remove(st, i + 1, &limits, contour.as_ref(), evals)
-            {
-                self.stats.knots_removed += 1;
-                hi -= 1;
-                continue; // the merged interval is now h_i: shrink it again
-            }
-            i += 1;
-        }
+        // Removal is checked against the same shrunk bounds, so the barrier stays strictly
+        // inside.
+        let rules = (&limits, eta, eps, remove);
+        self.stats.knots_removed += relax_range(st, first, hi, rules, contour.as_ref(), evals);
     }
 
     /// Pieces ending by this time are committed by a push: `horizon` before the plan's end, and
@@ -1982,6 +1943,35 @@ impl OwnedContour {
 
 fn borrow(c: &Option<OwnedContour>) -> Option<Contour<'_>> {
     c.as_ref().map(|c| c.as_ref())
+}
+
+/// One-sided shrinks of intervals `lo..=hi` against `(limits, eta, eps)` (Illinois brackets),
+/// in order; with `remove`, an interval at the floor loses its knot where [`try_remove`]
+/// accepts it, and the merged interval is shrunk again (as the sweep does). Returns the knots
+/// removed.
+fn relax_range(
+    st: &mut KnotState,
+    lo: usize,
+    hi: usize,
+    (limits, eta, eps, remove): (&Limits, f64, f64, bool),
+    contour: Option<&Contour>,
+    evals: &mut u64,
+) -> usize {
+    let (mut i, mut hi, mut removed) = (lo, hi, 0);
+    while i <= hi {
+        let outcome = relax_interval(st, i, limits, eta, eps, contour, evals, Bracket::Illinois);
+        if outcome == Relaxed::AtFloor
+            && remove
+            && removable(st, i + 1)
+            && try_remove(st, i + 1, limits, contour, evals)
+        {
+            removed += 1;
+            hi -= 1;
+            continue; // the merged interval is now h_i: shrink it again
+        }
+        i += 1;
+    }
+    removed
 }
 
 fn constraints_hold(x: &[f64], h: &[f64], d: usize, limits: &Limits, lo: usize, hi: usize) -> bool {
