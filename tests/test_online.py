@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -11,6 +13,9 @@ import knotshift
 from knotshift import examples as ex
 
 from checks import check_trajectory
+
+#: Hypothesis examples per property test (more for a long local run, as in test_properties.py).
+EXAMPLES = int(os.environ.get("KNOTSHIFT_HYPOTHESIS_EXAMPLES", "40"))
 
 
 def stream(planner, points, chunks, advances=None):
@@ -171,7 +176,7 @@ def test_errors():
 
 
 @settings(
-    max_examples=int(__import__("os").environ.get("KNOTSHIFT_HYPOTHESIS_EXAMPLES", "40")),
+    max_examples=EXAMPLES,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow],
 )
@@ -447,7 +452,7 @@ def test_a_smooth_dense_stream_with_knot_removal_stays_in_interior_point_mode():
 
 
 @settings(
-    max_examples=int(__import__("os").environ.get("KNOTSHIFT_HYPOTHESIS_EXAMPLES", "40")) // 2,
+    max_examples=EXAMPLES // 2,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow],
 )

@@ -709,9 +709,8 @@ impl OnlinePlanner {
                 );
                 self.record(out);
                 self.stats.constraint_evaluations += evals;
-                self.opts.plan.method = Method::Sweep;
                 self.stats.switched_to_sweeps = true;
-                self.joint_polish = self.joint_polish_allowed;
+                self.continue_by_sweeps();
                 return;
             }
             self.trial_at = self.stats.pushes + self.trial_gap;
@@ -907,9 +906,8 @@ impl OnlinePlanner {
         if swept.duration() < ip_duration * (1.0 - SWEEP_SWITCH) {
             self.record(out);
             self.state = Some(swept);
-            self.opts.plan.method = Method::Sweep;
             self.stats.at_floor = true;
-            self.joint_polish = self.joint_polish_allowed;
+            self.continue_by_sweeps();
         }
         // The sweep mode's own plan of the same pushes (its continuations restart the new
         // points at the running uniform stretch, where the sweeps remove knots that a sweep of
@@ -930,14 +928,13 @@ impl OnlinePlanner {
                 stats.switched_to_sweeps = true;
                 *evals = 0;
                 self.opts = real.opts;
-                self.opts.plan.method = Method::Sweep;
                 self.stats = stats;
                 self.history_x = real.history_x;
                 self.history_h = real.history_h;
                 self.cursor = real.cursor;
                 self.cold_done = true;
                 self.joint_polish_allowed = real.joint_polish_allowed;
-                self.joint_polish = self.joint_polish_allowed;
+                self.continue_by_sweeps();
             }
         }
         Ok(())
@@ -994,12 +991,18 @@ impl OnlinePlanner {
         if with.duration() < without.duration() * (1.0 - SWEEP_SWITCH) {
             self.record(out);
             self.state = Some(with);
-            self.opts.plan.method = Method::Sweep;
             self.stats.at_floor = true;
-            self.joint_polish = self.joint_polish_allowed;
+            self.continue_by_sweeps();
             return true;
         }
         false
+    }
+
+    /// Interior-point mode, from here on: continued by sweeps, each commit batch polished
+    /// jointly first ([`OnlinePlanner::joint_polish`]).
+    fn continue_by_sweeps(&mut self) {
+        self.opts.plan.method = Method::Sweep;
+        self.joint_polish = self.joint_polish_allowed;
     }
 
     fn record(&mut self, out: crate::plan::SweepOutcome) {
@@ -2155,6 +2158,53 @@ mod tests {
             .collect()
     }
 
+    /// Online / offline duration of 1-D jagged walks (`jagged_walk(400, 0.03, seed)`, one point
+    /// per push, default options with `eta = 2e-4`), each streamed twice: with the planner as
+    /// built, and with `without` applied to it after `new`. Every committed motion is checked
+    /// against the bounds, and `check(planner, as_built)` after `finish`. Returns
+    /// `[as built, without]`.
+    fn walk_ratios(
+        seeds: std::ops::Range<u64>,
+        without: impl Fn(&mut OnlinePlanner),
+        check: impl Fn(&OnlinePlanner, bool),
+    ) -> [Vec<f64>; 2] {
+        let (v, a, eta) = (0.36, 0.52, 2e-4);
+        let limits = Limits::new(&[v], &[a], Norm::Axis, 1).unwrap();
+        let mut ratios = [Vec::new(), Vec::new()];
+        for seed in seeds {
+            let pts = jagged_walk(400, 0.03, seed);
+            let plan_opts = PlanOptions {
+                eta,
+                ..Default::default()
+            };
+            let off = plan(&pts, 1, &[v], &[a], Norm::Axis, &plan_opts).unwrap();
+            for (r, built) in [true, false].into_iter().enumerate() {
+                let o = OnlineOptions {
+                    plan: plan_opts.clone(),
+                    ..opts(default_horizon(&limits, eta))
+                };
+                let mut on = OnlinePlanner::new(1, &[v], &[a], Norm::Axis, o).unwrap();
+                if !built {
+                    without(&mut on);
+                }
+                for row in &pts {
+                    on.push(std::slice::from_ref(row)).unwrap();
+                }
+                on.finish().unwrap();
+                let c = on.committed().unwrap().unwrap();
+                assert!(feasible(&c, &limits), "seed {seed}, as built {built}");
+                check(&on, built);
+                ratios[r].push(on.committed_until() / off.stats.duration);
+            }
+        }
+        ratios
+    }
+
+    /// How many of `ratios` are above 1.02.
+    fn late(ratios: &[f64]) -> usize {
+        ratios.iter().filter(|&&q| q > 1.02).count()
+    }
+
     #[test]
     fn a_jagged_walk_with_knot_removal_continues_by_sweeps() {
         // Knot removal takes out most of a jagged walk's points where sweeps shrink intervals
@@ -2163,37 +2213,14 @@ mod tests {
         // 16 walks, each streamed with and without the sweep-mode trials (the cold shadow and
         // the later replays). Measured when written: without, 11 of 16 end more than 2% after
         // the offline plan (up to 1.52 x); with, 4 (up to 1.19 x), median 0.80.
-        let (v, a, eta) = (0.36, 0.52, 2e-4);
-        let limits = Limits::new(&[v], &[a], Norm::Axis, 1).unwrap();
-        let mut ratios = [Vec::new(), Vec::new()];
-        for seed in 0..16 {
-            let pts = jagged_walk(400, 0.03, seed);
-            let plan_opts = PlanOptions {
-                eta,
-                ..Default::default()
-            };
-            let off = plan(&pts, 1, &[v], &[a], Norm::Axis, &plan_opts).unwrap();
-            for (r, trials) in [true, false].into_iter().enumerate() {
-                let o = OnlineOptions {
-                    plan: plan_opts.clone(),
-                    ..opts(default_horizon(&limits, eta))
-                };
-                let mut on = OnlinePlanner::new(1, &[v], &[a], Norm::Axis, o).unwrap();
-                if !trials {
-                    on.cold_shadow = None;
-                    on.trial_at = usize::MAX;
-                }
-                for row in &pts {
-                    on.push(std::slice::from_ref(row)).unwrap();
-                }
-                on.finish().unwrap();
-                let c = on.committed().unwrap().unwrap();
-                assert!(feasible(&c, &limits), "seed {seed}, trials {trials}");
-                assert!(trials || !on.stats().switched_to_sweeps);
-                ratios[r].push(on.committed_until() / off.stats.duration);
-            }
-        }
-        let late = |r: &[f64]| r.iter().filter(|&&q| q > 1.02).count();
+        let ratios = walk_ratios(
+            0..16,
+            |on| {
+                on.cold_shadow = None;
+                on.trial_at = usize::MAX;
+            },
+            |on, trials| assert!(trials || !on.stats().switched_to_sweeps),
+        );
         let mut with = ratios[0].clone();
         with.sort_by(f64::total_cmp);
         assert!(
@@ -2209,37 +2236,15 @@ mod tests {
         // The sweep mode entered from the interior-point mode solves each commit batch and the
         // next intervals by a few barrier steps before the sweep pushes the bounds to equality
         // again (offline, `plan` polishes its sweep's result the same way, over the whole path).
-        let (v, a, eta) = (0.36, 0.52, 2e-4);
-        let limits = Limits::new(&[v], &[a], Norm::Axis, 1).unwrap();
-        let mut ratios = [Vec::new(), Vec::new()];
-        for seed in 0..16 {
-            let pts = jagged_walk(400, 0.03, 100 + seed);
-            let plan_opts = PlanOptions {
-                eta,
-                ..Default::default()
-            };
-            let off = plan(&pts, 1, &[v], &[a], Norm::Axis, &plan_opts).unwrap();
-            for (r, polish) in [true, false].into_iter().enumerate() {
-                let o = OnlineOptions {
-                    plan: plan_opts.clone(),
-                    ..opts(default_horizon(&limits, eta))
-                };
-                let mut on = OnlinePlanner::new(1, &[v], &[a], Norm::Axis, o).unwrap();
-                on.joint_polish_allowed = polish;
-                let mut segs = Vec::new();
-                for row in &pts {
-                    segs.extend(on.push(std::slice::from_ref(row)).unwrap());
-                }
-                segs.extend(on.finish().unwrap());
-                let c = on.committed().unwrap().unwrap();
-                assert!(feasible(&c, &limits), "seed {seed}, polish {polish}");
-                assert!(on.joint_polish == (polish && on.opts.plan.method == Method::Sweep));
-                ratios[r].push(on.committed_until() / off.stats.duration);
-            }
-        }
         // Measured when written: with the polish every stream at most 0.87 x offline (sum of
         // the 16 ratios 10.25); without, one at 1.24 (sum 12.22).
-        let late = |r: &[f64]| r.iter().filter(|&&q| q > 1.02).count();
+        let ratios = walk_ratios(
+            100..116,
+            |on| on.joint_polish_allowed = false,
+            |on, polish| {
+                assert!(on.joint_polish == (polish && on.opts.plan.method == Method::Sweep));
+            },
+        );
         let total = |r: &[f64]| r.iter().sum::<f64>();
         assert!(
             late(&ratios[0]) == 0 && total(&ratios[0]) < 0.9 * total(&ratios[1]),
