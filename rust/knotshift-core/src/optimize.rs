@@ -431,7 +431,7 @@ impl<'a> Barrier<'a> {
     /// Adds a form-space gradient `g` and Hessian `hm` of the acceleration term at `k` to the
     /// window `h_{k-1}..h_{k+2}` (`P = {k, k+1}`, `S_{k-1} = {k-1, k, k+1}`,
     /// `S_k = {k, k+1, k+2}`).
-    #[inline]
+    #[inline(always)]
     fn add_accel_window(
         &self,
         k: usize,
@@ -615,6 +615,7 @@ impl<'a> Barrier<'a> {
 
     /// Gradient and Hessian of `phi = tau sum h + barrier` at a strictly feasible `h` (rows of
     /// fixed intervals left zero). Returns `false` if `h` is not strictly feasible.
+    #[inline(always)]
     fn derivs(
         &self,
         h: &[f64],
@@ -819,7 +820,7 @@ impl<'a> Barrier<'a> {
     /// `(2 r / P^2, -u0 / (S_{k-1} P^2), u1 / (S_k P^2), -2 u0 / (S_{k-1}^2 P), 0,
     /// 2 u1 / (S_k^2 P))`, so the sums over the axes need only nine running sums:
     /// `A_x = sum psi' x` and `B_xy = sum psi'' x y` for `x, y` in `(r, u0, u1)`.
-    #[inline]
+    #[inline(always)]
     fn accel_axis_point(
         &self,
         k: usize,

@@ -685,6 +685,22 @@ pub fn improve_jointly(
 /// uniform stretch takes fewer Newton steps than from a sweep fixpoint (measured). The barrier
 /// keeps every knot (`h_3..h_N`, each `>= eta`), so it cannot go below `(N - 2) eta`: where the
 /// sweep is already there, it is skipped.
+/// [`interior_point`] runs the sweep's copy and the barrier from the uniform stretch on two
+/// threads (rayon) where the sweep's work estimate [`sweep_work`] is at least this. Handing work
+/// to the pool from outside costs tens of microseconds (waking its threads), so below it the two
+/// run in sequence. Measured (medians, benches/compare.py's paths, 2 cores): the 60-point
+/// circle without a jerk bound (work 248) took 15% longer in parallel, the same circle with one
+/// (992) 14% less, the 200-point 6-D paths (1,616) 13% less, the 1,000-point paths 9-15% less
+/// (18% with a jerk bound).
+pub const PARALLEL_SWEEP_WORK: usize = 800;
+
+/// A relative measure of one sweep's cost: intervals times `d + 2`, four times that with a jerk
+/// bound, the exact velocity bound or a contour tolerance (each makes every check dearer).
+pub fn sweep_work(state: &KnotState, limits: &Limits, contour: bool) -> usize {
+    let dear = limits.jlim.is_some() || limits.exact_velocity || contour;
+    state.big_n() * (state.d + 2) * if dear { 4 } else { 1 }
+}
+
 pub(crate) fn interior_point(
     uniform: KnotState,
     limits: &Limits,
@@ -692,20 +708,54 @@ pub(crate) fn interior_point(
     contour: Option<&Contour>,
     evals: &mut u64,
 ) -> (KnotState, JointOutcome) {
-    let mut swept = uniform.clone();
-    let sw = sweep_to_fixpoint(&mut swept, 3, 3, limits, opts, contour, evals);
+    let parallel = sweep_work(&uniform, limits, contour.is_some()) >= PARALLEL_SWEEP_WORK;
+    interior_point_on(uniform, limits, opts, contour, evals, parallel)
+}
+
+/// [`interior_point`], the sweep's copy and the first barrier run on two threads if `parallel`
+/// (the result is the same either way).
+fn interior_point_on(
+    uniform: KnotState,
+    limits: &Limits,
+    opts: &PlanOptions,
+    contour: Option<&Contour>,
+    evals: &mut u64,
+    parallel: bool,
+) -> (KnotState, JointOutcome) {
+    let floor = (uniform.big_n() - 2) as f64 * opts.eta;
+    let sweep_copy = |mut swept: KnotState| {
+        let mut e = 0;
+        let sw = sweep_to_fixpoint(&mut swept, 3, 3, limits, opts, contour, &mut e);
+        (swept, sw, e)
+    };
+    let barrier = |mut ip: KnotState| {
+        let mut e = 0;
+        let out = improve_jointly(&mut ip, limits, opts, contour, &mut e);
+        (ip, out, e)
+    };
+    // The two are independent: in parallel the sweep runs on a second thread (the result, the
+    // statistics included, is the same as in sequence). `ip_run`: the barrier's run, or (`Err`)
+    // the stretch it will start from if it is needed.
+    let (swept_run, ip_run) = if parallel {
+        let copy = uniform.clone();
+        let (a, b) = rayon::join(|| sweep_copy(copy), || barrier(uniform));
+        (a, Ok(b))
+    } else {
+        (sweep_copy(uniform.clone()), Err(uniform))
+    };
+    let (swept, sw, sweep_evals) = swept_run;
+    *evals += sweep_evals;
     let sweep_outcome = JointOutcome {
         newton_steps: 0,
         sweeps: sw.sweeps,
         removed: sw.removed,
         converged: sw.converged,
     };
-    let floor = (uniform.big_n() - 2) as f64 * opts.eta;
     if swept.duration() <= floor {
         return (swept, sweep_outcome);
     }
-    let mut ip = uniform;
-    let ip_out = improve_jointly(&mut ip, limits, opts, contour, evals);
+    let (ip, ip_out, ip_evals) = ip_run.unwrap_or_else(barrier);
+    *evals += ip_evals;
     if ip.duration() <= swept.duration() {
         return (ip, ip_out);
     }
@@ -1086,6 +1136,77 @@ mod tests {
             plan(&pts, 2, &[1.0], &[1.0], Norm::Axis, &bad_eta),
             Err(KnotshiftError::Parameter { arg: "eta", .. })
         ));
+    }
+}
+
+#[cfg(test)]
+mod parallel_tests {
+    use super::*;
+    use crate::paths;
+
+    /// The interior-point method's two threads give the same spline and statistics as the
+    /// same work in sequence (with a jerk bound, a tolerance, both norms).
+    #[test]
+    fn parallel_and_sequential_interior_point_agree() {
+        for (pts, d, norm, jmax, tolerance) in [
+            (paths::random_smooth(300, 3, 5), 3, Norm::Axis, None, None),
+            (
+                paths::circle(200, 1.0),
+                2,
+                Norm::Euclidean,
+                Some(vec![8.0]),
+                None,
+            ),
+            (
+                paths::zigzag(300, 4, 1.0, 0.2),
+                2,
+                Norm::Axis,
+                None,
+                Some(0.01),
+            ),
+        ] {
+            let opts = PlanOptions {
+                jmax,
+                tolerance,
+                ..Default::default()
+            };
+            let limits = Limits::with_jerk(&[1.0], &[2.0], opts.jmax.as_deref(), norm, d).unwrap();
+            let (kept, _, _) = dedupe_points(&pts, d).unwrap();
+            let (x, origin) = tripled_control_points(&kept, d);
+            let h = initial_intervals(&x, d, &limits, opts.eta).unwrap();
+            let uniform = KnotState::new(x, h, d, origin);
+            let spheres = segment_spheres(&kept, d);
+            let contour = tolerance.map(|tol| Contour {
+                tol,
+                poly: Polyline {
+                    points: &kept,
+                    d,
+                    groups: &spheres,
+                },
+                speed: limits.speed_bound(),
+                arm: None,
+            });
+            let runs: Vec<_> = [false, true]
+                .into_iter()
+                .map(|parallel| {
+                    let mut evals = 0;
+                    let (state, out) = interior_point_on(
+                        uniform.clone(),
+                        &limits,
+                        &opts,
+                        contour.as_ref(),
+                        &mut evals,
+                        parallel,
+                    );
+                    (state.h, state.x, out, evals)
+                })
+                .collect();
+            assert!(runs[0].2.newton_steps > 0, "the barrier ran");
+            assert_eq!(runs[0].0, runs[1].0, "intervals");
+            assert_eq!(runs[0].1, runs[1].1, "control points");
+            assert_eq!(runs[0].2, runs[1].2, "outcome");
+            assert_eq!(runs[0].3, runs[1].3, "evaluations");
+        }
     }
 }
 
