@@ -206,7 +206,7 @@ impl Limits {
     }
 
     /// `6 |x^(3)| / J` (0 without a jerk bound).
-    #[inline]
+    #[inline(always)]
     pub fn jerk_ratio(&self, x3: &[f64]) -> f64 {
         match &self.jlim {
             Some(j) => norm_ratio(x3, j, self.norm),
@@ -291,7 +291,7 @@ pub fn span(h: &[f64], a: usize, b: usize) -> f64 {
 
 /// Eq. (5): `x^(1)_k = (x_k - x_{k-1}) / (t_{k+3} - t_k)`, written into `out` (length d).
 /// `x` is row-major with rows indexed like `h`'s knots (`x` row `k` is `x_k`).
-#[inline]
+#[inline(always)]
 pub fn first_derivative_point(x: &[f64], h: &[f64], d: usize, k: usize, out: &mut [f64]) {
     let den = span(h, k, k + 3);
     let (a, b) = (&x[(k - 1) * d..k * d], &x[k * d..(k + 1) * d]);
@@ -302,7 +302,7 @@ pub fn first_derivative_point(x: &[f64], h: &[f64], d: usize, k: usize, out: &mu
 
 /// Eq. (6): `x^(2)_k = (x^(1)_k - x^(1)_{k-1}) / (t_{k+2} - t_k)` from the two first-derivative
 /// points, written into `out`.
-#[inline]
+#[inline(always)]
 pub fn second_derivative_point(
     x1_prev: &[f64],
     x1_k: &[f64],
@@ -506,7 +506,7 @@ pub fn exact_velocity_in(
 }
 
 /// `x^(3)_k = (x^(2)_k - x^(2)_{k-1}) / h_k`, written into `out`.
-#[inline]
+#[inline(always)]
 pub fn third_derivative_point(x2_prev: &[f64], x2_k: &[f64], h: &[f64], k: usize, out: &mut [f64]) {
     for i in 0..out.len() {
         out[i] = (x2_k[i] - x2_prev[i]) / h[k];

@@ -885,7 +885,7 @@ impl<'a> Barrier<'a> {
     /// over the axes need only fourteen running sums (`sum psi_dr z`, `sum psi_dr,dr z z^T`,
     /// `sum psi_dr,w beta z`, `sum psi_w beta`, `sum psi_w,w beta^2`); the form-space result
     /// (with `W = h_k` as a sixth form) is mapped to the window once per span.
-    #[inline]
+    #[inline(always)]
     fn jerk_axis_span(&self, h: &[f64], k: usize, beta: &[f64]) -> Option<([f64; 5], L5)> {
         let d = self.d;
         let ip0 = 1.0 / (h[k - 1] + h[k]);
@@ -1013,7 +1013,7 @@ impl<'a> Barrier<'a> {
     /// Adds a window gradient `g` and lower-triangle Hessian `hw` of a jerk term of span `k`
     /// (window `h_{k-2}..h_{k+2}`; half-bandwidth 4). Rows of fixed intervals are added too and
     /// cleared by `derivs` at the end.
-    #[inline]
+    #[inline(always)]
     fn add_window5(k: usize, g: &[f64; 5], hw: &L5, grad: &mut [f64], hess: &mut SymBanded) {
         let w1 = hess.bw + 1;
         debug_assert!(hess.bw >= 4);
