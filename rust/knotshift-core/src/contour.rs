@@ -13,12 +13,14 @@ use crate::kinematics::TwoLinkArm;
 pub const SAMPLES_PER_PIECE: usize = 16;
 
 /// The programmed polyline (row-major `m x d`), with optional bounding spheres of its segments
-/// in groups of [`GROUP`] ([`segment_spheres`]; empty: none) for the nearest-segment search.
+/// in groups of [`GROUP`] ([`segment_spheres`]; empty: none) and the index of their repeated
+/// segments ([`segment_twins`]; empty: none) for the nearest-segment search.
 #[derive(Debug, Clone, Copy)]
 pub struct Polyline<'a> {
     pub points: &'a [f64],
     pub d: usize,
     pub groups: &'a [f64],
+    pub twins: &'a [usize],
 }
 
 /// Segments per bounding sphere of [`segment_spheres`].
@@ -67,6 +69,43 @@ pub fn segment_spheres(points: &[f64], d: usize) -> Vec<f64> {
         for g in 0..segments.div_ceil(span) {
             let last = ((g + 1) * span).min(segments);
             sphere_of(points, d, g * span, last, &mut out);
+        }
+    }
+    out
+}
+
+/// Repeated segments of the polyline through `points` (row-major, `d` columns), for a search
+/// that measures each distinct segment of a range once: per segment `k`, `1 + k'` for the last
+/// `k' < k` whose segment has bit for bit the same start and end (the same computed distance
+/// from any point), or 0; then, laid out as [`segment_spheres`], the least of these over each
+/// group of [`GROUP`] segments and over each [`SUPER`] groups. A search of segments `lo..hi`
+/// may skip a group whose least entry is at least `lo + 1`: each of its segments repeats one
+/// before it in the range. A path that goes back and forth over the same points (a reversal
+/// every point, or repeated passes) has few distinct segments however many points it has.
+pub fn segment_twins(points: &[f64], d: usize) -> Vec<usize> {
+    use std::collections::HashMap;
+    let m = points.len() / d;
+    if m < 2 {
+        return Vec::new();
+    }
+    let segments = m - 1;
+    let mut last: HashMap<Vec<u64>, usize> = HashMap::new();
+    let mut out = Vec::with_capacity(segments + segments.div_ceil(GROUP) + 1);
+    for k in 0..segments {
+        let key: Vec<u64> = points[k * d..(k + 2) * d]
+            .iter()
+            .map(|v| v.to_bits())
+            .collect();
+        out.push(last.insert(key, k).map_or(0, |t| t + 1));
+    }
+    for span in [GROUP, GROUP * SUPER] {
+        for g in 0..segments.div_ceil(span) {
+            let least = out[g * span..((g + 1) * span).min(segments)]
+                .iter()
+                .copied()
+                .min()
+                .unwrap_or(0);
+            out.push(least);
         }
     }
     out
@@ -126,24 +165,31 @@ impl Polyline<'_> {
             sq.sqrt() - r > best + margin
         };
         let span = GROUP * SUPER;
+        let segments = self.points.len() / d - 1;
+        let twins = (self.twins.len() > segments).then_some(self.twins);
+        // Whether every segment of group `at` (in `twins`' group entries) repeats one earlier in
+        // the range: their distances are among those measured (or skipped) already.
+        let repeated = |at: usize| twins.is_some_and(|t| t[segments + at] > lo);
         while k < hi {
-            if grouped
-                && best.is_finite()
-                && k % span == 0
-                && k + span <= hi
-                && far(n_groups + k / span, best)
-            {
-                k += span;
-                continue;
+            // A sphere (or a group of repeats) covers all of its segments, so it may skip the
+            // part of its group from `k` on even where the range starts or ends inside it.
+            if grouped && best.is_finite() {
+                let sg = n_groups + k / span;
+                if far(sg, best) || repeated(sg) {
+                    k = ((k / span + 1) * span).min(hi);
+                    continue;
+                }
             }
             let g = k / GROUP;
             let end = ((g + 1) * GROUP).min(hi);
-            let whole = grouped && k == g * GROUP && (g + 1) * GROUP <= hi;
-            if whole && best.is_finite() && far(g, best) {
+            if grouped && best.is_finite() && (far(g, best) || repeated(g)) {
                 k = end;
                 continue;
             }
             for kk in k..end {
+                if twins.is_some_and(|t| t[kk] > lo) {
+                    continue; // the same segment as one before it in the range
+                }
                 let dist = self.segment_distance(q, kk);
                 if dist < best {
                     best = dist;
@@ -426,15 +472,30 @@ mod tests {
     use super::*;
     use crate::paths::SplitMix64;
 
-    /// The search through bounding spheres and the sample search from a hint give the
-    /// exhaustive minimum bit for bit (the latter, or a segment within `enough`), on random
-    /// polylines in 1 to 5 dimensions, also far from the origin, over random ranges.
+    /// The exhaustive scan's distance and segment: the seed first, then `lo..hi` in order,
+    /// a segment replacing the best only if strictly nearer.
+    fn exhaustive(poly: &Polyline, q: &[f64], lo: usize, hi: usize, seed: usize) -> (f64, usize) {
+        let mut best = (poly.segment_distance(q, seed), seed);
+        for k in lo..hi {
+            let dist = poly.segment_distance(q, k);
+            if dist < best.0 {
+                best = (dist, k);
+            }
+        }
+        best
+    }
+
+    /// The search through bounding spheres and repeated segments, and the sample search from a
+    /// hint, give the exhaustive minimum bit for bit (the latter, or a segment within
+    /// `enough`), and the search the exhaustive scan's segment, on random polylines in 1 to 5
+    /// dimensions, also far from the origin, over random ranges; every third polyline repeats
+    /// its points (back and forth over a few of them, or passes over the same stretch).
     #[test]
     fn grouped_and_hinted_searches_match_the_exhaustive_one() {
         let mut rng = SplitMix64::new(5);
-        for trial in 0..60 {
+        for trial in 0..90 {
             let d = 1 + trial % 5;
-            let m = 2 + (rng.next_f64() * 300.0) as usize;
+            let m = 2 + (rng.next_f64() * 600.0) as usize;
             let offset = if trial % 3 == 0 { 1e6 } else { 0.0 };
             let mut pts = Vec::with_capacity(m * d);
             let mut p = vec![offset; d];
@@ -444,16 +505,32 @@ mod tests {
                 }
                 pts.extend_from_slice(&p);
             }
+            if trial % 3 == 1 {
+                // Repeats: row j copies row j mod period (or j mod period reflected).
+                let period = 2 + (rng.next_f64() * 40.0) as usize;
+                let reflect = rng.next_f64() < 0.5;
+                for j in period..m {
+                    let mut src = j % period;
+                    if reflect && (j / period) % 2 == 1 {
+                        src = period - 1 - src;
+                    }
+                    let row: Vec<f64> = pts[src * d..(src + 1) * d].to_vec();
+                    pts[j * d..(j + 1) * d].copy_from_slice(&row);
+                }
+            }
             let spheres = segment_spheres(&pts, d);
+            let twins = segment_twins(&pts, d);
             let plain = Polyline {
                 points: &pts,
                 d,
                 groups: &[],
+                twins: &[],
             };
             let grouped = Polyline {
                 points: &pts,
                 d,
                 groups: &spheres,
+                twins: &twins,
             };
             for _ in 0..40 {
                 let lo = (rng.next_f64() * (m - 1) as f64) as usize;
@@ -469,6 +546,14 @@ mod tests {
                     exact,
                     "trial {trial} {lo}..{hi}"
                 );
+                if lo < hi {
+                    let seed = lo + (rng.next_f64() * (hi - lo) as f64) as usize;
+                    assert_eq!(
+                        grouped.nearest(&q, lo, hi, Some(seed)),
+                        exhaustive(&plain, &q, lo, hi, seed),
+                        "trial {trial} {lo}..{hi} seed {seed}"
+                    );
+                }
                 let enough = exact * 2.0 * rng.next_f64();
                 let mut hint = lo + (rng.next_f64() * (hi - lo) as f64) as usize;
                 let got = grouped.distance_within(&q, lo, hi, enough, &mut hint);

@@ -1937,6 +1937,7 @@ impl OwnedContour {
                 points: &self.points,
                 d: self.d,
                 groups: &self.spheres,
+                twins: &[],
             },
             speed: self.speed,
             arm: None,

@@ -17,7 +17,7 @@
 
 use crate::bspline::BSpline;
 use crate::constraints::{all_ratios, jerk_ratio_between, ratios_between, Limits, Norm};
-use crate::contour::{segment_spheres, Contour, Polyline};
+use crate::contour::{segment_spheres, segment_twins, Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::kinematics::TwoLinkArm;
 use crate::optimize::{optimize_intervals, BarrierOptions};
@@ -873,10 +873,13 @@ pub fn plan_with_arm(
         ..Default::default()
     };
     let poly_points = cartesian.as_deref().unwrap_or(&kept);
-    let spheres = if opts.tolerance.is_some() {
-        segment_spheres(poly_points, dim)
+    let (spheres, twins) = if opts.tolerance.is_some() {
+        (
+            segment_spheres(poly_points, dim),
+            segment_twins(poly_points, dim),
+        )
     } else {
-        Vec::new()
+        (Vec::new(), Vec::new())
     };
     let contour = opts.tolerance.map(|tol| Contour {
         tol,
@@ -884,6 +887,7 @@ pub fn plan_with_arm(
             points: poly_points,
             d: dim,
             groups: &spheres,
+            twins: &twins,
         },
         speed: arm.map_or_else(|| limits.speed_bound(), |a| a.speed_bound(&limits)),
         arm: arm.copied(),
@@ -1049,6 +1053,7 @@ mod tests {
                     points: &kept,
                     d,
                     groups: &[],
+                    twins: &[],
                 },
                 speed: limits.speed_bound(),
                 arm: None,
@@ -1176,12 +1181,14 @@ mod parallel_tests {
             let h = initial_intervals(&x, d, &limits, opts.eta).unwrap();
             let uniform = KnotState::new(x, h, d, origin);
             let spheres = segment_spheres(&kept, d);
+            let twins = segment_twins(&kept, d);
             let contour = tolerance.map(|tol| Contour {
                 tol,
                 poly: Polyline {
                     points: &kept,
                     d,
                     groups: &spheres,
+                    twins: &twins,
                 },
                 speed: limits.speed_bound(),
                 arm: None,
