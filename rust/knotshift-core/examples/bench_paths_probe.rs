@@ -1,4 +1,6 @@
-//! Scratch probe (not committed): durations and median planning times on the benchmark paths.
+//! Probe: the interior-point method's durations, median planning times and Newton steps on
+//! benches/compare.py's paths (with the same bounds; `JM=1` adds its jerk bound J = 2 A^2 / V,
+//! `ONLY=name` picks paths, `REPS` repeats). `cargo run --release --example bench_paths_probe`.
 use knotshift_core::{paths, plan, Method, Norm, PlanOptions};
 use std::time::Instant;
 fn main() {
