@@ -261,6 +261,38 @@ def test_bound_of_wrong_rank_or_type(arg):
         check(ShapeError, knotshift.plan, P, kwargs["vmax"], kwargs["amax"], match=pattern)
 
 
+NONE_AND_BOOLEAN_BOUNDS = [
+    (None, r"= None: must be a positive finite number"),
+    (True, r"= True: must be a positive finite number, not a boolean"),
+    (np.bool_(True), r"= np.True_: must be a positive finite number, not a boolean"),
+    ([True, False], r"= \[True, False\]: must be a positive finite number, not a boolean"),
+]
+
+
+@pytest.mark.parametrize(
+    "arg, bad, pattern",
+    [(arg, bad, pat) for arg in ("vmax", "amax") for bad, pat in NONE_AND_BOOLEAN_BOUNDS]
+    # jmax=None means no jerk bound.
+    + [("jmax", bad, pat) for bad, pat in NONE_AND_BOOLEAN_BOUNDS if bad is not None],
+    ids=repr,
+)
+def test_none_and_boolean_bounds_are_refused(arg, bad, pattern):
+    # NumPy reads None as NaN and True as 1.0: the message names what the caller passed.
+    kwargs = {"vmax": 1.0, "amax": 2.0, arg: bad}
+    check(BoundError, knotshift.plan, P, match=f"{arg} {pattern}", **kwargs)
+    if arg != "jmax":
+        with pytest.raises(BoundError, match=f"{arg} {pattern}"):
+            knotshift.OnlinePlanner(kwargs["vmax"], kwargs["amax"], dim=2)
+
+
+@pytest.mark.parametrize("eta", [float("nan"), -1.0, 0.0, float("inf")], ids=repr)
+def test_verify_refuses_a_bad_eta(eta):
+    traj = knotshift.plan(P, 1.0, 2.0)
+    with pytest.raises(ParameterError, match=r"eta = .*: must be a positive finite number"):
+        traj.verify(eta=eta)
+    assert traj.verify(eta=0.005).ok
+
+
 # --------------------------------------------------------------------------------------------
 # plan: scalar options
 # --------------------------------------------------------------------------------------------

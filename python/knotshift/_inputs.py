@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ._core import ParameterError, ShapeError
+from ._core import BoundError, ParameterError, ShapeError
 
 
 def as_float_array(value: Any, name: str) -> np.ndarray:
@@ -40,8 +40,13 @@ def as_points(points: Any, name: str = "points") -> np.ndarray:
 
 
 def as_bound(value: Any, name: str) -> np.ndarray:
-    """A scalar or 1-D bound as a 1-D float64 array (length checks are the core's)."""
+    """A scalar or 1-D bound as a 1-D float64 array (length checks are the core's). ``None``
+    and booleans are refused (NumPy would read them as NaN and 1.0)."""
+    if value is None:
+        raise BoundError(f"{name} = None: must be a positive finite number or a 1-D array of them")
     arr = as_float_array(value, name)
+    if isinstance(value, (bool, np.bool_)) or np.asarray(value).dtype == np.bool_:
+        raise BoundError(f"{name} = {value!r}: must be a positive finite number, not a boolean")
     if arr.ndim == 0:
         arr = arr.reshape(1)
     if arr.ndim != 1:

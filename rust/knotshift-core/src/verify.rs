@@ -4,6 +4,7 @@
 
 use crate::bspline::{BSpline, OutOfDomain};
 use crate::constraints::{Limits, Norm};
+use crate::error::{KnotshiftError, Result};
 use crate::extrema::max_derivative_norm;
 
 /// Relative slack of a bound in [`verify`]: the planner's own checks are exact on the knot
@@ -45,6 +46,20 @@ pub fn jerk_ratio_of(spline: &BSpline, limits: &Limits) -> f64 {
         }
     }
     m
+}
+
+/// The `eta` of [`verify`] must be a positive finite number (as [`crate::plan`]'s): a NaN
+/// would pass every comparison.
+pub fn check_eta(eta: f64) -> Result<()> {
+    if eta.is_finite() && eta > 0.0 {
+        Ok(())
+    } else {
+        Err(KnotshiftError::parameter(
+            "eta",
+            eta,
+            "must be a positive finite number (seconds)",
+        ))
+    }
 }
 
 /// Re-checks a cubic motion: finite, interior knots strictly increasing (C2), every interval

@@ -74,6 +74,9 @@ fn verify<'py>(
     jmax: Option<PyReadonlyArray1<'_, f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let norm = parse_norm(norm)?;
+    if let Some(eta) = eta {
+        core::verify::check_eta(eta).map_err(to_py)?;
+    }
     let jmax = jmax.as_ref().map(vector);
     let limits = core::Limits::with_jerk(
         &vector(&vmax),
