@@ -89,14 +89,26 @@ pub fn segment_twins(points: &[f64], d: usize) -> Vec<usize> {
         return Vec::new();
     }
     let segments = m - 1;
-    let mut last: HashMap<Vec<u64>, usize> = HashMap::new();
+    let seg = |k: usize| &points[k * d..(k + 2) * d];
+    // Keyed by a hash of the segment's bits (no allocation); a hit counts only if the
+    // coordinates are bit for bit equal, so a collision loses a repeat, never invents one.
+    let mut last: HashMap<u64, usize> = HashMap::with_capacity(segments);
     let mut out = Vec::with_capacity(segments + segments.div_ceil(GROUP) + 1);
     for k in 0..segments {
-        let key: Vec<u64> = points[k * d..(k + 2) * d]
-            .iter()
-            .map(|v| v.to_bits())
-            .collect();
-        out.push(last.insert(key, k).map_or(0, |t| t + 1));
+        let key = seg(k).iter().fold(0xcbf2_9ce4_8422_2325u64, |h, v| {
+            (h ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3)
+        });
+        let same = |t: usize| {
+            seg(t)
+                .iter()
+                .zip(seg(k))
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        out.push(
+            last.insert(key, k)
+                .filter(|&t| same(t))
+                .map_or(0, |t| t + 1),
+        );
     }
     for span in [GROUP, GROUP * SUPER] {
         for g in 0..segments.div_ceil(span) {

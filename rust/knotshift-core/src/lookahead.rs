@@ -26,7 +26,7 @@
 
 use crate::bspline::{restrict, BSpline};
 use crate::constraints::{ratios_below, ratios_between, Limits, Norm};
-use crate::contour::{Contour, Polyline};
+use crate::contour::{segment_spheres, segment_twins, Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::optimize::{
     optimize_intervals, track_intervals, BarrierOptions, TrackWork, START_SLACK,
@@ -51,6 +51,9 @@ const STRETCH_STEPS: usize = 48;
 /// weight keeps the warm-started Newton steps in their fast phase (measured over 120 streams:
 /// 3e-2 with 3 steps per block gave a median of 1.005 of the offline duration, 1e-3 with 2
 /// steps 1.017).
+/// With a contour tolerance, the point window from this many points on gets the polyline's
+/// search index ([`segment_spheres`], [`segment_twins`]) for each push's contour checks.
+pub const CONTOUR_INDEX_POINTS: usize = 256;
 pub const ONLINE_GAP: f64 = 3e-2;
 /// Interior-point mode: the Newton steps of one push run on at most this many of the last free
 /// intervals (the others keep their values; constraints are local), and as many on a block of
@@ -328,6 +331,9 @@ pub struct OnlinePlanner {
     joint_polish_allowed: bool,
     /// [`COMMIT_FRONT_STEPS`] (0 in tests that measure without them).
     front_steps: usize,
+    /// [`CONTOUR_INDEX_POINTS`] (changed in tests that compare the search with and without
+    /// the index).
+    contour_index_points: usize,
 }
 
 /// A sweep-mode trial: a copy of the planner (history dropped) switched to sweep mode when the
@@ -409,6 +415,7 @@ impl OnlinePlanner {
             joint_polish: false,
             joint_polish_allowed: true,
             front_steps: COMMIT_FRONT_STEPS,
+            contour_index_points: CONTOUR_INDEX_POINTS,
         };
         if planner.opts.plan.method == Method::InteriorPoint && planner.opts.plan.remove_knots {
             let mut shadow = planner.clone();
@@ -1013,14 +1020,27 @@ impl OnlinePlanner {
     /// The contour of the tolerance over the retained points (a copy of the point window, so
     /// the state can be borrowed mutably beside it).
     fn contour_owned(&self) -> Option<OwnedContour> {
-        self.opts.plan.tolerance.map(|tol| OwnedContour {
-            tol,
-            points: self.points.clone(),
-            d: self.dim,
-            speed: self.limits.speed_bound(),
-            // No bounding spheres: the window's pieces span few points, and the copy is made
-            // per push.
-            spheres: Vec::new(),
+        self.opts.plan.tolerance.map(|tol| {
+            // The window's pieces usually span few points, and the copy is made per push: no
+            // search index. Where removals have merged a long stretch into few pieces (the
+            // window then holds all its points, and every sample's search reads them all),
+            // the index pays: the bounding spheres and the repeated segments.
+            let (spheres, twins) = if self.points.len() / self.dim >= self.contour_index_points {
+                (
+                    segment_spheres(&self.points, self.dim),
+                    segment_twins(&self.points, self.dim),
+                )
+            } else {
+                (Vec::new(), Vec::new())
+            };
+            OwnedContour {
+                tol,
+                points: self.points.clone(),
+                d: self.dim,
+                speed: self.limits.speed_bound(),
+                spheres,
+                twins,
+            }
         })
     }
 
@@ -1927,6 +1947,7 @@ struct OwnedContour {
     d: usize,
     speed: f64,
     spheres: Vec<f64>,
+    twins: Vec<usize>,
 }
 
 impl OwnedContour {
@@ -1937,7 +1958,7 @@ impl OwnedContour {
                 points: &self.points,
                 d: self.d,
                 groups: &self.spheres,
-                twins: &[],
+                twins: &self.twins,
             },
             speed: self.speed,
             arm: None,
@@ -2293,6 +2314,62 @@ mod tests {
             ratios[0],
             ratios[1]
         );
+    }
+
+    #[test]
+    fn the_contour_search_index_leaves_the_online_plan_unchanged() {
+        // Streams whose removals under a tolerance merge long stretches, so that the window
+        // holds hundreds of points: back and forth between two points, and a straight line.
+        let mut reversal = Vec::new();
+        for k in 0..320 {
+            reversal.extend_from_slice(if k % 2 == 0 {
+                &[0.0, 0.0]
+            } else {
+                &[-12.0, 0.7]
+            });
+        }
+        let line: Vec<f64> = (0..400).map(|k| k as f64 / 399.0).collect();
+        for (pts, dim, v, a, eta, tol) in [
+            (reversal, 2, 1e5, 1e5, 0.02, 0.012),
+            (line, 1, 1.0, 2.0, 0.05, 1e-6),
+        ] {
+            for method in [Method::InteriorPoint, Method::Sweep] {
+                let limits = Limits::new(&[v], &[a], Norm::Axis, dim).unwrap();
+                let o = OnlineOptions {
+                    plan: PlanOptions {
+                        eta,
+                        tolerance: Some(tol),
+                        method,
+                        ..Default::default()
+                    },
+                    ..opts(default_horizon(&limits, eta))
+                };
+                let runs: Vec<(Vec<Segment>, usize)> = [CONTOUR_INDEX_POINTS, 2, usize::MAX]
+                    .into_iter()
+                    .map(|threshold| {
+                        let mut on =
+                            OnlinePlanner::new(dim, &[v], &[a], Norm::Axis, o.clone()).unwrap();
+                        on.contour_index_points = threshold;
+                        let mut segs = Vec::new();
+                        let mut widest = 0;
+                        for row in pts.chunks(dim) {
+                            segs.extend(on.push(row).unwrap());
+                            widest = widest.max(on.points.len() / dim);
+                        }
+                        segs.extend(on.finish().unwrap());
+                        (segs, widest)
+                    })
+                    .collect();
+                // Threshold 2: the index at every push; the default from 256 points on.
+                assert!(
+                    runs[1].1 > 2 * CONTOUR_INDEX_POINTS / 3,
+                    "windows of {}",
+                    runs[1].1
+                );
+                assert_eq!(runs[0].0, runs[2].0, "{method:?}: default against no index");
+                assert_eq!(runs[1].0, runs[2].0, "{method:?}: always against no index");
+            }
+        }
     }
 
     #[test]
