@@ -492,3 +492,105 @@ def test_long_jagged_streams_through_the_sweep_mode_trials(seed, m, d, tolerance
     for segs_then in history[::10] + [history[-1]]:
         for s in segs_then:
             segment_matches(s, final)
+
+
+# --------------------------------------------------------------------------------------------
+# Found by a randomised stress run of the online planner (each a minimised stream)
+# --------------------------------------------------------------------------------------------
+
+
+def polyline_distance(x, poly):
+    """Distance of each row of ``x`` to the polyline through the rows of ``poly``."""
+    best = np.full(len(x), np.inf)
+    for a, b in zip(poly[:-1], poly[1:]):
+        v = b - a
+        vv = float(v @ v)
+        t = np.clip((x - a) @ v / vv, 0.0, 1.0) if vv > 0 else np.zeros(len(x))
+        best = np.minimum(best, np.linalg.norm(x - a - t[:, None] * v, axis=1))
+    return best
+
+
+@pytest.mark.parametrize("method", ["sweep", "interior-point"])
+def test_a_continuation_keeps_removed_pieces_within_the_tolerance(method):
+    # A knot removed near the old end (while the curve still headed into its stop) passed the
+    # tolerance; the next point's continuation moved those pieces without a new check: the
+    # curve ended 13.96 from the polyline, 56 times the tolerance (0.055 without removal).
+    pts = np.array([[0, 0], [400, -400], [400, -399.9], [400.05, -399.95], [800, 400]], float)
+    tol = 0.25
+    on = knotshift.OnlinePlanner(1.0, 2.0, dim=2, method=method, norm="euclidean", tolerance=tol)
+    for p in pts:
+        on.push(p)
+    on.finish()
+    traj = on.committed
+    check_trajectory(traj, pts, 1.0, 2.0, norm="euclidean", label=method)
+    x = traj(np.linspace(0.0, traj.duration, 20001))
+    worst = float(polyline_distance(x, pts).max())
+    assert worst <= tol, f"{method}: {worst / tol:.3f} x the tolerance ({on.stats})"
+
+
+def test_a_push_far_away_keeps_every_bound():
+    # The bounds' rounding margin was raised after a push, for the next one: a push whose
+    # points lie far away (the motion grows from seconds to 5e5 s) broke the acceleration
+    # bound by 2.1e-7 of it.
+    x = [0.411, 0.473, 0.507, 0.505, 0.530, 0.469, 0.544, 0.583, 0.599, 0.582, 0.519, 0.611]
+    x += [0.632, 2054.862, 2054.827, 2054.815, -9533.563, -9533.530, -9533.507, -14472.058]
+    x += [-14472.083, -10517.861, -10517.919, -10517.897, -10517.921, -10517.933, -10517.941]
+    x += [-10517.952, -10517.980, -10518.014, -10518.123, -10518.116, -10518.031, -10518.026]
+    pts = np.array(x).reshape(-1, 1)
+    v, a = 0.18724301424890843, 0.4342618234898702
+    on = knotshift.OnlinePlanner(v, a, dim=1, eta=1e-4, method="sweep", remove_knots=False)
+    on.push(pts[:2])
+    on.push(pts[2:])
+    report = on.provisional().verify()
+    assert report.ok, report.problems
+    check_trajectory(on.provisional(), pts, v, a, label="provisional")
+    on.finish()
+    check_trajectory(on.committed, pts, v, a, label="finished")
+
+
+def test_a_refused_push_leaves_the_planner_as_it_was():
+    on = knotshift.OnlinePlanner(1.0, 1.0, dim=1, eta=1e-4)
+    on.push([0.0])
+    with pytest.raises(knotshift.ParameterError, match=r"eta = 0.0001: .*too long"):
+        on.push([1e7])  # a motion of 3e7 s: too long for intervals of 1e-4 s
+    assert on.stats["points"] == 1 and on.stats["pushes"] == 1
+    on.push([1.0])
+    assert on.stats["points"] == 2
+    on.finish()
+    check_trajectory(on.committed, np.array([[0.0], [1.0]]), 1.0, 1.0, label="after refusal")
+
+
+@pytest.mark.parametrize(
+    "pts, v, a, eta",
+    [
+        (np.array([[0, 0], [0.25, -0.75], [0, -1.25]]), [0.5, 1.0], [0.2, 2.7], 1e-3),
+        (np.array([[0.0], [1.0]] * 5), 1.0, 2.0, 0.005),
+    ],
+    ids=["turn", "back and forth"],
+)
+def test_a_continuation_right_behind_the_clock_does_not_crawl(pts, v, a, eta):
+    # With the clock advanced to the committed end after each push, the old intervals next to
+    # the stop are committed and only the new ones could take the turn: the interior-point
+    # continuation stretched one interval to 408.6 s (411 s in all against 3.87 s offline;
+    # 861 s against 10.8 s). Stop-and-go wins there.
+    on = knotshift.OnlinePlanner(v, a, dim=pts.shape[1], eta=eta)
+    for p in pts:
+        on.push(p)
+        on.advance(on.committed_until)
+    on.finish()
+    check_trajectory(on.committed, pts, v, a, label="behind the clock")
+    off = knotshift.plan(pts, v, a, eta=eta)
+    assert on.committed.duration <= 1.6 * off.duration, (on.committed.duration, off.duration)
+
+
+def test_a_huge_dim_and_a_fractional_derivative_order_are_refused_by_name():
+    with pytest.raises(knotshift.ParameterError, match=r"dim = 1000000000000: must be at most"):
+        knotshift.OnlinePlanner(1.0, 1.0, dim=10**12)
+    on = knotshift.OnlinePlanner(1.0, 2.0, dim=1)
+    for p in np.linspace(0.0, 3.0, 40):
+        on.push([p])
+    seg = (on.finish() or [None])[0]
+    assert seg is not None
+    with pytest.raises(knotshift.ParameterError, match=r"nu = 1.5: must be an integer"):
+        seg(seg.t_start, nu=1.5)
+    assert seg(seg.t_start, nu=np.int64(1)).shape == (1,)

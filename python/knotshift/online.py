@@ -21,6 +21,9 @@ from ._bspline import BSpline
 from ._inputs import as_bound, as_count, as_flag, as_float_array, as_method, as_norm, as_real
 from ._trajectory import PlanStats, Trajectory
 
+#: Largest ``dim`` an :class:`OnlinePlanner` takes.
+MAX_DIM = 1_000_000
+
 
 @dataclass(frozen=True, eq=False)
 class Segment:
@@ -61,6 +64,8 @@ class Segment:
         control points :math:`c^{(r+1)}_i = (3 - r)(c^{(r)}_{i+1} - c^{(r)}_i) / (t_{i+4} -
         t_{i+1+r})`: differences of nearby points are exact in floating point, so the
         derivatives are as accurate far from the origin as near it."""
+        if isinstance(nu, bool) or not isinstance(nu, (int, np.integer)):
+            raise _core.ParameterError(f"nu = {nu!r}: must be an integer 0, 1, 2 or 3")
         nu = int(nu)
         if not 0 <= nu <= 3:
             raise _core.ParameterError(f"nu = {nu!r}: must be 0, 1, 2 or 3 for a cubic")
@@ -227,7 +232,9 @@ class OnlinePlanner:
         keep_history: bool = True,
         method: str = "interior-point",
     ) -> None:
-        self._dim = as_count(dim, "dim", 1)
+        # A bound far above any machine's axes, so that a mistyped dim is refused by name
+        # rather than by a failed allocation.
+        self._dim = as_count(dim, "dim", 1, MAX_DIM)
         self._norm = as_norm(norm)
         v = as_bound(vmax, "vmax")
         a = as_bound(amax, "amax")
@@ -421,7 +428,14 @@ class OnlinePlanner:
     @property
     def committed(self) -> Trajectory | None:
         """The motion committed so far, a :class:`Trajectory` on ``[0, committed_until]``
-        (``None`` before anything is committed; needs ``keep_history``)."""
+        (``None`` before anything is committed; needs ``keep_history``).
+
+        Its end is clamped by knot insertion, which rounds the last control points to about
+        one ulp of the coordinates: far from the origin relative to the motion's size (a path
+        of 1e-3 at 1e6) that is a visible error in the derivatives over the last, short pieces
+        (measured: 43x the acceleration bound at an offset of 1e6 with 1e-4 s intervals, 1.3x
+        at 1e4), while the segments and :meth:`sample` evaluate the window form exactly.
+        After :meth:`finish` the motion ends at rest at the last point (no insertion)."""
         return self._trajectory(self._inner.committed())
 
     def provisional(self) -> Trajectory | None:

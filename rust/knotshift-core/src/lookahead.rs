@@ -51,6 +51,10 @@ const STRETCH_STEPS: usize = 48;
 /// weight keeps the warm-started Newton steps in their fast phase (measured over 120 streams:
 /// 3e-2 with 3 steps per block gave a median of 1.005 of the offline duration, 1e-3 with 2
 /// steps 1.017).
+/// Interior-point continuation: where the continuation adds more than this many new intervals'
+/// worth of time, it is compared with stop-and-go (which wins if the continuation adds more
+/// than twice its time).
+pub const SLOW_CONTINUATION: f64 = 4.0;
 /// With a contour tolerance, the point window from this many points on gets the polyline's
 /// search index ([`segment_spheres`], [`segment_twins`]) for each push's contour checks.
 pub const CONTOUR_INDEX_POINTS: usize = 256;
@@ -507,7 +511,6 @@ impl OnlinePlanner {
             ));
         }
         check_finite_matrix("points", pts, d)?;
-        self.stats.pushes += 1;
         let mut fresh = Vec::with_capacity(pts.len());
         for row in pts.chunks(d) {
             let last = if fresh.len() >= d {
@@ -522,8 +525,43 @@ impl OnlinePlanner {
             }
         }
         if fresh.is_empty() {
+            self.stats.pushes += 1;
             return Ok(Vec::new());
         }
+        if self.state.is_none() && self.points.len() / d + fresh.len() / d >= 2 {
+            // The first plan's stretch and margin, checked before anything changes.
+            let mut all = self.points.clone();
+            all.extend_from_slice(&fresh);
+            let (x, origin) = tripled_control_points(&all, d);
+            let h = initial_intervals(&x, d, &self.base_limits, self.opts.plan.eta)?;
+            rounding_margin(&h, self.opts.plan.eta).map_err(|e| {
+                let index: Vec<usize> = (0..all.len() / d).map(|r| self.point_base + r).collect();
+                crate::plan::with_stretch_cause(e, &x, d, &self.base_limits, &origin, &index)
+            })?;
+        }
+        if self.state.is_some() {
+            // Before anything changes (a refused push leaves the planner as it was): the
+            // bounds' rounding margin for the end time this push may reach, estimated by the
+            // uniform stretch through the last point and the new ones, so that the new pieces
+            // are planned against it (the margin raised after the push covered only the next
+            // push's: a stream whose next points lie far away broke a bound by 2e-7 of it).
+            let mut through = self.points[self.points.len() - d..].to_vec();
+            through.extend_from_slice(&fresh);
+            let (x, _) = tripled_control_points(&through, d);
+            let eta = self.opts.plan.eta;
+            let h = initial_intervals(&x, d, &self.base_limits, eta)?;
+            let reach = self.end_time() + h.iter().sum::<f64>();
+            // As offline (16 eps T0 / eta, T0 the uniform stretch's duration).
+            let m = 16.0 * f64::EPSILON * reach / eta;
+            if m.is_nan() || m > MAX_ROUNDING_MARGIN {
+                return Err(too_long(eta, reach));
+            }
+            if m > self.margin {
+                self.margin = m;
+                self.limits = self.base_limits.scaled(1.0 - m);
+            }
+        }
+        self.stats.pushes += 1;
         self.stats.points += fresh.len() / d;
         if self.next_piece > 3 {
             // Something was committed without the cold solve (`advance`): no adoption is
@@ -594,14 +632,7 @@ impl OnlinePlanner {
         let m = 32.0 * f64::EPSILON * self.end_time() / self.opts.plan.eta;
         if m > self.margin {
             if m > MAX_ROUNDING_MARGIN {
-                return Err(KnotshiftError::parameter(
-                    "eta",
-                    format!("{:?}", self.opts.plan.eta),
-                    format!(
-                        "the stream has lasted {:e} s, too long for intervals of this size in double precision; start a new planner (at rest) or raise eta",
-                        self.end_time()
-                    ),
-                ));
+                return Err(too_long(self.opts.plan.eta, self.end_time()));
             }
             self.margin = m;
             self.limits = self.base_limits.scaled(1.0 - m);
@@ -1070,12 +1101,33 @@ impl OnlinePlanner {
                 &mut self.lambda,
                 self.opts.plan.eta,
             ) {
-                if !stretched {
+                // A piece a removal changed under the tolerance was checked against the curve
+                // of its time; the continuation moves the pieces at the old end (their control
+                // points and intervals), so they are checked again, and where one leaves the
+                // tolerance the points are appended by stop-and-go instead (which keeps every
+                // old piece).
+                let c = borrow(&contour);
+                let within = c
+                    .as_ref()
+                    .is_none_or(|c| guarded_pieces_within(&cont, first_free.saturating_sub(2), c));
+                if within && !stretched {
                     *st = cont;
                     self.stats.continuations += 1;
                     return Ok(Extended { start, swept: None });
                 }
-                let c = borrow(&contour);
+                if !within {
+                    self.stats.stop_and_go += 1;
+                    let start = Self::stop_and_go(
+                        st,
+                        &self.points,
+                        old_len,
+                        k,
+                        d,
+                        &self.limits,
+                        self.opts.plan.eta,
+                    )?;
+                    return Ok(Extended { start, swept: None });
+                }
                 let mut evals = 0;
                 let out_c = sweep_to_fixpoint(
                     &mut cont,
@@ -1319,10 +1371,43 @@ impl OnlinePlanner {
                     st.h[zs..=n_new].copy_from_slice(&base);
                 }
             }
-            if let Some((_, zs, zone)) = best {
+            if let Some((added, zs, zone)) = best {
+                // A continuation that must slow down for hundreds of times the new intervals
+                // (the old intervals next to the stop are committed, so that only the new ones
+                // can take the turn) can cost far more than stopping at the old end: where it
+                // adds more than twice what stop-and-go adds, stop there instead.
+                let stop = if added > SLOW_CONTINUATION * seed * k as f64 {
+                    let mut stop = st.clone();
+                    stop.x.truncate((n - 1) * d);
+                    stop.x.extend_from_slice(&saved_x);
+                    stop.origin.truncate(n - 1);
+                    stop.origin.extend(saved_origin);
+                    stop.h.truncate(n + 1);
+                    stop.h.extend([0.0; 3]);
+                    let before = stop.duration();
+                    Self::stop_and_go(&mut stop, &self.points, old_len, k, d, &self.limits, eta)
+                        .ok()
+                        .map(|_| {
+                            let n_stop = stop.big_n();
+                            for v in &mut stop.h[n + 1..=n_stop] {
+                                *v *= 1.0 + START_SLACK;
+                            }
+                            let stop_added = stop.duration() - before;
+                            (stop, stop_added, before)
+                        })
+                } else {
+                    None
+                };
                 st.h[zs..=n_new].copy_from_slice(&zone);
                 st.guarded.truncate(n + 1);
                 st.guarded.extend(std::iter::repeat_n(false, k + 3));
+                if let Some((stop, stop_added, before)) = stop {
+                    if st.duration() - before > 2.0 * stop_added {
+                        *st = stop;
+                        self.stats.stop_and_go += 1;
+                        return Ok(());
+                    }
+                }
                 self.stats.continuations += 1;
                 return Ok(());
             }
@@ -1941,6 +2026,17 @@ fn history_off() -> KnotshiftError {
 }
 
 /// A contour owning a copy of its points (see [`OnlinePlanner::contour_owned`]).
+/// The error of a stream too long for intervals of `eta` in double precision.
+fn too_long(eta: f64, end: f64) -> KnotshiftError {
+    KnotshiftError::parameter(
+        "eta",
+        format!("{eta:?}"),
+        format!(
+            "the stream would last {end:e} s, too long for intervals of this size in double precision; start a new planner (at rest) or raise eta"
+        ),
+    )
+}
+
 struct OwnedContour {
     tol: f64,
     points: Vec<f64>,
@@ -1964,6 +2060,18 @@ impl OwnedContour {
             arm: None,
         }
     }
+}
+
+/// Whether every guarded piece `s >= from` of `st` (a removal changed it under the tolerance)
+/// is within the contour's tolerance as the curve now stands.
+fn guarded_pieces_within(st: &KnotState, from: usize, contour: &Contour) -> bool {
+    let d = st.d;
+    let mut work = vec![0.0; 4 * d];
+    let mut q = vec![0.0; d];
+    (from.max(3)..=st.big_n()).all(|s| {
+        !st.guarded.get(s).copied().unwrap_or(false)
+            || contour.piece_within(&st.x, &st.h, &st.origin, d, s, &mut work, &mut q)
+    })
 }
 
 fn borrow(c: &Option<OwnedContour>) -> Option<Contour<'_>> {
