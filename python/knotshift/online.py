@@ -379,7 +379,13 @@ class OnlinePlanner:
         Parameters
         ----------
         t : float
-            Time in seconds since the motion started.
+            Time in seconds since the motion started, on the plan's time line: the plan has
+            no dwell, so time the machine spends waiting at rest after a starvation is not
+            part of it. A controller that waited (its clock past :attr:`committed_until`,
+            the motion at rest) passes its clock minus the time it waited, so that the
+            resumed segments, which start at the rest's plan time, are not all due at once
+            (passing the wall clock commits every later point as it arrives, each with a
+            stop).
 
         Returns
         -------
