@@ -1115,10 +1115,20 @@ impl OnlinePlanner {
                     self.stats.continuations += 1;
                     return Ok(Extended { start, swept: None });
                 }
-                if !within {
-                    self.stats.stop_and_go += 1;
-                    let start = Self::stop_and_go(
-                        st,
+                if within {
+                    let mut evals = 0;
+                    let out_c = sweep_to_fixpoint(
+                        &mut cont,
+                        first,
+                        start,
+                        &self.limits,
+                        &self.opts.plan,
+                        c.as_ref(),
+                        &mut evals,
+                    );
+                    let mut stop = st.clone();
+                    let s_start = Self::stop_and_go(
+                        &mut stop,
                         &self.points,
                         old_len,
                         k,
@@ -1126,54 +1136,34 @@ impl OnlinePlanner {
                         &self.limits,
                         self.opts.plan.eta,
                     )?;
-                    return Ok(Extended { start, swept: None });
-                }
-                let mut evals = 0;
-                let out_c = sweep_to_fixpoint(
-                    &mut cont,
-                    first,
-                    start,
-                    &self.limits,
-                    &self.opts.plan,
-                    c.as_ref(),
-                    &mut evals,
-                );
-                let mut stop = st.clone();
-                let s_start = Self::stop_and_go(
-                    &mut stop,
-                    &self.points,
-                    old_len,
-                    k,
-                    d,
-                    &self.limits,
-                    self.opts.plan.eta,
-                )?;
-                let out_s = sweep_to_fixpoint(
-                    &mut stop,
-                    first,
-                    s_start,
-                    &self.limits,
-                    &self.opts.plan,
-                    c.as_ref(),
-                    &mut evals,
-                );
-                self.stats.constraint_evaluations += evals;
-                if cont.duration() <= stop.duration() {
-                    *st = cont;
-                    self.stats.continuations += 1;
+                    let out_s = sweep_to_fixpoint(
+                        &mut stop,
+                        first,
+                        s_start,
+                        &self.limits,
+                        &self.opts.plan,
+                        c.as_ref(),
+                        &mut evals,
+                    );
+                    self.stats.constraint_evaluations += evals;
+                    if cont.duration() <= stop.duration() {
+                        *st = cont;
+                        self.stats.continuations += 1;
+                        return Ok(Extended {
+                            start,
+                            swept: Some(out_c),
+                        });
+                    }
+                    *st = stop;
+                    self.stats.stop_and_go += 1;
                     return Ok(Extended {
-                        start,
-                        swept: Some(out_c),
+                        start: s_start,
+                        swept: Some(out_s),
                     });
                 }
-                *st = stop;
-                self.stats.stop_and_go += 1;
-                return Ok(Extended {
-                    start: s_start,
-                    swept: Some(out_s),
-                });
             }
         }
+        // No continuation (or one that would leave a guarded piece outside the tolerance).
         self.stats.stop_and_go += 1;
         let start = Self::stop_and_go(
             st,
