@@ -44,13 +44,6 @@ const DRAIN_CHUNK: usize = 64;
 const CONTEXT: usize = 8;
 /// Stretch attempts of the continuation before falling back to stop-and-go.
 const STRETCH_STEPS: usize = 48;
-/// Interior-point mode: the tracked weight is `tau = m_i / (ONLINE_GAP mean h)` (`m_i` barrier
-/// terms per interval, `mean h` over the free intervals): the barrier's gap is this fraction of
-/// a mean interval per interval. The shrinks before each commit
-/// (`OnlinePlanner::polish_before_commit`) take up most of the slack this leaves; a looser
-/// weight keeps the warm-started Newton steps in their fast phase (measured over 120 streams:
-/// 3e-2 with 3 steps per block gave a median of 1.005 of the offline duration, 1e-3 with 2
-/// steps 1.017).
 /// Interior-point continuation: where the continuation adds more than this many new intervals'
 /// worth of time, it is compared with stop-and-go (which wins if the continuation adds more
 /// than twice its time).
@@ -58,6 +51,13 @@ pub const SLOW_CONTINUATION: f64 = 4.0;
 /// With a contour tolerance, the point window from this many points on gets the polyline's
 /// search index ([`segment_spheres`], [`segment_twins`]) for each push's contour checks.
 pub const CONTOUR_INDEX_POINTS: usize = 256;
+/// Interior-point mode: the tracked weight is `tau = m_i / (ONLINE_GAP mean h)` (`m_i` barrier
+/// terms per interval, `mean h` over the free intervals): the barrier's gap is this fraction of
+/// a mean interval per interval. The shrinks before each commit
+/// (`OnlinePlanner::polish_before_commit`) take up most of the slack this leaves; a looser
+/// weight keeps the warm-started Newton steps in their fast phase (measured over 120 streams:
+/// 3e-2 with 3 steps per block gave a median of 1.005 of the offline duration, 1e-3 with 2
+/// steps 1.017).
 pub const ONLINE_GAP: f64 = 3e-2;
 /// Interior-point mode: the Newton steps of one push run on at most this many of the last free
 /// intervals (the others keep their values; constraints are local), and as many on a block of

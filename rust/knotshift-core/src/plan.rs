@@ -676,15 +676,6 @@ pub fn improve_jointly(
     out
 }
 
-/// [`Method::InteriorPoint`] from the uniform stretch `uniform`: the paper's sweep on a copy,
-/// the barrier rounds of [`improve_jointly`] from the uniform start, and where the sweep's result
-/// is shorter (the problem is not convex, and the sweep's knot removals can pay) the barrier
-/// rounds from that result too; the shortest wins, so it is never worse than [`Method::Sweep`]
-/// (measured on 400 seeded cases: the sweep won 27 times, and the second barrier run improved 24
-/// of them by 3.6% median, 16% at most, for 6% more Newton steps in all). Starting from the
-/// uniform stretch takes fewer Newton steps than from a sweep fixpoint (measured). The barrier
-/// keeps every knot (`h_3..h_N`, each `>= eta`), so it cannot go below `(N - 2) eta`: where the
-/// sweep is already there, it is skipped.
 /// [`interior_point`] runs the sweep's copy and the barrier from the uniform stretch on two
 /// threads (rayon) where the sweep's work estimate [`sweep_work`] is at least this. Handing work
 /// to the pool from outside costs tens of microseconds (waking its threads), so below it the two
@@ -701,6 +692,15 @@ pub fn sweep_work(state: &KnotState, limits: &Limits, contour: bool) -> usize {
     state.big_n() * (state.d + 2) * if dear { 4 } else { 1 }
 }
 
+/// [`Method::InteriorPoint`] from the uniform stretch `uniform`: the paper's sweep on a copy,
+/// the barrier rounds of [`improve_jointly`] from the uniform start, and where the sweep's result
+/// is shorter (the problem is not convex, and the sweep's knot removals can pay) the barrier
+/// rounds from that result too; the shortest wins, so it is never worse than [`Method::Sweep`]
+/// (measured on 400 seeded cases: the sweep won 27 times, and the second barrier run improved 24
+/// of them by 3.6% median, 16% at most, for 6% more Newton steps in all). Starting from the
+/// uniform stretch takes fewer Newton steps than from a sweep fixpoint (measured). The barrier
+/// keeps every knot (`h_3..h_N`, each `>= eta`), so it cannot go below `(N - 2) eta`: where the
+/// sweep is already there, it is skipped.
 pub(crate) fn interior_point(
     uniform: KnotState,
     limits: &Limits,
