@@ -1272,6 +1272,14 @@ impl OnlinePlanner {
             // below if no candidate holds).
             let saved_x = st.x[(n - 1) * d..].to_vec();
             let saved_origin = [st.origin[n - 1], st.origin[n]];
+            let restore = |st: &mut KnotState| {
+                st.x.truncate((n - 1) * d);
+                st.x.extend_from_slice(&saved_x);
+                st.origin.truncate(n - 1);
+                st.origin.extend(saved_origin);
+                st.h.truncate(n + 1);
+                st.h.extend([0.0; 3]);
+            };
             st.x.truncate((n - 1) * d);
             st.origin.truncate(n - 1);
             for r in old_len..old_len + k {
@@ -1368,20 +1376,11 @@ impl OnlinePlanner {
                 // adds more than twice what stop-and-go adds, stop there instead.
                 let stop = if added > SLOW_CONTINUATION * seed * k as f64 {
                     let mut stop = st.clone();
-                    stop.x.truncate((n - 1) * d);
-                    stop.x.extend_from_slice(&saved_x);
-                    stop.origin.truncate(n - 1);
-                    stop.origin.extend(saved_origin);
-                    stop.h.truncate(n + 1);
-                    stop.h.extend([0.0; 3]);
+                    restore(&mut stop);
                     let before = stop.duration();
-                    Self::stop_and_go(&mut stop, &self.points, old_len, k, d, &self.limits, eta)
+                    Self::stop_and_go_ip(&mut stop, &self.points, old_len, k, &self.limits, eta)
                         .ok()
                         .map(|_| {
-                            let n_stop = stop.big_n();
-                            for v in &mut stop.h[n + 1..=n_stop] {
-                                *v *= 1.0 + START_SLACK;
-                            }
                             let stop_added = stop.duration() - before;
                             (stop, stop_added, before)
                         })
@@ -1402,15 +1401,24 @@ impl OnlinePlanner {
                 return Ok(());
             }
             // No candidate: the old plan back, for stop-and-go.
-            st.x.truncate((n - 1) * d);
-            st.x.extend_from_slice(&saved_x);
-            st.origin.truncate(n - 1);
-            st.origin.extend(saved_origin);
-            st.h.truncate(n + 1);
-            st.h.extend([0.0; 3]);
+            restore(st);
         }
         self.stats.stop_and_go += 1;
-        Self::stop_and_go(st, &self.points, old_len, k, d, &self.limits, eta)?;
+        Self::stop_and_go_ip(st, &self.points, old_len, k, &self.limits, eta)
+    }
+
+    /// Interior-point mode's stop-and-go: [`OnlinePlanner::stop_and_go`], the new intervals
+    /// then stretched by `1 + START_SLACK` (strictly inside every bound, for the barrier).
+    fn stop_and_go_ip(
+        st: &mut KnotState,
+        points: &[f64],
+        old_len: usize,
+        k: usize,
+        limits: &Limits,
+        eta: f64,
+    ) -> Result<()> {
+        let n = st.big_n();
+        Self::stop_and_go(st, points, old_len, k, st.d, limits, eta)?;
         let n_new = st.big_n();
         for v in &mut st.h[n + 1..=n_new] {
             *v *= 1.0 + START_SLACK;
