@@ -532,12 +532,7 @@ impl OnlinePlanner {
             // The first plan's stretch and margin, checked before anything changes.
             let mut all = self.points.clone();
             all.extend_from_slice(&fresh);
-            let (x, origin) = tripled_control_points(&all, d);
-            let h = initial_intervals(&x, d, &self.base_limits, self.opts.plan.eta)?;
-            rounding_margin(&h, self.opts.plan.eta).map_err(|e| {
-                let index: Vec<usize> = (0..all.len() / d).map(|r| self.point_base + r).collect();
-                crate::plan::with_stretch_cause(e, &x, d, &self.base_limits, &origin, &index)
-            })?;
+            self.first_margin(&all)?;
         }
         if self.state.is_some() {
             // Before anything changes (a refused push leaves the planner as it was): the
@@ -791,14 +786,9 @@ impl OnlinePlanner {
     /// sweep pushes their bounds to equality again (as `plan` polishes its sweep's result).
     fn joint_polish(&mut self, until: f64, evals: &mut u64) {
         let first = self.first_free_local().max(3);
-        let mut t = self.knot_time(self.next_piece);
-        let mut last = self.next_piece - self.base;
+        let last = self.next_piece - self.base + self.pieces_ending_by(until, usize::MAX);
         let st = self.state.as_ref().expect("a plan exists");
         let n = st.big_n();
-        while last <= n && t + st.h[last] <= until {
-            t += st.h[last];
-            last += 1;
-        }
         let hi = (last + 1 + JOINT_POLISH_WINDOW).min(n);
         if first + 4 > hi || last + 1 < first {
             return;
@@ -882,15 +872,9 @@ impl OnlinePlanner {
     /// in, while every constraint stays strictly inside for the barrier.
     fn polish_before_commit(&mut self, until: f64, evals: &mut u64) {
         let first = self.first_free_local().max(3);
-        let mut t = self.knot_time(self.next_piece);
-        let mut last = self.next_piece - self.base;
-        let st = self.state.as_ref().expect("a plan exists");
-        let n = st.big_n();
         // The pieces ending by `until` (`next_piece..last`) freeze the intervals up to `last + 1`.
-        while last <= n && t + st.h[last] <= until {
-            t += st.h[last];
-            last += 1;
-        }
+        let last = self.next_piece - self.base + self.pieces_ending_by(until, usize::MAX);
+        let n = self.state.as_ref().expect("a plan exists").big_n();
         let hi = (last + 1).min(n.saturating_sub(MIN_FREE));
         if first > hi {
             return; // nothing free gets frozen by this commit
@@ -1191,20 +1175,26 @@ impl OnlinePlanner {
     /// the margin in force is kept.
     fn uniform_state(&mut self, fresh_margin: bool) -> Result<KnotState> {
         let (d, eta) = (self.dim, self.opts.plan.eta);
-        let (x, origin) = tripled_control_points(&self.points, d);
         if fresh_margin {
-            let h = initial_intervals(&x, d, &self.base_limits, eta)?;
-            self.margin = rounding_margin(&h, eta).map_err(|e| {
-                // Rows counted among the distinct points received (repeats are dropped).
-                let index: Vec<usize> = (0..self.points.len() / d)
-                    .map(|r| self.point_base + r)
-                    .collect();
-                crate::plan::with_stretch_cause(e, &x, d, &self.base_limits, &origin, &index)
-            })?;
+            self.margin = self.first_margin(&self.points)?;
             self.limits = self.base_limits.scaled(1.0 - self.margin);
         }
+        let (x, origin) = tripled_control_points(&self.points, d);
         let h = initial_intervals(&x, d, &self.limits, eta)?;
         Ok(KnotState::new(x, h, d, origin))
+    }
+
+    /// The bounds' rounding margin of a plan of `points` (the distinct points received, from
+    /// `point_base` on) from their uniform stretch, as offline; its errors name those points.
+    fn first_margin(&self, points: &[f64]) -> Result<f64> {
+        let (d, eta) = (self.dim, self.opts.plan.eta);
+        let (x, origin) = tripled_control_points(points, d);
+        let h = initial_intervals(&x, d, &self.base_limits, eta)?;
+        rounding_margin(&h, eta).map_err(|e| {
+            // Rows counted among the distinct points received (repeats are dropped).
+            let index: Vec<usize> = (0..points.len() / d).map(|r| self.point_base + r).collect();
+            crate::plan::with_stretch_cause(e, &x, d, &self.base_limits, &origin, &index)
+        })
     }
 
     /// The paper's sweeps on a whole plan (nothing frozen), as offline.
