@@ -102,6 +102,25 @@ pub const COMMIT_FRONT_WINDOW: usize = 4 * TRACK_WINDOW;
 /// 41 -> 52-57 us (the commit batches carry the steps). 3 steps (+10%) gave 1.017-1.064 on the
 /// five; 8 steps on the block 1.019-1.031 at a p99 above 100 us.
 pub const COMMIT_FRONT_STEPS: usize = 2;
+/// Interior-point mode: Newton steps on the whole free window (`track_whole_window`) every
+/// [`WHOLE_WINDOW_EVERY`] pushes that commit nothing. The commit front's and the older blocks'
+/// steps move intervals only within a block of each other; long dense streams with a small
+/// `eta` kept a slow-down hundreds of intervals long (after a stretch run faster than offline)
+/// until it was committed. Measured on benches/bench_online_hard.py's `dense` suite (40 random
+/// smooth streams of 2,000-3,000 points, 2-6 axes, eta 1e-4..1e-3, no removal): largest
+/// online / offline 1.0772 -> 1.0081, five above 1.02 -> none (1 step every 8 pushes: two, at
+/// 1.035 and 1.023; 2 steps every 8: none, at a p99 push of 95 us); `smooth` (300) largest
+/// 1.0186 -> 1.0067; the other suites and the 360 streams unchanged (median 1.0024 ->
+/// 1.0023). Push of random_smooth(3000, 6) from Python: median 14.7 -> 15.5 us, p99 66 ->
+/// 75 us.
+pub const WHOLE_WINDOW_STEPS: usize = 1;
+/// Interior-point mode: pushes without a commit between two whole-window steps
+/// ([`WHOLE_WINDOW_STEPS`]).
+pub const WHOLE_WINDOW_EVERY: usize = 4;
+/// Interior-point mode: the whole-window steps ([`WHOLE_WINDOW_STEPS`]) take at most this many
+/// free intervals, those next to the committed part (a bound on a push's cost where the horizon
+/// holds many short intervals; the `dense` suite's windows are within it).
+pub const WHOLE_WINDOW_MAX: usize = 1024;
 /// A push never commits the last this many intervals. In interior-point mode appended
 /// intervals start long and shrink over a few pushes. In sweep mode (where this came later) a
 /// continuation needs `x_{N-1}`, `x_N` and the junction free: on sparse points, whose knot
@@ -335,6 +354,10 @@ pub struct OnlinePlanner {
     joint_polish_allowed: bool,
     /// [`COMMIT_FRONT_STEPS`] (0 in tests that measure without them).
     front_steps: usize,
+    /// [`WHOLE_WINDOW_STEPS`] (0 in tests that measure without them).
+    whole_steps: usize,
+    /// Pushes without a commit since the last whole-window steps.
+    since_whole: usize,
     /// [`CONTOUR_INDEX_POINTS`] (changed in tests that compare the search with and without
     /// the index).
     contour_index_points: usize,
@@ -419,6 +442,8 @@ impl OnlinePlanner {
             joint_polish: false,
             joint_polish_allowed: true,
             front_steps: COMMIT_FRONT_STEPS,
+            whole_steps: WHOLE_WINDOW_STEPS,
+            since_whole: 0,
             contour_index_points: CONTOUR_INDEX_POINTS,
         };
         if planner.opts.plan.method == Method::InteriorPoint && planner.opts.plan.remove_knots {
@@ -652,6 +677,15 @@ impl OnlinePlanner {
             // Pieces are committed (and first shrunk) in batches: the last ones stay free a
             // few pushes longer, and the per-commit work is shared.
             if self.pieces_ending_by(until, COMMIT_BATCH) < COMMIT_BATCH {
+                // The whole window's steps on pushes that commit nothing (a commit batch
+                // carries the commit front's steps and the shrinks).
+                self.since_whole += 1;
+                if self.since_whole >= WHOLE_WINDOW_EVERY && self.next_piece > 3 {
+                    self.since_whole = 0;
+                    let mut e = 0;
+                    self.track_whole_window(&mut e);
+                    self.stats.constraint_evaluations += e;
+                }
                 if self.opts.plan.remove_knots && self.next_piece > 3 {
                     self.shadow_trial(&fresh);
                 }
@@ -1479,6 +1513,27 @@ impl OnlinePlanner {
         let hi = (first + COMMIT_FRONT_WINDOW).min(n - TRACK_WINDOW);
         let step = (tau, crate::optimize::TRACK_PROXIMAL_OLDER);
         self.track_block(first, hi, step, self.front_steps, evals);
+    }
+
+    /// Interior-point mode, every [`WHOLE_WINDOW_EVERY`] pushes that commit nothing:
+    /// [`WHOLE_WINDOW_STEPS`] Newton steps at the tracked weight on every free interval but the
+    /// tail block's (at most [`WHOLE_WINDOW_MAX`], those next to the committed part). The tail
+    /// and older blocks of [`OnlinePlanner::track`] move the intervals only within 24 of each
+    /// other, so a deviation of the whole window's shape (a slow-down hundreds of intervals
+    /// long, where the iterate runs faster than the optimum before it) stays until it is
+    /// committed; one step over the whole window moves it (see [`WHOLE_WINDOW_STEPS`]).
+    fn track_whole_window(&mut self, evals: &mut u64) {
+        let st = self.state.as_ref().expect("a plan exists");
+        let guard = st.guarded.iter().rposition(|&g| g).map_or(0, |s| s + 3);
+        let first = self.first_free_local().max(3).max(guard);
+        let n = st.big_n();
+        if first + TRACK_WINDOW + 4 > n {
+            return;
+        }
+        let tau = self.tracked_weight(&st.h[first..=n]);
+        let hi = (n - TRACK_WINDOW).min(first + WHOLE_WINDOW_MAX);
+        let step = (tau, crate::optimize::TRACK_PROXIMAL_OLDER);
+        self.track_block(first, hi, step, self.whole_steps, evals);
     }
 
     /// Newton steps on the free intervals `lo..=hi` (local) of the window, on a copy of that
@@ -2373,10 +2428,11 @@ mod tests {
     }
 
     #[test]
-    fn the_commit_front_steps_move_a_dense_streams_interval_pattern() {
+    fn the_commit_front_and_whole_window_steps_move_a_dense_streams_intervals() {
         // A long dense stream with a small eta (found by the randomised suite of
         // `COMMIT_FRONT_STEPS`): without the steps on the 96 intervals next to the committed
-        // part, its middle takes a slower period-3 pattern of intervals than offline.
+        // part, its middle takes a slower period-3 pattern of intervals than offline; without
+        // the whole window's steps, a slow-down hundreds of intervals long.
         let dim = 3;
         let pts = paths::random_smooth(2604, dim, 2);
         let (vmax, amax) = ([0.518, 3.128, 0.601], [0.696, 2.439, 0.294]);
@@ -2389,7 +2445,11 @@ mod tests {
         let off = plan(&pts, dim, &vmax, &amax, Norm::Axis, &plan_opts).unwrap();
         let limits = Limits::new(&vmax, &amax, Norm::Axis, dim).unwrap();
         let mut ratios = Vec::new();
-        for front in [COMMIT_FRONT_STEPS, 0] {
+        for (front, whole) in [
+            (COMMIT_FRONT_STEPS, WHOLE_WINDOW_STEPS),
+            (COMMIT_FRONT_STEPS, 0),
+            (0, 0),
+        ] {
             let o = OnlineOptions {
                 plan: plan_opts.clone(),
                 keep_history: false,
@@ -2397,18 +2457,24 @@ mod tests {
             };
             let mut on = OnlinePlanner::new(dim, &vmax, &amax, Norm::Axis, o).unwrap();
             on.front_steps = front;
+            on.whole_steps = whole;
             for row in pts.chunks(dim) {
                 on.push(row).unwrap();
             }
             on.finish().unwrap();
             ratios.push(on.committed_until() / off.stats.duration);
         }
-        // Measured when written: 1.100 with the steps, 1.223 without.
+        // Measured when written: 1.0019 with both, 1.113 with the front's steps only, 1.223
+        // without either.
         assert!(
-            ratios[0] < 1.12 && ratios[0] < ratios[1] - 0.05,
-            "online / offline with the front steps {:.4}, without {:.4}",
+            ratios[0] < 1.01
+                && ratios[0] < ratios[1] - 0.05
+                && ratios[1] < 1.13
+                && ratios[1] < ratios[2] - 0.05,
+            "online / offline with both kinds of steps {:.4}, the front's only {:.4}, neither {:.4}",
             ratios[0],
-            ratios[1]
+            ratios[1],
+            ratios[2]
         );
     }
 
