@@ -64,7 +64,8 @@ def plan(
         Try knot removal where an interval reaches ``eta``.
     tolerance : float, optional
         Largest distance, in the units of ``points``, a knot removal may put the curve from the
-        polyline through ``points`` (measured on 16 samples per changed curve piece).
+        polyline through ``points``: every point of each changed curve piece (17 samples and a
+        branch and bound between them), to the rounding of 64 ulps of the coordinates.
     norm : {"axis", "euclidean"}, default "axis"
         How the bounds measure a vector.
     method : {"interior-point", "sweep"}, default "interior-point"

@@ -355,6 +355,19 @@ def _fmax(a: float, b: float) -> float:
     return b if b > a else a
 
 
+def _fmin(a: float, b: float) -> float:
+    """Rust's ``f64::min``: the other operand where one is NaN."""
+    if a != a:
+        return b
+    if b != b:
+        return a
+    return b if b < a else a
+
+
+#: Machine epsilon of float64 (Rust's ``f64::EPSILON``).
+EPS = float(np.finfo(np.float64).eps)
+
+
 def _take(m: float, r: float) -> float:
     """The core's running maximum ``if r > m || r.is_nan() { m = r (NaN as inf) }``."""
     if r != r:
@@ -867,8 +880,77 @@ def eval_piece(x: list[np.ndarray], h: list[float], s: int, tau: float) -> np.nd
     return work[3]
 
 
-#: Golden-section steps refining the distance between two samples.
-REFINE_STEPS = 40
+#: Most distance evaluations of :meth:`Contour.piece_within`'s refinement per piece (beyond
+#: its samples); a piece whose bound is not proved within them counts as outside.
+MAX_REFINE_EVALUATIONS = 512
+
+#: Most halvings of one sample interval in :meth:`Contour.piece_within`.
+MAX_REFINE_DEPTH = 48
+
+
+def segment_distance(q: np.ndarray, points: np.ndarray, k: int) -> float:
+    """Distance from ``q`` to the segment from ``points[k]`` to ``points[k + 1]`` (contour.rs
+    ``segment_distance``)."""
+    a, b = points[k], points[k + 1]
+    vv = wv = 0.0
+    for vi, wi in zip((b - a).tolist(), (q - a).tolist()):
+        vv += vi * vi
+        wv += wi * vi
+    tau = min(max(wv / vv, 0.0), 1.0) if vv > 0 else 0.0
+    s = 0.0
+    for qi, ai, bi in zip(q.tolist(), a.tolist(), b.tolist()):
+        r = qi - ai - tau * (bi - ai)
+        s += r * r
+    return math.sqrt(s)
+
+
+def nearest_segment(q: np.ndarray, points: np.ndarray, lo: int, hi: int, seed: int) -> tuple:
+    """contour.rs ``nearest``: the distance to the polyline through ``points[lo..=hi]`` (``lo <
+    hi``) and a segment at that distance: ``seed`` first, then ``lo..hi`` in order, a segment
+    replacing the best only if strictly nearer."""
+    best, best_k = segment_distance(q, points, seed), seed
+    if best == 0.0:
+        return best, best_k
+    for k in range(lo, hi):
+        dist = segment_distance(q, points, k)
+        if dist < best:
+            best, best_k = dist, k
+    return best, best_k
+
+
+def distance_within(
+    q: np.ndarray, points: np.ndarray, lo: int, hi: int, enough: float, hint: int
+) -> tuple:
+    """contour.rs ``distance_within``: the distance to the polyline, or, if segment ``hint``
+    or one next to it lies within ``enough``, that segment's distance; with the segment used
+    (the new hint)."""
+    if lo == hi:
+        return distance_to_polyline(q, points, lo, hi), hint
+    start = min(max(hint, lo), hi - 1)
+    for k in (start, start + 1, start - 1):
+        if lo <= k < hi:
+            dist = segment_distance(q, points, k)
+            if dist <= enough:
+                return dist, k
+    return nearest_segment(q, points, lo, hi, start)
+
+
+def piece_acceleration(x: list[np.ndarray], h: list[float], s: int) -> float:
+    """contour.rs ``piece_acceleration``: the largest Euclidean norm of ``x''`` on piece ``s``,
+    at one of its ends: ``6 (D_k / S_k - D_{k-1} / S_{k-1}) / P_k`` for ``k = s - 1, s``."""
+    best = 0.0
+    for k in (s - 1, s):
+        s0 = h[k - 1] + h[k] + h[k + 1]
+        s1 = h[k] + h[k + 1] + h[k + 2]
+        pk = h[k] + h[k + 1]
+        sq = 0.0
+        for x2, x1, x0 in zip(x[k].tolist(), x[k - 1].tolist(), x[k - 2].tolist()):
+            d0 = x1 - x0
+            d1 = x2 - x1
+            a = 6.0 * (d1 / s1 - d0 / s0) / pk
+            sq += a * a
+        best = _fmax(best, math.sqrt(sq))
+    return best
 
 
 @dataclass(frozen=True)
@@ -886,47 +968,84 @@ class Contour:
     arm: tuple[float, float] | None = None
 
     def piece_within(self, x: list[np.ndarray], h: list[float], origin: list[int], s: int) -> bool:
-        """Piece ``s`` within tolerance of the polyline through the programmed points of
-        ``x_{s-4..s+1}``: measured at ``SAMPLES_PER_PIECE + 1`` samples; between two samples the
-        distance exceeds their mean by at most ``speed * dtau / 2``, and where that could break
-        the tolerance a golden-section search finds the largest distance between them (the
-        distance to a polyline peaks sharply where the nearest segment changes)."""
+        """contour.rs ``piece_within``: piece ``s`` within tolerance of the polyline through
+        the programmed points of ``x_{s-4..s+1}``, everywhere (up to 64 ulps of the
+        coordinates): ``SAMPLES_PER_PIECE + 1`` samples, and between two samples a branch and
+        bound that halves an interval while its upper bound on the distance could break the
+        tolerance. On ``[a, b]`` the bound is the least of the Lipschitz bound ``(f_a + f_b) /
+        2 + speed (b - a) / 2`` and (without an arm) ``max(g_a, g_b) + acc (b - a)^2 / 8`` for
+        the segment of either end (``g``: both ends' distances to it, ``acc``: the piece's
+        largest ``|x''|``). Undecided within ``MAX_REFINE_EVALUATIONS`` or
+        ``MAX_REFINE_DEPTH`` halvings: outside (conservative)."""
         lo = origin[max(s - 4, 0)]
         hi = origin[min(s + 1, len(origin) - 1)]
         hs = h[s]
-        dtau = hs / SAMPLES_PER_PIECE
+        scale = self.tol
+        for r in range(s - 3, s + 1):
+            for v in x[r].tolist():
+                scale = _fmax(scale, abs(v))
+        noise = 64.0 * EPS * scale
+        if self.arm is None:
+            local = 0.0
+            for k in range(s - 2, s + 1):
+                sq = 0.0
+                for vi in (x[k] - x[k - 1]).tolist():
+                    sq += vi * vi
+                local = _fmax(local, 3.0 * math.sqrt(sq) / (h[k] + h[k + 1] + h[k + 2]))
+            speed = _fmin(local, self.speed)
+            acc: float | None = piece_acceleration(x, h, s)
+        else:
+            speed = self.speed
+            acc = None
+        enough = 0.5 * self.tol
+        hint = [lo]
 
-        def dist(tau: float) -> float:
+        def measure(tau: float) -> tuple:
             q = eval_piece(x, h, s, tau)
             if self.arm is not None:
                 q = forward_kinematics(self.arm, q)
-            return distance_to_polyline(q, self.points, lo, hi)
+            dist, hint[0] = distance_within(q, self.points, lo, hi, enough, hint[0])
+            return q, dist, hint[0]
 
-        prev = 0.0
+        def bound(
+            pa: np.ndarray, pb: np.ndarray, fa: float, fb: float, ka: int, kb: int, length: float
+        ) -> float:
+            out = 0.5 * (fa + fb) + 0.5 * speed * length
+            if acc is not None and lo < hi:
+                curve = acc * length * length * 0.125
+                for k in (ka, kb):
+                    g = _fmax(
+                        segment_distance(pa, self.points, k), segment_distance(pb, self.points, k)
+                    )
+                    out = _fmin(out, g + curve)
+            return out
+
+        evaluations = 0
+        prev: tuple = ()
+        prev_tau = 0.0
         for step in range(SAMPLES_PER_PIECE + 1):
             tau = hs * (step / SAMPLES_PER_PIECE)
-            cur = dist(tau)
-            if cur > self.tol:
+            cur = measure(tau)
+            if cur[1] > self.tol:
                 return False
-            if step > 0 and 0.5 * (prev + cur) + 0.5 * self.speed * dtau > self.tol:
-                g = 0.5 * (math.sqrt(5.0) - 1.0)
-                a, b = hs * ((step - 1) / SAMPLES_PER_PIECE), tau
-                c, e = b - g * (b - a), a + g * (b - a)
-                fc, fe = dist(c), dist(e)
-                for _ in range(REFINE_STEPS):
-                    if max(fc, fe) > self.tol:
+            if step > 0:
+                stack = [(prev_tau, tau, prev, cur, 0)]
+                while stack:
+                    a, b, (pa, fa, ka), (pb, fb, kb), depth = stack.pop()
+                    if bound(pa, pb, fa, fb, ka, kb, b - a) + noise <= self.tol:
+                        continue
+                    if evaluations >= MAX_REFINE_EVALUATIONS or depth >= MAX_REFINE_DEPTH:
                         return False
-                    if fc > fe:
-                        b, e, fe = e, c, fc
-                        c = b - g * (b - a)
-                        fc = dist(c)
-                    else:
-                        a, c, fc = c, e, fe
-                        e = a + g * (b - a)
-                        fe = dist(e)
-                if max(fc, fe) > self.tol:
-                    return False
-            prev = cur
+                    m = 0.5 * (a + b)
+                    if not a < m < b:
+                        return False
+                    evaluations += 1
+                    mid = measure(m)
+                    if mid[1] > self.tol:
+                        return False
+                    stack.append((m, b, mid, (pb, fb, kb), depth + 1))
+                    stack.append((a, m, (pa, fa, ka), mid, depth + 1))
+            prev, prev_tau = cur, tau
         return True
 
 

@@ -297,20 +297,52 @@ impl Polyline<'_> {
     }
 }
 
-/// Golden-section steps refining the distance between two samples.
-pub const REFINE_STEPS: usize = 40;
+/// Most distance evaluations of [`Contour::piece_within`]'s refinement per piece (beyond its
+/// samples); a piece whose bound is not proved within them counts as outside the tolerance.
+pub const MAX_REFINE_EVALUATIONS: usize = 512;
+
+/// Most halvings of one sample interval in [`Contour::piece_within`].
+pub const MAX_REFINE_DEPTH: usize = 48;
+
+/// One interval of [`Contour::piece_within`]'s refinement: its ends' times, their points (rows
+/// of the scratch), distances (or upper bounds) and segments, and how often it was halved.
+#[derive(Debug, Clone, Copy)]
+struct Interval {
+    a: f64,
+    b: f64,
+    rows: (usize, usize),
+    dist: (f64, f64),
+    segs: (usize, usize),
+    depth: usize,
+}
+
+thread_local! {
+    /// [`Contour::piece_within`]'s buffers (points of the refinement, its stack, one point),
+    /// kept per thread so that a check allocates nothing once they have grown.
+    #[allow(clippy::type_complexity)]
+    static REFINE_SCRATCH: std::cell::RefCell<(Vec<f64>, Vec<Interval>, Vec<f64>)> =
+        const { std::cell::RefCell::new((Vec::new(), Vec::new(), Vec::new())) };
+}
 
 /// A contour tolerance: the curve near removed knots must stay within `tol` of `poly`.
 ///
-/// A piece is measured at `SAMPLES_PER_PIECE + 1` samples; between two samples the distance can
-/// exceed their mean by at most `speed * dtau / 2` (`speed` bounds `|x'|`), and where that
-/// could break the tolerance, a golden-section search finds the largest distance between them
-/// (the distance to a polyline peaks sharply where the nearest segment changes, so plain
-/// sampling would miss it by a first-order amount).
+/// A piece is measured at `SAMPLES_PER_PIECE + 1` samples and the distance between two samples
+/// bounded from above (branch and bound, halving an interval whose bound could break the
+/// tolerance), so a piece that passes lies within the tolerance everywhere, not only at its
+/// samples. On `[a, b]` with the distances `f_a`, `f_b`, the bound is the least of
+///
+/// - the Lipschitz bound `(f_a + f_b) / 2 + speed (b - a) / 2` (`speed` bounds `|x'|` on the
+///   piece), and,
+/// - without an arm, for the segment `k` nearest either end: `max(g_a, g_b) + acc (b - a)^2 / 8`,
+///   `g` the distances of the two ends to segment `k` and `acc` the piece's largest `|x''|`
+///   (its acceleration is linear, so that is at one of its ends): the point `c(t)` of segment
+///   `k` moving linearly from the foot of `x(a)` to that of `x(b)` gives `|x(t) - c(t)|` (which
+///   bounds the distance) a second derivative of norm at most `acc`.
 ///
 /// With a kinematic map (`arm`), the curve is in joint space and each sample `x(t)` is mapped to
 /// the working point `f(x(t))` ([`TwoLinkArm::forward_one`]) before its distance to `poly`, the
-/// Cartesian polyline, is measured; `speed` then bounds the working point's speed.
+/// Cartesian polyline, is measured; `speed` then bounds the working point's speed, and only the
+/// Lipschitz bound is used.
 #[derive(Debug, Clone, Copy)]
 pub struct Contour<'a> {
     pub tol: f64,
@@ -323,8 +355,11 @@ pub struct Contour<'a> {
 }
 
 impl Contour<'_> {
-    /// Whether piece `s` stays within the tolerance. `x`, `h`, `origin` may be a window of the
-    /// spline (indices local to the slices). `work` needs `4 d` entries and `q` `d`.
+    /// Whether piece `s` stays within the tolerance (every point of it, up to the rounding of
+    /// the computed distances: a margin of 64 ulps of the coordinates). `x`, `h`, `origin` may
+    /// be a window of the spline (indices local to the slices). `work` needs `4 d` entries and
+    /// `q` `d`. A piece the refinement cannot decide within [`MAX_REFINE_EVALUATIONS`] (or
+    /// [`MAX_REFINE_DEPTH`] halvings) counts as outside: conservative.
     #[allow(clippy::too_many_arguments)]
     pub fn piece_within(
         &self,
@@ -339,7 +374,6 @@ impl Contour<'_> {
         let lo = origin[s.saturating_sub(4)];
         let hi = origin[(s + 1).min(origin.len() - 1)];
         let hs = h[s];
-        let dtau = hs / SAMPLES_PER_PIECE as f64;
         // The distance is Lipschitz in time with the curve's speed: at most `self.speed`, and
         // on this piece at most the largest of its three velocity control points
         // `3 (x_k - x_{k-1}) / (t_{k+3} - t_k)`, `k = s-2..=s` (the velocity is their convex
@@ -349,7 +383,7 @@ impl Contour<'_> {
             .iter()
             .fold(self.tol, |m, v| m.max(v.abs()));
         let noise = 64.0 * f64::EPSILON * scale;
-        let speed = if self.arm.is_none() {
+        let (speed, acc) = if self.arm.is_none() {
             let mut local = 0.0f64;
             for k in s - 2..=s {
                 let mut sq = 0.0;
@@ -359,88 +393,168 @@ impl Contour<'_> {
                 }
                 local = local.max(3.0 * sq.sqrt() / (h[k] + h[k + 1] + h[k + 2]));
             }
-            local.min(self.speed)
+            (local.min(self.speed), Some(piece_acceleration(x, h, d, s)))
         } else {
-            self.speed
+            (self.speed, None)
         };
-        let near = std::cell::Cell::new(lo);
-        let dist = |tau: f64, work: &mut [f64], q: &mut [f64]| {
+        // A sample's distance need only be exact where it could fire the test against the
+        // tolerance: below `enough` the search for the nearest segment may stop at one within
+        // it (its distance, an upper bound, also serves the bounds below).
+        let enough = 0.5 * self.tol;
+        let mut hint = lo;
+        // The point at `tau`, its distance (or a segment's within `enough`) and that segment.
+        let mut measure = |tau: f64, work: &mut [f64], q: &mut [f64], at: &mut [f64]| {
             eval_piece(x, h, d, s, tau, work, q);
-            let (v, k) = match &self.arm {
-                None => self.poly.nearest_from(q, lo, hi, Some(near.get())),
+            let p: &[f64] = match &self.arm {
+                None => q,
                 Some(arm) => {
-                    self.poly
-                        .nearest_from(&arm.forward_one(q[0], q[1]), lo, hi, Some(near.get()))
+                    let w = arm.forward_one(q[0], q[1]);
+                    at[..2].copy_from_slice(&w);
+                    return (
+                        self.poly.distance_within(&w, lo, hi, enough, &mut hint),
+                        hint,
+                    );
                 }
             };
-            near.set(k);
-            v
+            at.copy_from_slice(p);
+            (
+                self.poly.distance_within(p, lo, hi, enough, &mut hint),
+                hint,
+            )
         };
-        // The samples only need the distance where it could matter: below `enough` neither
-        // the test against the tolerance nor the refinement's trigger can fire on an upper
-        // bound that an exact distance would not fire on (the refinement itself measures
-        // exactly), so the search for the nearest segment may stop at one within `enough`.
-        let enough = self.tol - 0.5 * speed * dtau;
-        let mut hint = lo;
-        let mut sample = |tau: f64, work: &mut [f64], q: &mut [f64]| {
-            eval_piece(x, h, d, s, tau, work, q);
-            match &self.arm {
-                None => self.poly.distance_within(q, lo, hi, enough, &mut hint),
-                Some(arm) => {
-                    let p = arm.forward_one(q[0], q[1]);
-                    self.poly.distance_within(&p, lo, hi, enough, &mut hint)
-                }
-            }
-        };
-        let mut prev = 0.0;
-        for step in 0..=SAMPLES_PER_PIECE {
-            let tau = hs * (step as f64 / SAMPLES_PER_PIECE as f64);
-            let cur = sample(tau, work, q);
-            if cur > self.tol {
-                return false;
-            }
-            if step > 0 && 0.5 * (prev + cur) + 0.5 * speed * dtau > self.tol {
-                // Golden-section search for the largest distance in [tau - dtau, tau].
-                let g = 0.5 * (5f64.sqrt() - 1.0);
-                let (mut a, mut b) = (hs * ((step - 1) as f64 / SAMPLES_PER_PIECE as f64), tau);
-                let mut c = b - g * (b - a);
-                let mut e = a + g * (b - a);
-                let (mut fc, mut fe) = (dist(c, work, q), dist(e, work, q));
-                for _ in 0..REFINE_STEPS {
-                    if fc.max(fe) > self.tol {
-                        return false;
-                    }
-                    // Every later evaluation lies in [a, b], each point of which is within
-                    // (1 - g) (b - a) of c or e, so the distance (`speed`-Lipschitz in time)
-                    // stays below max(fc, fe) + speed (1 - g) (b - a), up to the rounding of
-                    // the computed distances (`noise`): if that is within the tolerance, none of
-                    // them can break it, and the search may stop with the decision it would
-                    // reach.
-                    if fc.max(fe) + speed * (1.0 - g) * (b - a) + noise <= self.tol {
-                        break;
-                    }
-                    if fc > fe {
-                        b = e;
-                        e = c;
-                        fe = fc;
-                        c = b - g * (b - a);
-                        fc = dist(c, work, q);
-                    } else {
-                        a = c;
-                        c = e;
-                        fc = fe;
-                        e = a + g * (b - a);
-                        fe = dist(e, work, q);
-                    }
-                }
-                if fc.max(fe) > self.tol {
+        let pd = if self.arm.is_some() { 2 } else { d };
+        REFINE_SCRATCH.with(|scratch| {
+            let mut scratch = scratch.borrow_mut();
+            let (pts, stack, at) = &mut *scratch;
+            pts.clear();
+            at.clear();
+            at.resize(pd, 0.0);
+            let mut evaluations = 0usize;
+            let (mut prev, mut prev_k, mut prev_tau) = (0.0, 0usize, 0.0);
+            for step in 0..=SAMPLES_PER_PIECE {
+                let tau = hs * (step as f64 / SAMPLES_PER_PIECE as f64);
+                let (cur, cur_k) = measure(tau, work, q, at);
+                if cur > self.tol {
                     return false;
                 }
+                // `pts` holds the previous sample (row 0) and this one (row 1) before the
+                // refinement's midpoints.
+                pts.extend_from_slice(at);
+                if step > 0 {
+                    stack.clear();
+                    stack.push(Interval {
+                        a: prev_tau,
+                        b: tau,
+                        rows: (0, 1),
+                        dist: (prev, cur),
+                        segs: (prev_k, cur_k),
+                        depth: 0,
+                    });
+                    while let Some(iv) = stack.pop() {
+                        let (ia, ib) = iv.rows;
+                        let bound = self.interval_bound(
+                            (&pts[ia * pd..(ia + 1) * pd], &pts[ib * pd..(ib + 1) * pd]),
+                            iv.dist,
+                            iv.segs,
+                            iv.b - iv.a,
+                            (speed, acc),
+                            (lo, hi),
+                        );
+                        if bound + noise <= self.tol {
+                            continue;
+                        }
+                        if evaluations >= MAX_REFINE_EVALUATIONS || iv.depth >= MAX_REFINE_DEPTH {
+                            return false;
+                        }
+                        let m = 0.5 * (iv.a + iv.b);
+                        if !(iv.a < m && m < iv.b) {
+                            return false;
+                        }
+                        evaluations += 1;
+                        let (fm, km) = measure(m, work, q, at);
+                        if fm > self.tol {
+                            return false;
+                        }
+                        let im = pts.len() / pd;
+                        pts.extend_from_slice(at);
+                        stack.push(Interval {
+                            a: m,
+                            rows: (im, ib),
+                            dist: (fm, iv.dist.1),
+                            segs: (km, iv.segs.1),
+                            depth: iv.depth + 1,
+                            ..iv
+                        });
+                        stack.push(Interval {
+                            b: m,
+                            rows: (ia, im),
+                            dist: (iv.dist.0, fm),
+                            segs: (iv.segs.0, km),
+                            depth: iv.depth + 1,
+                            ..iv
+                        });
+                    }
+                    // Only this sample is needed by the next interval.
+                    pts.copy_within(pd..2 * pd, 0);
+                    pts.truncate(pd);
+                }
+                prev = cur;
+                prev_k = cur_k;
+                prev_tau = tau;
             }
-            prev = cur;
-        }
-        true
+            true
+        })
     }
+
+    /// The upper bound of [`Contour::piece_within`] on the distance over an interval of
+    /// length `len` whose ends are the points `pa`, `pb` at distances (or upper bounds) `fa`,
+    /// `fb` from segments `ka`, `kb`.
+    fn interval_bound(
+        &self,
+        (pa, pb): (&[f64], &[f64]),
+        (fa, fb): (f64, f64),
+        (ka, kb): (usize, usize),
+        len: f64,
+        (speed, acc): (f64, Option<f64>),
+        (lo, hi): (usize, usize),
+    ) -> f64 {
+        let mut bound = 0.5 * (fa + fb) + 0.5 * speed * len;
+        if let Some(acc) = acc {
+            if lo < hi {
+                let curve = acc * len * len * 0.125;
+                for k in [ka, kb] {
+                    let g = self
+                        .poly
+                        .segment_distance(pa, k)
+                        .max(self.poly.segment_distance(pb, k));
+                    bound = bound.min(g + curve);
+                }
+            }
+        }
+        bound
+    }
+}
+
+/// The largest Euclidean norm of the second derivative on piece `s` (linear there, so at one of
+/// its ends: the acceleration control points `6 (D_k / S_k - D_{k-1} / S_{k-1}) / P_k`,
+/// `k = s - 1, s`, with `D_k = x_k - x_{k-1}`, `S_k = h_k + h_{k+1} + h_{k+2}`,
+/// `P_k = h_k + h_{k+1}`; indices local to the slices).
+pub fn piece_acceleration(x: &[f64], h: &[f64], d: usize, s: usize) -> f64 {
+    let mut best = 0.0f64;
+    for k in s - 1..=s {
+        let s0 = h[k - 1] + h[k] + h[k + 1];
+        let s1 = h[k] + h[k + 1] + h[k + 2];
+        let pk = h[k] + h[k + 1];
+        let mut sq = 0.0;
+        for i in 0..d {
+            let d0 = x[(k - 1) * d + i] - x[(k - 2) * d + i];
+            let d1 = x[k * d + i] - x[(k - 1) * d + i];
+            let a = 6.0 * (d1 / s1 - d0 / s0) / pk;
+            sq += a * a;
+        }
+        best = best.max(sq.sqrt());
+    }
+    best
 }
 
 /// De Boor evaluation of the cubic piece on `[t_s, t_{s+1}]` at `t_s + tau`, from the control
@@ -495,6 +609,142 @@ mod tests {
             }
         }
         best
+    }
+
+    /// `piece_acceleration` is the largest `|x''|` on the piece: second differences of the
+    /// piece at its two ends agree with it.
+    #[test]
+    fn piece_acceleration_is_the_largest_second_derivative_at_the_ends() {
+        let mut rng = SplitMix64::new(11);
+        for trial in 0..200 {
+            let d = 1 + trial % 4;
+            let x: Vec<f64> = (0..7 * d).map(|_| rng.next_f64() * 4.0 - 2.0).collect();
+            let h: Vec<f64> = (0..8).map(|_| 0.2 + rng.next_f64()).collect();
+            let s = 3 + trial % 2;
+            let (mut work, mut q) = (vec![0.0; 4 * d], vec![0.0; d]);
+            let mut at = |tau: f64| {
+                eval_piece(&x, &h, d, s, tau, &mut work, &mut q);
+                q.clone()
+            };
+            let e = 1e-4 * h[s];
+            let second = |p0: Vec<f64>, p1: Vec<f64>, p2: Vec<f64>| {
+                (0..d)
+                    .map(|i| ((p0[i] - 2.0 * p1[i] + p2[i]) / (e * e)).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            };
+            let start = second(at(0.0), at(e), at(2.0 * e));
+            let end = second(at(h[s] - 2.0 * e), at(h[s] - e), at(h[s]));
+            let want = start.max(end);
+            let got = piece_acceleration(&x, &h, d, s);
+            assert!(
+                (got - want).abs() <= 1e-3 * want.max(1.0),
+                "trial {trial}: {got} against {want} (ends {start}, {end})"
+            );
+        }
+    }
+
+    /// A piece that `piece_within` accepts lies within the tolerance at every one of 4,801
+    /// points (up to the rounding margin), on random pieces against random polylines with the
+    /// tolerance at, just above and just below the pieces' sampled and dense maxima (where a
+    /// search between samples that assumes one peak can miss a second one).
+    #[test]
+    fn an_accepted_piece_is_within_the_tolerance_everywhere() {
+        const DENSE: usize = 4_800;
+        let mut rng = SplitMix64::new(17);
+        let (mut accepted, mut refused) = (0, 0);
+        for trial in 0..400 {
+            let d = 1 + trial % 3;
+            let s = 3 + trial % 2;
+            let h: Vec<f64> = (0..8).map(|_| 0.2 + rng.next_f64()).collect();
+            let zigzag = trial % 4 >= 2 && d > 1;
+            let (pts, x, origin) = if !zigzag {
+                let m = 3 + (rng.next_f64() * 6.0) as usize;
+                let pts: Vec<f64> = (0..m * d).map(|_| rng.next_f64() * 2.0 - 1.0).collect();
+                // Control points near the polyline's points.
+                let x: Vec<f64> = (0..7 * d)
+                    .map(|i| pts[(i / d).min(m - 1) * d + i % d] + 0.3 * (rng.next_f64() - 0.5))
+                    .collect();
+                let origin: Vec<usize> = (0..7).map(|i| i.min(m - 1)).collect();
+                (pts, x, origin)
+            } else {
+                // A polyline zigzagging around the piece itself, several corners between two
+                // samples: the distance has several peaks there.
+                let x: Vec<f64> = (0..7 * d).map(|_| rng.next_f64() * 2.0 - 1.0).collect();
+                let m = 40 + (rng.next_f64() * 80.0) as usize;
+                let amp = 0.01 + 0.05 * rng.next_f64();
+                let (mut work, mut q) = (vec![0.0; 4 * d], vec![0.0; d]);
+                let mut pts = Vec::with_capacity(m * d);
+                for j in 0..m {
+                    let u = (j as f64 + 0.3 * rng.next_f64()) / (m - 1) as f64;
+                    eval_piece(&x, &h, d, s, h[s] * u.min(1.0), &mut work, &mut q);
+                    let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+                    for (i, v) in q.iter().enumerate() {
+                        let off = if i == j % d { sign * amp } else { 0.0 };
+                        pts.push(v + off);
+                    }
+                }
+                let origin: Vec<usize> = (0..7).map(|i| if i <= s { 0 } else { m - 1 }).collect();
+                (pts, x, origin)
+            };
+            let poly = Polyline {
+                points: &pts,
+                d,
+                groups: &[],
+                twins: &[],
+            };
+            let (lo, hi) = (origin[s.saturating_sub(4)], origin[(s + 1).min(6)]);
+            let (mut work, mut q) = (vec![0.0; 4 * d], vec![0.0; d]);
+            let dense: Vec<f64> = (0..=DENSE)
+                .map(|j| {
+                    eval_piece(
+                        &x,
+                        &h,
+                        d,
+                        s,
+                        h[s] * (j as f64 / DENSE as f64),
+                        &mut work,
+                        &mut q,
+                    );
+                    poly.distance(&q, lo, hi)
+                })
+                .collect();
+            let dense_max = dense.iter().copied().fold(0.0, f64::max);
+            let sampled_max = (0..=SAMPLES_PER_PIECE)
+                .map(|j| dense[j * DENSE / SAMPLES_PER_PIECE])
+                .fold(0.0, f64::max);
+            for tol in [
+                sampled_max,
+                sampled_max * (1.0 + 1e-4),
+                dense_max * (1.0 - 1e-6),
+                dense_max * (1.0 + 1e-6),
+                dense_max * 1.01,
+            ] {
+                let c = Contour {
+                    tol,
+                    poly,
+                    speed: f64::INFINITY,
+                    arm: None,
+                };
+                let within = c.piece_within(&x, &h, &origin, d, s, &mut work, &mut q);
+                if within {
+                    accepted += 1;
+                    // Rounding: the check's margin of 64 ulps of the coordinates.
+                    let scale = x.iter().fold(tol, |m, v| m.max(v.abs()));
+                    assert!(
+                        dense_max <= tol + 64.0 * f64::EPSILON * scale,
+                        "trial {trial}: accepted at tol {tol}, dense max {dense_max}"
+                    );
+                } else {
+                    refused += 1;
+                }
+            }
+        }
+        // Both outcomes occur (the tolerances straddle the maxima).
+        assert!(
+            accepted > 400 && refused > 400,
+            "{accepted} accepted, {refused} refused"
+        );
     }
 
     /// The search through bounding spheres and repeated segments, and the sample search from a
