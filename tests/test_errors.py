@@ -136,8 +136,8 @@ POINT_SHAPE_CASES = {
     "one row": ([[1.0, 2.0]], r"points: has 1 rows?; at least 2 points are needed"),
     "ragged": ([[0.0, 0.0], [1.0]], r"points: cannot be read as an array of floats"),
     "ragged deep": ([[0.0, 0.0], [1.0, [2.0]]], r"points: cannot be read as an array of floats"),
-    "string": ("abc", r"points: cannot be read as an array of floats"),
-    "strings": ([["a", "b"], ["c", "d"]], r"points: cannot be read as an array of floats"),
+    "string": ("abc", r"points = 'abc': strings and bytes are not numbers"),
+    "strings": ([["a", "b"], ["c", "d"]], r"points \(dtype <U1\): strings and bytes are not"),
     "None in rows": ([[0.0, None], [1.0, 2.0]], r"points\b"),
     "dict": ({"a": 1}, r"points: cannot be read as an array of floats"),
     "all identical": ([[1.0, 2.0]] * 4, r"points: all 4 points are identical; there is no motion"),
@@ -254,7 +254,7 @@ def test_bound_of_wrong_rank_or_type(arg):
     for bad, pattern in [
         ([[1.0, 1.0]], rf"{arg}: must be a scalar or a 1-D array, got shape \(1, 2\)"),
         (np.ones((2, 2, 1)), rf"{arg}: must be a scalar or a 1-D array"),
-        ("fast", rf"{arg}: cannot be read as an array of floats"),
+        ("fast", rf"{arg} = 'fast': strings and bytes are not numbers"),
         ([1.0, [2.0]], rf"{arg}: cannot be read as an array of floats"),
     ]:
         kwargs = {"vmax": 1.0, "amax": 2.0, arg: bad}
@@ -771,7 +771,7 @@ def test_bad_array_shapes_for_bspline():
         BSpline,
         KNOTS,
         "abcdef",
-        match=r"control_points: cannot be read as an array of floats",
+        match=r"control_points = 'abcdef': strings and bytes are not numbers",
     )
     check(
         ShapeError,
@@ -894,7 +894,7 @@ def test_bad_nu():
 
 def test_bad_evaluation_time_types():
     spl = BSpline(KNOTS, CPS)
-    check(ShapeError, spl, "one", match=r"t: cannot be read as an array of floats")
+    check(ShapeError, spl, "one", match=r"t = 'one': strings and bytes are not numbers")
     check(ShapeError, spl, [[1.0], [1.0, 2.0]], match=r"t: cannot be read as an array of floats")
     check(ShapeError, spl, 1 + 1j, match=r"t: complex values are not allowed")
 
@@ -1103,3 +1103,43 @@ def test_plan_releases_the_gil():
         f"main thread ran at {ratio:.2f} of its solo speed while plan ran "
         f"({len(planning)} plans, {in_core:.2f} s): is the GIL held during plan?"
     )
+
+
+def test_strings_are_refused_as_numbers_and_plan_many_needs_an_iterable():
+    # The stress run: NumPy parsed vmax="1" as 1.0, and plan_many(5, ...) escaped as TypeError.
+    check(
+        ShapeError,
+        knotshift.plan,
+        P,
+        "1",
+        2.0,
+        match=r"vmax = '1': strings and bytes are not numbers",
+    )
+    check(
+        ShapeError,
+        knotshift.plan,
+        P,
+        1.0,
+        b"2",
+        match=r"amax = b'2': strings and bytes are not numbers",
+    )
+    check(ShapeError, knotshift.plan, P, ["1", "2"], 2.0, match=r"vmax \(dtype <U1\): strings")
+    check(
+        ShapeError,
+        knotshift.plan,
+        P.astype(str),
+        1.0,
+        2.0,
+        match=r"points \(dtype <U\d+\): strings",
+    )
+    check(ShapeError, knotshift.plan, P, 1.0, 2.0, jmax="3", match=r"jmax = '3': strings")
+    for bad in (5, None, "paths"):
+        check(
+            ShapeError,
+            knotshift.plan_many,
+            bad,
+            1.0,
+            2.0,
+            match=r"^paths = .*: must be an iterable",
+        )
+    assert isinstance(knotshift.plan_many([P], 1.0, 2.0)[0], knotshift.Trajectory)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 
 import numpy as np
 import pytest
@@ -594,3 +595,21 @@ def test_a_huge_dim_and_a_fractional_derivative_order_are_refused_by_name():
     with pytest.raises(knotshift.ParameterError, match=r"nu = 1.5: must be an integer"):
         seg(seg.t_start, nu=1.5)
     assert seg(seg.t_start, nu=np.int64(1)).shape == (1,)
+
+
+def test_a_segment_refuses_nan_and_string_times_as_a_trajectory_does():
+    # The stress run found Segment(nan) returning NaN where Trajectory(nan) raises.
+    on = knotshift.OnlinePlanner(1.0, 2.0, dim=2)
+    for p in np.linspace(0.0, 3.0, 40):
+        on.push([p, 0.5 * p])
+    seg = on.finish()[0]
+    mid = 0.5 * (seg.t_start + seg.t_end)
+    with pytest.raises(
+        knotshift.DomainError, match=re.escape("t[1] = NaN: evaluation times must not be NaN")
+    ):
+        seg([mid, np.nan])
+    with pytest.raises(knotshift.DomainError, match=re.escape("t[0] = NaN")):
+        seg(np.nan, 1)
+    with pytest.raises(knotshift.ShapeError, match=r"t = '1': strings and bytes are not numbers"):
+        seg("1")
+    assert np.all(np.isfinite(seg([seg.t_start, mid, seg.t_end], 2)))

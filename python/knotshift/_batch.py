@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from . import _core
+from ._core import ShapeError
 from ._inputs import as_bound, as_count, as_flag, as_method, as_norm, as_points, as_real
 from ._plan import _broadcast
 from ._trajectory import PlanStats, Trajectory
@@ -55,7 +56,15 @@ def plan_many(
     a = as_bound(amax, "amax")
     arrays = []
     errors: dict[int, _core.KnotshiftError] = {}
-    for k, p in enumerate(paths):
+    try:
+        path_iter = iter(paths)
+    except TypeError:
+        raise ShapeError(
+            f"paths = {paths!r}: must be an iterable of (M, d) arrays of points"
+        ) from None
+    if isinstance(paths, (str, bytes)):
+        raise ShapeError(f"paths = {paths!r}: must be an iterable of (M, d) arrays of points")
+    for k, p in enumerate(path_iter):
         try:
             arrays.append(as_points(p, f"paths[{k}]: points"))
         except _core.KnotshiftError as e:

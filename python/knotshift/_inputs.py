@@ -15,11 +15,16 @@ from ._core import BoundError, ParameterError, ShapeError
 
 
 def as_float_array(value: Any, name: str) -> np.ndarray:
-    """``np.asarray(value, float64)``; :class:`ShapeError` for ragged or non-numeric input."""
+    """``np.asarray(value, float64)``; :class:`ShapeError` for ragged or non-numeric input
+    (strings included)."""
     try:
         raw = np.asarray(value)
         if np.iscomplexobj(raw):
             raise ShapeError(f"{name}: complex values are not allowed; pass real numbers")
+        if raw.dtype.kind in "USV":
+            # NumPy would parse "1" as 1.0; a string is a mistake, not a number.
+            shown = f" = {value!r}" if raw.ndim == 0 else f" (dtype {raw.dtype})"
+            raise ShapeError(f"{name}{shown}: strings and bytes are not numbers")
         arr = np.asarray(raw, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         if isinstance(exc, ShapeError):

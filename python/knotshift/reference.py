@@ -233,6 +233,9 @@ def as_bound(value: Any, name: str) -> np.ndarray:
         raw = np.asarray(value)
         if np.iscomplexobj(raw):
             raise ShapeError(f"{name}: complex values are not allowed; pass real numbers")
+        if raw.dtype.kind in "USV":
+            shown = f" = {value!r}" if raw.ndim == 0 else f" (dtype {raw.dtype})"
+            raise ShapeError(f"{name}{shown}: strings and bytes are not numbers")
         arr = np.asarray(raw, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         if isinstance(exc, ShapeError):
