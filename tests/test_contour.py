@@ -136,6 +136,26 @@ def test_closest_with_many_elements_uses_the_grid_and_stays_exact() -> None:
     np.testing.assert_allclose(d, _closest_all(q, c._arr())[0], rtol=0, atol=1e-12)
 
 
+def test_closest_on_overlapping_elements_stays_exact() -> None:
+    # A polyline back and forth over one line, 60 passes with slightly different turning points
+    # (the stress run's contour_error took 15 s there): every element overlaps the others, the
+    # grid keeps one sample per element and cell, and the nearest distances stay exact, within
+    # 1e-12 of the all-element search.
+    turns = 1.0 + 0.01 * np.random.default_rng(8).random(61)
+    pts = np.c_[np.where(np.arange(61) % 2 == 0, 0.0, turns), 0.25 * np.ones(61)]
+    c = Contour.polyline(pts)
+    q = np.random.default_rng(9).uniform([-0.2, -0.1], [1.2, 0.6], size=(3000, 2))
+    from knotshift.contour import _closest_all
+
+    d, _, _ = c.closest(q)
+    d_all, _, _ = _closest_all(q, c._arr())
+    np.testing.assert_allclose(d, d_all, rtol=0, atol=1e-12)
+    # Off-line points above the line: their nearest is the segment, at the same distance.
+    assert np.allclose(
+        d[(q[:, 0] > 0) & (q[:, 0] < 1)], np.abs(q[(q[:, 0] > 0) & (q[:, 0] < 1), 1] - 0.25)
+    )
+
+
 # ------------------------------------------------------------------------------------------
 # sampling
 

@@ -498,10 +498,22 @@ class Contour:
             k_samples = np.repeat(np.arange(e), counts + 1)
             u = np.concatenate([np.arange(c + 1) / c for c in counts])
             samples = self.point(arr["s0"][k_samples] + u * arr["length"][k_samples])
-            self._grid = (cell, k_samples, _Grid(samples, cell))
+            # One sample per element and cell is enough for the candidates (elements that
+            # overlap, as a path back and forth over one line, would otherwise multiply them).
+            # The grid keeps the full samples' origin, so that a kept sample lies in the cell of
+            # the ones it stands for.
+            origin = samples.min(axis=0)
+            ij = np.floor((samples - origin) / cell).astype(np.int64)
+            cell_key = ij[:, 0] * (int(ij[:, 1].max()) + 1) + ij[:, 1]
+            _, keep = np.unique(cell_key * e + k_samples, return_index=True)
+            keep.sort()
+            samples, k_samples = samples[keep], k_samples[keep]
+            self._grid = (cell, k_samples, _Grid(samples, cell, origin))
         _, k_samples, grid = self._grid
         qi, sj = grid.candidates(q)
-        pairs = np.unique(np.c_[qi, k_samples[sj]], axis=0)
+        # Unique (query, element) pairs, in (query, element) order, by one integer key.
+        key = np.unique(qi.astype(np.int64) * e + k_samples[sj])
+        pairs = np.c_[key // e, key % e]
         dist = np.full(q.shape[0], np.inf)
         s_out = np.zeros(q.shape[0])
         el_out = np.zeros(q.shape[0], dtype=np.intp)
@@ -720,9 +732,9 @@ def _closest_pairs(
 class _Grid:
     """Points bucketed in square cells of side ``cell``, for near-neighbour candidates."""
 
-    def __init__(self, pts: np.ndarray, cell: float) -> None:
+    def __init__(self, pts: np.ndarray, cell: float, origin: np.ndarray | None = None) -> None:
         self.pts, self.cell = pts, cell
-        self.origin = pts.min(axis=0)
+        self.origin = pts.min(axis=0) if origin is None else origin
         ij = np.floor((pts - self.origin) / cell).astype(np.int64) + 1
         self.ny = int(ij[:, 1].max()) + 2
         key = ij[:, 0] * self.ny + ij[:, 1]
