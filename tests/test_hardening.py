@@ -148,3 +148,40 @@ def test_nasty_streams_stay_within_bounds_or_raise_typed_errors(problem, method,
         )
         return
     check_trajectory(on.committed, pts, vmax, amax, label=label)
+
+
+def test_every_returned_knot_difference_is_at_least_eta_exactly():
+    # The stress run: with a small eta the absolute knots' rounding put differences up to
+    # 2.5e-9 of eta below it (23 of these 80 plans before knot_after raised such a knot by an
+    # ulp). Online, the committed knots keep the same rule.
+    below = []
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        d, m = int(rng.integers(1, 7)), int(rng.integers(20, 200))
+        pts = np.cumsum(rng.normal(size=(m, d)), axis=0) * 10 ** rng.uniform(-2, 0)
+        eta = float(10 ** rng.uniform(-7, -4))
+        v, a = 10 ** rng.uniform(0, 1), 10 ** rng.uniform(0, 1)
+        norm = ("axis", "euclidean")[seed % 2]
+        for method in ("sweep", "interior-point"):
+            try:
+                tr = knotshift.plan(pts, v, a, eta=eta, method=method, norm=norm)
+            except knotshift.ParameterError as e:
+                assert "too long for intervals" in str(e), e
+                continue
+            dt = np.diff(tr.knots)[3:-3]
+            if dt.min() < eta:
+                below.append((seed, method, eta, dt.min()))
+            assert tr.knots[-1] == tr.stats.duration
+        if seed % 4 == 0:
+            on = knotshift.OnlinePlanner(v, a, dim=d, eta=eta, norm=norm)
+            try:
+                for row in pts:
+                    on.push(row)
+                on.finish()
+            except knotshift.ParameterError as e:
+                assert "too long for intervals" in str(e), e
+                continue
+            dt = np.diff(on.committed.knots)[3:-3]
+            if dt.min() < eta:
+                below.append((seed, "online", eta, dt.min()))
+    assert not below, below

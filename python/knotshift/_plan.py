@@ -56,7 +56,8 @@ def plan(
         Velocity and acceleration bounds: per axis with ``norm="axis"`` (joint limits, a scalar
         applies to every axis), a scalar with ``norm="euclidean"`` (a Cartesian limit).
     eta : float, default 0.005
-        Floor on every knot interval in seconds (the controller's reaction time).
+        Floor on every knot interval in seconds (the controller's reaction time): every
+        difference of the returned knots, as floats, is at least ``eta``.
     eps : float, default 1e-6
         Relative tolerance of a binding constraint: bisection stops at value/bound in
         ``[1 - eps, 1]``.

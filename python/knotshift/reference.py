@@ -721,12 +721,24 @@ class State:
         return ok
 
     def knots(self) -> np.ndarray:
+        """The absolute knots: cumulative sums by :func:`knot_after` (shift.rs)."""
         t = [0.0]
         acc = 0.0
         for v in self.h:
-            acc += v
+            acc = knot_after(acc, v)
             t.append(acc)
         return np.array(t)
+
+
+def knot_after(t: float, h: float) -> float:
+    """shift.rs ``knot_after``: ``t + h``, raised by an ulp (at most four times) where rounding
+    would leave ``s - t`` below ``h``, so that every knot difference is at least its interval."""
+    s = t + h
+    for _ in range(4):
+        if s - t >= h:
+            break
+        s = math.nextafter(s, math.inf)
+    return s
 
 
 def relax_interval(
@@ -2200,7 +2212,7 @@ def plan(
     else:
         cart = np.array([forward_kinematics(lengths, p) for p in kept])
         contour = Contour(float(tolerance), cart, arm_speed_bound(lengths, limits), lengths)
-    initial = state.duration()
+    initial = float(state.knots()[-1])
     newton_steps = 0
     if method == "sweep":
         sweeps, removed_total, converged = sweep_to_fixpoint(
@@ -2239,9 +2251,11 @@ def plan(
                     converged = converged and ip2.converged
     kept_rows = set(state.origin)
     removed = [index[r] for r in range(len(index)) if r not in kept_rows]
+    knots = state.knots()
     stats = {
         "initial_duration": initial,
-        "duration": state.duration(),
+        # As the returned knots state it (knot_after).
+        "duration": float(knots[-1]),
         "sweeps": sweeps,
         "knots_removed": removed_total,
         "constraint_evaluations": evals,
@@ -2249,7 +2263,7 @@ def plan(
         "wall_time": time.perf_counter() - started,
         "newton_steps": newton_steps,
     }
-    return ReferencePlan(state.knots(), np.array(state.x), stats, removed, merged)
+    return ReferencePlan(knots, np.array(state.x), stats, removed, merged)
 
 
 def plan_quadratic(points: Any, vmax: Any, *, norm: str = "axis") -> tuple[np.ndarray, np.ndarray]:

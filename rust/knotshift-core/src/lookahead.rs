@@ -36,7 +36,7 @@ use crate::plan::{
     Method, PlanOptions, MAX_ROUNDING_MARGIN, SWEEP_REACH,
 };
 use crate::removal::{removable, try_remove};
-use crate::shift::{relax_interval, Bracket, KnotState, Relaxed};
+use crate::shift::{knot_after, relax_interval, Bracket, KnotState, Relaxed};
 
 /// Drain the window once this many entries left of it are no longer needed.
 const DRAIN_CHUNK: usize = 64;
@@ -506,8 +506,8 @@ impl OnlinePlanner {
     fn knot_time(&self, g: usize) -> f64 {
         let st = self.state.as_ref().expect("a plan exists");
         let mut t = self.time_base;
-        for v in &st.h[..g - self.base] {
-            t += v;
+        for &v in &st.h[..g - self.base] {
+            t = knot_after(t, v);
         }
         t
     }
@@ -892,8 +892,8 @@ impl OnlinePlanner {
         let mut t = self.knot_time(self.next_piece);
         let mut s = self.next_piece - self.base;
         let mut count = 0;
-        while count < most && s <= n && t + st.h[s] <= until {
-            t += st.h[s];
+        while count < most && s <= n && knot_after(t, st.h[s]) <= until {
+            t = knot_after(t, st.h[s]);
             s += 1;
             count += 1;
         }
@@ -1801,7 +1801,7 @@ impl OnlinePlanner {
         let mut t0 = self.knot_time(a);
         let start = t0;
         while b <= n {
-            let t1 = t0 + st.h[b - self.base];
+            let t1 = knot_after(t0, st.h[b - self.base]);
             if !keep(t1, t0) {
                 break;
             }
@@ -1820,7 +1820,7 @@ impl OnlinePlanner {
         let mut knots = Vec::with_capacity(lb - la + 8);
         knots.push(tk);
         for i in la - 3..lb + 4 {
-            tk += st.h[i];
+            tk = knot_after(tk, st.h[i]);
             knots.push(tk);
         }
         // The span's ends as the segment states them (the sums differ by rounding from where
@@ -1854,8 +1854,8 @@ impl OnlinePlanner {
             self.history_x.extend_from_slice(&st.x[..cut * d]);
             self.history_h.extend_from_slice(&st.h[..cut]);
         }
-        for v in &st.h[..cut] {
-            self.time_base += v;
+        for &v in &st.h[..cut] {
+            self.time_base = knot_after(self.time_base, v);
         }
         st.x.drain(..cut * d);
         st.h.drain(..cut);
@@ -1957,8 +1957,8 @@ impl OnlinePlanner {
             Some((s, ts)) if s >= first && ts <= t => (s, ts),
             _ => (first, t_lo),
         };
-        while s + 1 < self.next_piece && t >= ts + self.h_global(s) {
-            ts += self.h_global(s);
+        while s + 1 < self.next_piece && t >= knot_after(ts, self.h_global(s)) {
+            ts = knot_after(ts, self.h_global(s));
             s += 1;
         }
         self.cursor = Some((s, ts));
@@ -2023,8 +2023,8 @@ impl OnlinePlanner {
         let mut t = Vec::with_capacity(h.len() + 1);
         let mut acc = 0.0;
         t.push(0.0);
-        for v in &h {
-            acc += v;
+        for &v in &h {
+            acc = knot_after(acc, v);
             t.push(acc);
         }
         Some((t, x))

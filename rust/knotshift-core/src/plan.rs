@@ -869,7 +869,7 @@ pub fn plan_with_arm(
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
     let mut state = KnotState::new(x, h, dim, origin);
     let mut stats = PlanStats {
-        initial_duration: state.duration(),
+        initial_duration: state.end_time(),
         ..Default::default()
     };
     let poly_points = cartesian.as_deref().unwrap_or(&kept);
@@ -928,6 +928,9 @@ pub fn plan_with_arm(
             .collect()
     };
     let knots = state.knots();
+    // The duration as the returned knots state it (raised by an ulp where an interval would
+    // have lost one to rounding, `knot_after`).
+    stats.duration = knots[knots.len() - 1];
     // Every interval is >= eta > 0, but at absolute times far above eta the cumulative sums
     // round the knots: beyond a relative error of KNOT_ROUNDING in an interval the bounds could
     // no longer be guaranteed to 1e-9 on the absolute knots (and two knots could even merge,
@@ -970,8 +973,9 @@ pub fn plan_with_arm(
             for v in &mut state.h[3..=big_n] {
                 *v *= f;
             }
-            spline = BSpline::new(3, state.knots(), x.clone(), dim)?;
-            stats.duration = state.duration();
+            let knots = state.knots();
+            stats.duration = knots[knots.len() - 1];
+            spline = BSpline::new(3, knots, x.clone(), dim)?;
         }
     }
     // Debug builds (the test suites) re-check every result from its coefficients.

@@ -136,17 +136,42 @@ impl KnotState {
         ok
     }
 
-    /// The absolute knots `t_0..t_{N+4}` (cumulative sums of the intervals).
+    /// The last knot as [`KnotState::knots`] forms it: the duration the result states.
+    pub fn end_time(&self) -> f64 {
+        self.h.iter().fold(0.0, |t, &v| knot_after(t, v))
+    }
+
+    /// The absolute knots `t_0..t_{N+4}` (cumulative sums of the intervals by [`knot_after`],
+    /// so that each knot difference is at least its interval).
     pub fn knots(&self) -> Vec<f64> {
         let mut t = Vec::with_capacity(self.h.len() + 1);
         let mut acc = 0.0;
         t.push(0.0);
-        for v in &self.h {
-            acc += v;
+        for &v in &self.h {
+            acc = knot_after(acc, v);
             t.push(acc);
         }
         t
     }
+}
+
+/// The knot time after `t` across an interval `h >= 0`, as every absolute time of the planners
+/// is formed: the rounded sum `t + h`, raised by an ulp (at most four) where rounding would
+/// leave the difference `s - t` (exact for nearby times) below `h`. Every knot difference of a
+/// result is then at least its interval, so at least `eta`, and longer by at most 1.5 ulps of
+/// the time (which the bounds' rounding margin, `16 eps T / eta`, covers).
+#[inline]
+pub fn knot_after(t: f64, h: f64) -> f64 {
+    let mut s = t + h;
+    for _ in 0..4 {
+        // (`f64::next_up` is newer than the crate's MSRV: the next float above a positive
+        // finite `s` is the next bit pattern.)
+        if s - t >= h || !(s.is_finite() && s > 0.0) {
+            break;
+        }
+        s = f64::from_bits(s.to_bits() + 1);
+    }
+    s
 }
 
 /// Shrinks interval `i` (`3 <= i <= N`; the paper's knot `t_j` with `j = i + 1`) as far as its
