@@ -405,20 +405,12 @@ impl Contour<'_> {
         // The point at `tau`, its distance (or a segment's within `enough`) and that segment.
         let mut measure = |tau: f64, work: &mut [f64], q: &mut [f64], at: &mut [f64]| {
             eval_piece(x, h, d, s, tau, work, q);
-            let p: &[f64] = match &self.arm {
-                None => q,
-                Some(arm) => {
-                    let w = arm.forward_one(q[0], q[1]);
-                    at[..2].copy_from_slice(&w);
-                    return (
-                        self.poly.distance_within(&w, lo, hi, enough, &mut hint),
-                        hint,
-                    );
-                }
-            };
-            at.copy_from_slice(p);
+            match &self.arm {
+                None => at.copy_from_slice(q),
+                Some(arm) => at.copy_from_slice(&arm.forward_one(q[0], q[1])),
+            }
             (
-                self.poly.distance_within(p, lo, hi, enough, &mut hint),
+                self.poly.distance_within(at, lo, hi, enough, &mut hint),
                 hint,
             )
         };
