@@ -720,24 +720,27 @@ class State:
         self.h[i] = old
         return ok
 
-    def knots(self) -> np.ndarray:
-        """The absolute knots: cumulative sums by :func:`knot_after` (shift.rs)."""
+    def knots(self, eta: float) -> np.ndarray:
+        """The absolute knots: cumulative sums by :func:`knot_after` (shift.rs) with the floor
+        ``eta``."""
         t = [0.0]
         acc = 0.0
         for v in self.h:
-            acc = knot_after(acc, v)
+            acc = knot_after(acc, v, eta)
             t.append(acc)
         return np.array(t)
 
 
-def knot_after(t: float, h: float) -> float:
+def knot_after(t: float, h: float, floor: float) -> float:
     """shift.rs ``knot_after``: ``t + h``, raised by an ulp (at most four times) where rounding
-    would leave ``s - t`` below ``h``, so that every knot difference is at least its interval."""
+    would put ``s - t`` of a nonzero interval below ``floor``, so that every knot difference is
+    at least ``eta``."""
     s = t + h
-    for _ in range(4):
-        if s - t >= h:
-            break
-        s = math.nextafter(s, math.inf)
+    if h > 0.0 and s - t < floor:
+        for _ in range(4):
+            if s - t >= floor or not (math.isfinite(s) and s > 0.0):
+                break
+            s = math.nextafter(s, math.inf)
     return s
 
 
@@ -2212,7 +2215,7 @@ def plan(
     else:
         cart = np.array([forward_kinematics(lengths, p) for p in kept])
         contour = Contour(float(tolerance), cart, arm_speed_bound(lengths, limits), lengths)
-    initial = float(state.knots()[-1])
+    initial = float(state.knots(eta)[-1])
     newton_steps = 0
     if method == "sweep":
         sweeps, removed_total, converged = sweep_to_fixpoint(
@@ -2251,7 +2254,7 @@ def plan(
                     converged = converged and ip2.converged
     kept_rows = set(state.origin)
     removed = [index[r] for r in range(len(index)) if r not in kept_rows]
-    knots = state.knots()
+    knots = state.knots(eta)
     stats = {
         "initial_duration": initial,
         # As the returned knots state it (knot_after).

@@ -36,7 +36,7 @@ use crate::plan::{
     Method, PlanOptions, MAX_ROUNDING_MARGIN, SWEEP_REACH,
 };
 use crate::removal::{removable, try_remove};
-use crate::shift::{knot_after, relax_interval, Bracket, KnotState, Relaxed};
+use crate::shift::{knot_after, knots_after, relax_interval, Bracket, KnotState, Relaxed};
 
 /// Drain the window once this many entries left of it are no longer needed.
 const DRAIN_CHUNK: usize = 64;
@@ -103,23 +103,26 @@ pub const COMMIT_FRONT_WINDOW: usize = 4 * TRACK_WINDOW;
 /// five; 8 steps on the block 1.019-1.031 at a p99 above 100 us.
 pub const COMMIT_FRONT_STEPS: usize = 2;
 /// Interior-point mode: Newton steps on the whole free window (`track_whole_window`) every
-/// [`WHOLE_WINDOW_EVERY`] pushes that commit nothing. The commit front's and the older blocks'
-/// steps move intervals only within a block of each other; long dense streams with a small
-/// `eta` kept a slow-down hundreds of intervals long (after a stretch run faster than offline)
-/// until it was committed. Measured on benches/bench_online_hard.py's `dense` suite (40 random
-/// smooth streams of 2,000-3,000 points, 2-6 axes, eta 1e-4..1e-3, no removal): largest
-/// online / offline 1.0772 -> 1.0081, five above 1.02 -> none (1 step every 8 pushes: two, at
-/// 1.035 and 1.023; 2 steps every 8: none, at a p99 push of 95 us); `smooth` (300) largest
-/// 1.0186 -> 1.0067; the other suites and the 360 streams unchanged (median 1.0024 ->
-/// 1.0023). Push of random_smooth(3000, 6) from Python: median 14.7 -> 15.5 us, p99 66 ->
-/// 75 us.
+/// [`WHOLE_WINDOW_EVERY`] pushes that commit nothing, on half of it at a time (alternately the
+/// front half and the middle), the push leaving out the older block's step. The commit front's
+/// and the older blocks' steps move intervals only within a block of each other; long dense
+/// streams with a small `eta` kept a slow-down hundreds of intervals long (after a stretch run
+/// faster than offline) until it was committed. Measured on benches/bench_online_hard.py's
+/// `dense` suite (40 random smooth streams of 2,000-3,000 points, 2-6 axes, eta 1e-4..1e-3, no
+/// removal): largest online / offline 1.0772 -> 1.0279, five above 1.02 -> two (1.028, 1.026);
+/// `smooth` (300) largest 1.0186 -> 1.0067; the other suites unchanged, the 360 streams median
+/// 1.0024 -> 1.0025. The whole window every 4 pushes gave none above 1.02 (largest 1.0081) but
+/// a p99 push of about 100 us (random_smooth(10000, 6), Rust and Python); halves every 3
+/// pushes one above 1.02, every 2 none, at a median push of 18-31 us. With halves every 4 the
+/// push stays at about the cost without the steps (online_probe, N = 6,000: median 14.9-15.4
+/// against 13.6-13.8 us, p99 57-61 against 55-60 us).
 pub const WHOLE_WINDOW_STEPS: usize = 1;
 /// Interior-point mode: pushes without a commit between two whole-window steps
 /// ([`WHOLE_WINDOW_STEPS`]).
 pub const WHOLE_WINDOW_EVERY: usize = 4;
-/// Interior-point mode: the whole-window steps ([`WHOLE_WINDOW_STEPS`]) take at most this many
-/// free intervals, those next to the committed part (a bound on a push's cost where the horizon
-/// holds many short intervals; the `dense` suite's windows are within it).
+/// Interior-point mode: the whole-window steps ([`WHOLE_WINDOW_STEPS`]) take halves of at most
+/// this many free intervals, those next to the committed part (a bound on a push's cost where
+/// the horizon holds many short intervals; the `dense` suite's windows are within it).
 pub const WHOLE_WINDOW_MAX: usize = 1024;
 /// A push never commits the last this many intervals. In interior-point mode appended
 /// intervals start long and shrink over a few pushes. In sweep mode (where this came later) a
@@ -358,6 +361,8 @@ pub struct OnlinePlanner {
     whole_steps: usize,
     /// Pushes without a commit since the last whole-window steps.
     since_whole: usize,
+    /// Which half the next whole-window step takes (the middle if true).
+    whole_middle: bool,
     /// [`CONTOUR_INDEX_POINTS`] (changed in tests that compare the search with and without
     /// the index).
     contour_index_points: usize,
@@ -444,6 +449,7 @@ impl OnlinePlanner {
             front_steps: COMMIT_FRONT_STEPS,
             whole_steps: WHOLE_WINDOW_STEPS,
             since_whole: 0,
+            whole_middle: true,
             contour_index_points: CONTOUR_INDEX_POINTS,
         };
         if planner.opts.plan.method == Method::InteriorPoint && planner.opts.plan.remove_knots {
@@ -505,11 +511,7 @@ impl OnlinePlanner {
     /// Time of global knot `g` (`g >= base`).
     fn knot_time(&self, g: usize) -> f64 {
         let st = self.state.as_ref().expect("a plan exists");
-        let mut t = self.time_base;
-        for &v in &st.h[..g - self.base] {
-            t = knot_after(t, v);
-        }
-        t
+        knots_after(self.time_base, &st.h[..g - self.base], self.opts.plan.eta)
     }
 
     /// `call`: the method refused once the path is finished (`push` or `finish`).
@@ -622,8 +624,14 @@ impl OnlinePlanner {
             let k = fresh.len() / d;
             self.extend_ip(old_len, k)?;
             // A batch gets the Newton steps its points would get one by one (at most 32 rounds).
+            // A push due for the whole-window step leaves out the older block's (the whole
+            // window covers it).
+            let whole_due = self.whole_steps > 0
+                && self.since_whole + 1 >= WHOLE_WINDOW_EVERY
+                && self.next_piece > 3;
+            let older = if whole_due { 0 } else { TRACK_STEPS_OLDER };
             for _ in 0..k.min(32) {
-                self.track(TRACK_STEPS, TRACK_STEPS_OLDER, &mut evals);
+                self.track(TRACK_STEPS, older, &mut evals);
             }
         } else {
             let ext = self.extend(old_len, fresh.len() / d)?;
@@ -892,8 +900,9 @@ impl OnlinePlanner {
         let mut t = self.knot_time(self.next_piece);
         let mut s = self.next_piece - self.base;
         let mut count = 0;
-        while count < most && s <= n && knot_after(t, st.h[s]) <= until {
-            t = knot_after(t, st.h[s]);
+        let eta = self.opts.plan.eta;
+        while count < most && s <= n && knot_after(t, st.h[s], eta) <= until {
+            t = knot_after(t, st.h[s], eta);
             s += 1;
             count += 1;
         }
@@ -931,13 +940,17 @@ impl OnlinePlanner {
     /// long and shrink over a few pushes; in both modes the next continuation needs the last
     /// pieces free).
     fn commit_line(&self) -> f64 {
-        let until = self.end_time() - self.opts.horizon;
-        let n = self.state.as_ref().expect("a plan exists").big_n();
-        if n > MIN_FREE + 3 {
-            until.min(self.knot_time(n - MIN_FREE + self.base))
-        } else {
-            f64::NEG_INFINITY
+        let st = self.state.as_ref().expect("a plan exists");
+        let n = st.big_n();
+        if n <= MIN_FREE + 3 {
+            return f64::NEG_INFINITY;
         }
+        // `knot_time(n - MIN_FREE)` and `end_time()` in one pass (the same sums).
+        let mid = n - MIN_FREE;
+        let eta = self.opts.plan.eta;
+        let at_mid = knots_after(self.time_base, &st.h[..mid], eta);
+        let end = knots_after(at_mid, &st.h[mid..=n], eta);
+        (end - self.opts.horizon).min(at_mid)
     }
 
     /// Interior-point mode, before the first commit: the whole window planned again from the
@@ -1516,12 +1529,13 @@ impl OnlinePlanner {
     }
 
     /// Interior-point mode, every [`WHOLE_WINDOW_EVERY`] pushes that commit nothing:
-    /// [`WHOLE_WINDOW_STEPS`] Newton steps at the tracked weight on every free interval but the
-    /// tail block's (at most [`WHOLE_WINDOW_MAX`], those next to the committed part). The tail
-    /// and older blocks of [`OnlinePlanner::track`] move the intervals only within 24 of each
-    /// other, so a deviation of the whole window's shape (a slow-down hundreds of intervals
-    /// long, where the iterate runs faster than the optimum before it) stays until it is
-    /// committed; one step over the whole window moves it (see [`WHOLE_WINDOW_STEPS`]).
+    /// [`WHOLE_WINDOW_STEPS`] Newton steps at the tracked weight on half of the free intervals
+    /// before the tail block's (of at most [`WHOLE_WINDOW_MAX`] next to the committed part),
+    /// alternately the front half and the middle. The tail and older blocks of
+    /// [`OnlinePlanner::track`] move the intervals only within 24 of each other, so a deviation
+    /// of the window's shape (a slow-down hundreds of intervals long, where the iterate runs
+    /// faster than the optimum before it) stays until it is committed; steps over half the
+    /// window move it (see [`WHOLE_WINDOW_STEPS`]).
     fn track_whole_window(&mut self, evals: &mut u64) {
         let st = self.state.as_ref().expect("a plan exists");
         let guard = st.guarded.iter().rposition(|&g| g).map_or(0, |s| s + 3);
@@ -1531,9 +1545,17 @@ impl OnlinePlanner {
             return;
         }
         let tau = self.tracked_weight(&st.h[first..=n]);
-        let hi = (n - TRACK_WINDOW).min(first + WHOLE_WINDOW_MAX);
+        // Half of the free part at a time, alternately its front half and its middle (each
+        // overlapping the other by a quarter): half the cost of a push that takes the step.
+        let w = (n - TRACK_WINDOW).min(first + WHOLE_WINDOW_MAX) - first;
+        self.whole_middle = !self.whole_middle;
+        let (lo, hi) = if self.whole_middle {
+            (first + w / 4, first + 3 * w / 4)
+        } else {
+            (first, first + w / 2)
+        };
         let step = (tau, crate::optimize::TRACK_PROXIMAL_OLDER);
-        self.track_block(first, hi, step, self.whole_steps, evals);
+        self.track_block(lo, hi, step, self.whole_steps, evals);
     }
 
     /// Newton steps on the free intervals `lo..=hi` (local) of the window, on a copy of that
@@ -1801,7 +1823,7 @@ impl OnlinePlanner {
         let mut t0 = self.knot_time(a);
         let start = t0;
         while b <= n {
-            let t1 = knot_after(t0, st.h[b - self.base]);
+            let t1 = knot_after(t0, st.h[b - self.base], self.opts.plan.eta);
             if !keep(t1, t0) {
                 break;
             }
@@ -1820,7 +1842,7 @@ impl OnlinePlanner {
         let mut knots = Vec::with_capacity(lb - la + 8);
         knots.push(tk);
         for i in la - 3..lb + 4 {
-            tk = knot_after(tk, st.h[i]);
+            tk = knot_after(tk, st.h[i], self.opts.plan.eta);
             knots.push(tk);
         }
         // The span's ends as the segment states them (the sums differ by rounding from where
@@ -1855,7 +1877,7 @@ impl OnlinePlanner {
             self.history_h.extend_from_slice(&st.h[..cut]);
         }
         for &v in &st.h[..cut] {
-            self.time_base = knot_after(self.time_base, v);
+            self.time_base = knot_after(self.time_base, v, self.opts.plan.eta);
         }
         st.x.drain(..cut * d);
         st.h.drain(..cut);
@@ -1957,8 +1979,8 @@ impl OnlinePlanner {
             Some((s, ts)) if s >= first && ts <= t => (s, ts),
             _ => (first, t_lo),
         };
-        while s + 1 < self.next_piece && t >= knot_after(ts, self.h_global(s)) {
-            ts = knot_after(ts, self.h_global(s));
+        while s + 1 < self.next_piece && t >= knot_after(ts, self.h_global(s), self.opts.plan.eta) {
+            ts = knot_after(ts, self.h_global(s), self.opts.plan.eta);
             s += 1;
         }
         self.cursor = Some((s, ts));
@@ -2024,7 +2046,7 @@ impl OnlinePlanner {
         let mut acc = 0.0;
         t.push(0.0);
         for &v in &h {
-            acc = knot_after(acc, v);
+            acc = knot_after(acc, v, self.opts.plan.eta);
             t.push(acc);
         }
         Some((t, x))
@@ -2432,7 +2454,7 @@ mod tests {
         // A long dense stream with a small eta (found by the randomised suite of
         // `COMMIT_FRONT_STEPS`): without the steps on the 96 intervals next to the committed
         // part, its middle takes a slower period-3 pattern of intervals than offline; without
-        // the whole window's steps, a slow-down hundreds of intervals long.
+        // the whole window's steps (on its halves), a slow-down hundreds of intervals long.
         let dim = 3;
         let pts = paths::random_smooth(2604, dim, 2);
         let (vmax, amax) = ([0.518, 3.128, 0.601], [0.696, 2.439, 0.294]);
@@ -2464,8 +2486,8 @@ mod tests {
             on.finish().unwrap();
             ratios.push(on.committed_until() / off.stats.duration);
         }
-        // Measured when written: 1.0019 with both, 1.113 with the front's steps only, 1.223
-        // without either.
+        // Measured when written: 1.0065 with both (whole-window steps on halves), 1.113 with
+        // the front's steps only, 1.223 without either.
         assert!(
             ratios[0] < 1.01
                 && ratios[0] < ratios[1] - 0.05

@@ -869,7 +869,7 @@ pub fn plan_with_arm(
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
     let mut state = KnotState::new(x, h, dim, origin);
     let mut stats = PlanStats {
-        initial_duration: state.end_time(),
+        initial_duration: state.end_time(opts.eta),
         ..Default::default()
     };
     let poly_points = cartesian.as_deref().unwrap_or(&kept);
@@ -927,7 +927,7 @@ pub fn plan_with_arm(
             .map(|r| index[r])
             .collect()
     };
-    let knots = state.knots();
+    let knots = state.knots(opts.eta);
     // The duration as the returned knots state it (raised by an ulp where an interval would
     // have lost one to rounding, `knot_after`).
     stats.duration = knots[knots.len() - 1];
@@ -973,7 +973,7 @@ pub fn plan_with_arm(
             for v in &mut state.h[3..=big_n] {
                 *v *= f;
             }
-            let knots = state.knots();
+            let knots = state.knots(opts.eta);
             stats.duration = knots[knots.len() - 1];
             spline = BSpline::new(3, knots, x.clone(), dim)?;
         }

@@ -137,18 +137,18 @@ impl KnotState {
     }
 
     /// The last knot as [`KnotState::knots`] forms it: the duration the result states.
-    pub fn end_time(&self) -> f64 {
-        self.h.iter().fold(0.0, |t, &v| knot_after(t, v))
+    pub fn end_time(&self, eta: f64) -> f64 {
+        knots_after(0.0, &self.h, eta)
     }
 
-    /// The absolute knots `t_0..t_{N+4}` (cumulative sums of the intervals by [`knot_after`],
-    /// so that each knot difference is at least its interval).
-    pub fn knots(&self) -> Vec<f64> {
+    /// The absolute knots `t_0..t_{N+4}` (cumulative sums of the intervals by [`knot_after`]
+    /// with the floor `eta`, so that each knot difference is at least `eta`).
+    pub fn knots(&self, eta: f64) -> Vec<f64> {
         let mut t = Vec::with_capacity(self.h.len() + 1);
         let mut acc = 0.0;
         t.push(0.0);
         for &v in &self.h {
-            acc = knot_after(acc, v);
+            acc = knot_after(acc, v, eta);
             t.push(acc);
         }
         t
@@ -156,17 +156,36 @@ impl KnotState {
 }
 
 /// The knot time after `t` across an interval `h >= 0`, as every absolute time of the planners
-/// is formed: the rounded sum `t + h`, raised by an ulp (at most four) where rounding would
-/// leave the difference `s - t` (exact for nearby times) below `h`. Every knot difference of a
-/// result is then at least its interval, so at least `eta`, and longer by at most 1.5 ulps of
-/// the time (which the bounds' rounding margin, `16 eps T / eta`, covers).
+/// is formed: the rounded sum `t + h`, raised by an ulp (at most four) where rounding would put
+/// the difference `s - t` (exact for nearby times) of a nonzero interval below `floor` (the
+/// plan's `eta`; every interval is at least that). Every knot difference of a result is then at
+/// least `eta`, and longer than its interval by at most 1.5 ulps of the time (which the bounds'
+/// rounding margin, `16 eps T / eta`, covers). Only intervals within an ulp of the floor can
+/// take the slow path, so the test is a well-predicted branch in the running sums.
+#[inline(always)]
+pub fn knot_after(t: f64, h: f64, floor: f64) -> f64 {
+    let s = t + h;
+    if h > 0.0 && s - t < floor {
+        knot_after_raised(t, floor, s)
+    } else {
+        s
+    }
+}
+
+/// `t0` carried across the intervals `h` by [`knot_after`].
 #[inline]
-pub fn knot_after(t: f64, h: f64) -> f64 {
-    let mut s = t + h;
+pub fn knots_after(t0: f64, h: &[f64], floor: f64) -> f64 {
+    h.iter().fold(t0, |t, &v| knot_after(t, v, floor))
+}
+
+/// [`knot_after`] where the rounded sum `s` fell below the floor: raised by an ulp until
+/// `s - t >= floor` (at most four; `f64::next_up` is newer than the crate's MSRV: the next
+/// float above a positive finite `s` is the next bit pattern).
+#[cold]
+#[inline(never)]
+fn knot_after_raised(t: f64, floor: f64, mut s: f64) -> f64 {
     for _ in 0..4 {
-        // (`f64::next_up` is newer than the crate's MSRV: the next float above a positive
-        // finite `s` is the next bit pattern.)
-        if s - t >= h || !(s.is_finite() && s > 0.0) {
+        if s - t >= floor || !(s.is_finite() && s > 0.0) {
             break;
         }
         s = f64::from_bits(s.to_bits() + 1);
