@@ -863,17 +863,7 @@ def distance_to_polyline(q: np.ndarray, points: np.ndarray, lo: int, hi: int) ->
         return math.sqrt(s)
     best = math.inf
     for k in range(lo, hi):
-        a, b = points[k], points[k + 1]
-        vv = wv = 0.0
-        for vi, wi in zip((b - a).tolist(), (q - a).tolist()):
-            vv += vi * vi
-            wv += wi * vi
-        tau = min(max(wv / vv, 0.0), 1.0) if vv > 0 else 0.0
-        s = 0.0
-        for qi, ai, bi in zip(q.tolist(), a.tolist(), b.tolist()):
-            r = qi - ai - tau * (bi - ai)
-            s += r * r
-        best = min(best, math.sqrt(s))
+        best = min(best, segment_distance(q, points, k))
     return best
 
 

@@ -1510,19 +1510,28 @@ impl OnlinePlanner {
         }
     }
 
-    /// Interior-point mode, at a commit batch: [`COMMIT_FRONT_STEPS`] Newton steps at the
-    /// tracked weight on the [`COMMIT_FRONT_WINDOW`] free intervals next to the committed part
-    /// (those the commit freezes first), a wider block than the older blocks' (see
-    /// [`COMMIT_FRONT_STEPS`] for what it measured).
-    fn track_commit_front(&mut self, evals: &mut u64) {
+    /// The free part's first local interval (past any guarded piece's), the last interval and
+    /// the tracked weight, where more than a tail block's worth (with context) is free: the
+    /// blocks of the commit front and the whole window lie between them.
+    fn free_before_tail(&self) -> Option<(usize, usize, f64)> {
         let st = self.state.as_ref().expect("a plan exists");
         let guard = st.guarded.iter().rposition(|&g| g).map_or(0, |s| s + 3);
         let first = self.first_free_local().max(3).max(guard);
         let n = st.big_n();
         if first + TRACK_WINDOW + 4 > n {
-            return;
+            return None;
         }
-        let tau = self.tracked_weight(&st.h[first..=n]);
+        Some((first, n, self.tracked_weight(&st.h[first..=n])))
+    }
+
+    /// Interior-point mode, at a commit batch: [`COMMIT_FRONT_STEPS`] Newton steps at the
+    /// tracked weight on the [`COMMIT_FRONT_WINDOW`] free intervals next to the committed part
+    /// (those the commit freezes first), a wider block than the older blocks' (see
+    /// [`COMMIT_FRONT_STEPS`] for what it measured).
+    fn track_commit_front(&mut self, evals: &mut u64) {
+        let Some((first, n, tau)) = self.free_before_tail() else {
+            return;
+        };
         let hi = (first + COMMIT_FRONT_WINDOW).min(n - TRACK_WINDOW);
         let step = (tau, crate::optimize::TRACK_PROXIMAL_OLDER);
         self.track_block(first, hi, step, self.front_steps, evals);
@@ -1537,14 +1546,9 @@ impl OnlinePlanner {
     /// faster than the optimum before it) stays until it is committed; steps over half the
     /// window move it (see [`WHOLE_WINDOW_STEPS`]).
     fn track_whole_window(&mut self, evals: &mut u64) {
-        let st = self.state.as_ref().expect("a plan exists");
-        let guard = st.guarded.iter().rposition(|&g| g).map_or(0, |s| s + 3);
-        let first = self.first_free_local().max(3).max(guard);
-        let n = st.big_n();
-        if first + TRACK_WINDOW + 4 > n {
+        let Some((first, n, tau)) = self.free_before_tail() else {
             return;
-        }
-        let tau = self.tracked_weight(&st.h[first..=n]);
+        };
         // Half of the free part at a time, alternately its front half and its middle (each
         // overlapping the other by a quarter): half the cost of a push that takes the step.
         let w = (n - TRACK_WINDOW).min(first + WHOLE_WINDOW_MAX) - first;
