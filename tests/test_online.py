@@ -613,3 +613,24 @@ def test_a_segment_refuses_nan_and_string_times_as_a_trajectory_does():
     with pytest.raises(knotshift.ShapeError, match=r"t = '1': strings and bytes are not numbers"):
         seg("1")
     assert np.all(np.isfinite(seg([seg.t_start, mid, seg.t_end], 2)))
+
+
+def test_batch_pushes_keep_their_older_block_steps():
+    # Found by a stress run: a push due for the whole-window step left out the older block's
+    # step in every round of its batch; batches mostly commit (and the whole-window step runs
+    # only on pushes that commit nothing), so a stream pushed 20 points at a time lost a third
+    # of its Newton steps: 1.647 of offline instead of 1.331 here (1.175 against 1.029 in the
+    # stress run's 5-D circle).
+    s = np.linspace(0, 2 * np.pi, 600)
+    p = np.zeros((600, 5))
+    p[:, 0], p[:, 1] = 0.0095 * np.cos(s), 0.0095 * np.sin(s)
+    p[:, 2:] = np.outer(s, np.linspace(-0.02, 0.01, 3)) * 0.1
+    v, a = np.linspace(0.05, 0.13, 5), np.linspace(0.03, 0.12, 5)
+    kw = dict(eta=1e-3, remove_knots=False, tolerance=1e-4)
+    off = knotshift.plan(p, v, a, **kw)
+    on = knotshift.OnlinePlanner(v, a, dim=5, horizon=1.12, **kw)
+    for i in range(0, 600, 20):
+        on.push(p[i : i + 20])
+    on.finish()
+    check_trajectory(on.committed, p, v, a, label="batches of 20")
+    assert on.committed.duration / off.duration < 1.45, on.committed.duration / off.duration

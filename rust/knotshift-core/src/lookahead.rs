@@ -624,9 +624,11 @@ impl OnlinePlanner {
             let k = fresh.len() / d;
             self.extend_ip(old_len, k)?;
             // A batch gets the Newton steps its points would get one by one (at most 32 rounds).
-            // A push due for the whole-window step leaves out the older block's (the whole
-            // window covers it).
-            let whole_due = self.whole_steps > 0
+            // A single point due for the whole-window step (if the push commits nothing)
+            // leaves out the older block's: the window's half covers it. (Not a batch: a batch
+            // usually commits, and would lose its rounds' older steps to a step it never takes.)
+            let whole_due = k == 1
+                && self.whole_steps > 0
                 && self.since_whole + 1 >= WHOLE_WINDOW_EVERY
                 && self.next_piece > 3;
             let older = if whole_due { 0 } else { TRACK_STEPS_OLDER };
