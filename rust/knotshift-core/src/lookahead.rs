@@ -104,8 +104,9 @@ pub const COMMIT_FRONT_WINDOW: usize = 4 * TRACK_WINDOW;
 pub const COMMIT_FRONT_STEPS: usize = 2;
 /// Interior-point mode: Newton steps on the whole free window (`track_whole_window`) every
 /// [`WHOLE_WINDOW_EVERY`] pushes that commit nothing, on half of it at a time (alternately the
-/// front half and the middle), a single-point push leaving out the older block's step. The commit front's
-/// and the older blocks' steps move intervals only within a block of each other; long dense
+/// front half and the middle), a single-point push leaving out the older block's step. The
+/// commit front's and the older blocks' steps move intervals only within a block of each
+/// other; long dense
 /// streams with a small `eta` kept a slow-down hundreds of intervals long (after a stretch run
 /// faster than offline) until it was committed. Measured on benches/bench_online_hard.py's
 /// `dense` suite (40 random smooth streams of 2,000-3,000 points, 2-6 axes, eta 1e-4..1e-3, no
