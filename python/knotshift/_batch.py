@@ -56,13 +56,12 @@ def plan_many(
     a = as_bound(amax, "amax")
     arrays = []
     errors: dict[int, _core.KnotshiftError] = {}
+    # A string iterates (over characters), but is not a collection of paths.
     try:
-        path_iter = iter(paths)
+        path_iter = None if isinstance(paths, (str, bytes)) else iter(paths)
     except TypeError:
-        raise ShapeError(
-            f"paths = {paths!r}: must be an iterable of (M, d) arrays of points"
-        ) from None
-    if isinstance(paths, (str, bytes)):
+        path_iter = None
+    if path_iter is None:
         raise ShapeError(f"paths = {paths!r}: must be an iterable of (M, d) arrays of points")
     for k, p in enumerate(path_iter):
         try:

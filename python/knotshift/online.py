@@ -69,13 +69,14 @@ class Segment:
         nu = int(nu)
         if not 0 <= nu <= 3:
             raise _core.ParameterError(f"nu = {nu!r}: must be 0, 1, 2 or 3 for a cubic")
-        tt = as_float_array(t, "t")
-        scalar = tt.ndim == 0
-        nan = np.flatnonzero(np.isnan(np.atleast_1d(tt).ravel()))
+        tv = as_float_array(t, "t")
+        scalar = tv.ndim == 0
+        flat = np.atleast_1d(tv).ravel()
+        nan = np.flatnonzero(np.isnan(flat))
         if nan.size:
             raise _core.DomainError(f"t[{int(nan[0])}] = NaN: evaluation times must not be NaN")
         # Outside the base interval the end states are held (as the clamped form does).
-        tt = np.clip(np.atleast_1d(tt).ravel(), self.t_start, self.t_end)
+        tt = np.clip(flat, self.t_start, self.t_end)
         knots = np.asarray(self.knots, dtype=np.float64)
         c = np.asarray(self.control_points, dtype=np.float64)
         p = 3
