@@ -120,7 +120,7 @@ pub const COMMIT_FRONT_STEPS: usize = 2;
 /// us). Those halves were the front half and the middle of at most 1,024 intervals next to the
 /// committed part, which left the last quarter before the tail block (and, on longer windows,
 /// everything past 1,024) to the older block; taking the blocks in turn up to the tail block
-/// (with [`AFTER_COLD_PUSHES`]) took the `dense` suite's largest from 1.0279 to 1.0043.
+/// (with [`AFTER_COLD_PUSHES`]) took the `dense` suite's largest from 1.0279 to 1.0060.
 pub const WHOLE_WINDOW_STEPS: usize = 1;
 /// Interior-point mode: pushes without a commit between two whole-window steps
 /// ([`WHOLE_WINDOW_STEPS`]).
@@ -134,12 +134,16 @@ pub const WHOLE_WINDOW_BLOCK: usize = 512;
 /// tail block. The cold solve is the window's optimum, whose stop at the last point spreads
 /// over a hundred intervals or more (the tracked iterate's stop lies in its last few), and the
 /// continuations after it kept that slow-down: the tail block's steps reach only its last 24
-/// intervals, so that the new points came in at its speed. Two of benches/bench_online_hard.py's
-/// `dense` streams ended 1.0279 and 1.0222 of offline this way, a `smooth` stream 1.0219;
-/// with the steps (and the whole-window blocks taken up to the tail block) the suites' largest
-/// are 1.0043 (`dense`) and 1.0067 (`smooth`), the other suites and the 360 streams unchanged
-/// (median 1.0025, largest 1.0099). 32 pushes, or 2 steps, or a block of 128 gave
-/// 1.0066-1.0069.
+/// intervals, so that the new points came in at its speed. Such a push leaves out the older
+/// block's step (the block covers it), which keeps the push's cost (online_probe, N = 10,000,
+/// three interleaved runs: median 18.6-18.8 against 17.7-20.2 us, p99 67-72 against 61-87 us).
+/// Two of benches/bench_online_hard.py's `dense` streams ended 1.0279 and 1.0222 of offline
+/// this way, a `smooth` stream 1.0219; with the steps (and the whole-window blocks taken up to
+/// the tail block) the suites' largest are 1.0060 (`dense`) and 1.0067 (`smooth`); on 80
+/// further dense streams (seeds 40-119) 1 is above 1.02 (4 before), the mean 1.0030 -> 1.0013;
+/// the other suites and the 360 streams unchanged (median 1.0023, largest 1.0100). Keeping the
+/// older block's step as well gave 2 of the 80 above 1.02; 32 pushes, 2 steps or a block of
+/// 128 gave the `dense` suite's largest at 1.0066-1.0081.
 pub const AFTER_COLD_PUSHES: usize = 64;
 /// See [`AFTER_COLD_PUSHES`].
 pub const AFTER_COLD_STEPS: usize = 1;
@@ -380,8 +384,8 @@ pub struct OnlinePlanner {
     front_steps: usize,
     /// [`WHOLE_WINDOW_STEPS`] (0 in tests that measure without them).
     whole_steps: usize,
-    /// [`AFTER_COLD_STEPS`] (0 in tests that measure without them).
-    after_cold_steps: usize,
+    /// [`AFTER_COLD_PUSHES`] (0 in tests that measure without the steps after the cold solve).
+    after_cold_pushes: usize,
     /// Pushes without a commit since the last whole-window steps.
     since_whole: usize,
     /// Which block the next whole-window step takes (`track_whole_window`).
@@ -473,7 +477,7 @@ impl OnlinePlanner {
             joint_polish_allowed: true,
             front_steps: COMMIT_FRONT_STEPS,
             whole_steps: WHOLE_WINDOW_STEPS,
-            after_cold_steps: AFTER_COLD_STEPS,
+            after_cold_pushes: AFTER_COLD_PUSHES,
             since_whole: 0,
             whole_position: 0,
             after_cold: 0,
@@ -651,14 +655,20 @@ impl OnlinePlanner {
             let k = fresh.len() / d;
             self.extend_ip(old_len, k)?;
             // A batch gets the Newton steps its points would get one by one (at most 32 rounds).
-            // A single point due for the whole-window step (if the push commits nothing)
-            // leaves out the older block's: the window's half covers it. (Not a batch: a batch
-            // usually commits, and would lose its rounds' older steps to a step it never takes.)
+            // A single point due for the whole-window step (if the push commits nothing), or
+            // pushed in the steps after the cold solve, leaves out the older block's step: the
+            // window's block, or the block before the tail, covers it (the push costs about
+            // what it did). Not a batch: a batch usually commits, and would lose its rounds'
+            // older steps to a step it never takes.
             let whole_due = k == 1
                 && self.whole_steps > 0
                 && self.since_whole + 1 >= WHOLE_WINDOW_EVERY
                 && self.next_piece > 3;
-            let older = if whole_due { 0 } else { TRACK_STEPS_OLDER };
+            let older = if whole_due || (k == 1 && self.after_cold > 0) {
+                0
+            } else {
+                TRACK_STEPS_OLDER
+            };
             for _ in 0..k.min(32) {
                 self.track(TRACK_STEPS, older, &mut evals);
             }
@@ -713,7 +723,7 @@ impl OnlinePlanner {
             // can move the commit line back before the first piece's end for a few pushes.
             self.cold_done = true;
             self.cold_ip(&mut evals)?;
-            self.after_cold = AFTER_COLD_PUSHES;
+            self.after_cold = self.after_cold_pushes;
             self.stats.constraint_evaluations += evals;
             until = self.commit_line();
         }
@@ -1583,7 +1593,7 @@ impl OnlinePlanner {
         let hi = n - TRACK_WINDOW;
         let lo = hi.saturating_sub(AFTER_COLD_WINDOW).max(first);
         let step = (tau, crate::optimize::TRACK_PROXIMAL_OLDER);
-        self.track_block(lo, hi, step, self.after_cold_steps, evals);
+        self.track_block(lo, hi, step, AFTER_COLD_STEPS, evals);
     }
 
     /// Interior-point mode, every [`WHOLE_WINDOW_EVERY`] pushes that commit nothing:
@@ -2542,10 +2552,9 @@ mod tests {
         }
         // Measured when written: 1.0065 with both (whole-window steps on halves), 1.113 with
         // the front's steps only, 1.223 without either. With the whole-window blocks taken up
-        // to the tail block and the steps after the cold solve (which this stream loses to:
-        // 1.0037 without them; the `dense` suites gain), 1.0126, 1.0951 and 1.2452.
+        // to the tail block and the steps after the cold solve: 1.0029, 1.069 and 1.212.
         assert!(
-            ratios[0] < 1.015
+            ratios[0] < 1.01
                 && ratios[0] < ratios[1] - 0.05
                 && ratios[1] < 1.13
                 && ratios[1] < ratios[2] - 0.05,
@@ -2558,25 +2567,27 @@ mod tests {
 
     #[test]
     fn the_steps_after_the_cold_solve_undo_its_stop() {
-        // benches/bench_online_hard.py's `dense` stream 47 (of the seeds past the suite's 40):
+        // benches/bench_online_hard.py's `dense` stream 61 (of the seeds past the suite's 40):
         // the first commit's cold solve leaves the window's optimum, whose stop spreads over
         // the last hundred intervals or more; without the steps on the block before the tail,
         // the continuations kept that slow-down.
-        let dim = 4;
-        let pts = paths::random_smooth(2135, dim, 47);
+        let dim = 5;
+        let pts = paths::random_smooth(2974, dim, 61);
         let vmax = [
-            0.7080675622079587,
-            0.4554455693153058,
-            1.3888035825217322,
-            3.691739468282185,
+            1.2567343882732034,
+            0.39367184764461766,
+            0.314988908528455,
+            0.2338392862030798,
+            1.2125579279143524,
         ];
         let amax = [
-            0.4740707511406821,
-            0.13139708617599394,
-            5.46125366802382,
-            16.432054710536878,
+            1.0278819812476458,
+            0.3338355346596906,
+            0.16646439360660725,
+            0.14027669005649346,
+            7.428662552427965,
         ];
-        let eta = 0.00024194694372715755;
+        let eta = 0.0006295298354624303;
         let plan_opts = PlanOptions {
             eta,
             remove_knots: false,
@@ -2585,21 +2596,21 @@ mod tests {
         let off = plan(&pts, dim, &vmax, &amax, Norm::Axis, &plan_opts).unwrap();
         let limits = Limits::new(&vmax, &amax, Norm::Axis, dim).unwrap();
         let mut ratios = Vec::new();
-        for steps in [AFTER_COLD_STEPS, 0] {
+        for pushes in [AFTER_COLD_PUSHES, 0] {
             let o = OnlineOptions {
                 plan: plan_opts.clone(),
                 keep_history: false,
                 ..opts(default_horizon(&limits, eta))
             };
             let mut on = OnlinePlanner::new(dim, &vmax, &amax, Norm::Axis, o).unwrap();
-            on.after_cold_steps = steps;
+            on.after_cold_pushes = pushes;
             for row in pts.chunks(dim) {
                 on.push(row).unwrap();
             }
             on.finish().unwrap();
             ratios.push(on.committed_until() / off.stats.duration);
         }
-        // Measured when written: 1.0089 with the steps, 1.0529 without.
+        // Measured when written: 1.0066 with the steps, 1.0371 without.
         assert!(
             ratios[0] < 1.015 && ratios[1] > ratios[0] + 0.03,
             "online / offline with the steps after the cold solve {:.4}, without {:.4}",
