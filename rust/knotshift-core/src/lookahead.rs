@@ -2513,6 +2513,30 @@ mod tests {
         );
     }
 
+    /// Online (one point per push, default horizon, `configure`d) over offline duration.
+    fn streamed_over_offline(
+        pts: &[f64],
+        dim: usize,
+        (vmax, amax): (&[f64], &[f64]),
+        plan_opts: &PlanOptions,
+        configure: impl Fn(&mut OnlinePlanner),
+    ) -> f64 {
+        let off = plan(pts, dim, vmax, amax, Norm::Axis, plan_opts).unwrap();
+        let limits = Limits::new(vmax, amax, Norm::Axis, dim).unwrap();
+        let o = OnlineOptions {
+            plan: plan_opts.clone(),
+            keep_history: false,
+            ..opts(default_horizon(&limits, plan_opts.eta))
+        };
+        let mut on = OnlinePlanner::new(dim, vmax, amax, Norm::Axis, o).unwrap();
+        configure(&mut on);
+        for row in pts.chunks(dim) {
+            on.push(row).unwrap();
+        }
+        on.finish().unwrap();
+        on.committed_until() / off.stats.duration
+    }
+
     #[test]
     fn the_commit_front_and_whole_window_steps_move_a_dense_streams_intervals() {
         // A long dense stream with a small eta (found by the randomised suite of
@@ -2528,28 +2552,19 @@ mod tests {
             remove_knots: false,
             ..Default::default()
         };
-        let off = plan(&pts, dim, &vmax, &amax, Norm::Axis, &plan_opts).unwrap();
-        let limits = Limits::new(&vmax, &amax, Norm::Axis, dim).unwrap();
-        let mut ratios = Vec::new();
-        for (front, whole) in [
+        let ratios: Vec<f64> = [
             (COMMIT_FRONT_STEPS, WHOLE_WINDOW_STEPS),
             (COMMIT_FRONT_STEPS, 0),
             (0, 0),
-        ] {
-            let o = OnlineOptions {
-                plan: plan_opts.clone(),
-                keep_history: false,
-                ..opts(default_horizon(&limits, eta))
-            };
-            let mut on = OnlinePlanner::new(dim, &vmax, &amax, Norm::Axis, o).unwrap();
-            on.front_steps = front;
-            on.whole_steps = whole;
-            for row in pts.chunks(dim) {
-                on.push(row).unwrap();
-            }
-            on.finish().unwrap();
-            ratios.push(on.committed_until() / off.stats.duration);
-        }
+        ]
+        .into_iter()
+        .map(|(front, whole)| {
+            streamed_over_offline(&pts, dim, (&vmax, &amax), &plan_opts, |on| {
+                on.front_steps = front;
+                on.whole_steps = whole;
+            })
+        })
+        .collect();
         // Measured when written: 1.0065 with both (whole-window steps on halves), 1.113 with
         // the front's steps only, 1.223 without either. With the whole-window blocks taken up
         // to the tail block and the steps after the cold solve: 1.0029, 1.069 and 1.212.
@@ -2593,23 +2608,14 @@ mod tests {
             remove_knots: false,
             ..Default::default()
         };
-        let off = plan(&pts, dim, &vmax, &amax, Norm::Axis, &plan_opts).unwrap();
-        let limits = Limits::new(&vmax, &amax, Norm::Axis, dim).unwrap();
-        let mut ratios = Vec::new();
-        for pushes in [AFTER_COLD_PUSHES, 0] {
-            let o = OnlineOptions {
-                plan: plan_opts.clone(),
-                keep_history: false,
-                ..opts(default_horizon(&limits, eta))
-            };
-            let mut on = OnlinePlanner::new(dim, &vmax, &amax, Norm::Axis, o).unwrap();
-            on.after_cold_pushes = pushes;
-            for row in pts.chunks(dim) {
-                on.push(row).unwrap();
-            }
-            on.finish().unwrap();
-            ratios.push(on.committed_until() / off.stats.duration);
-        }
+        let ratios: Vec<f64> = [AFTER_COLD_PUSHES, 0]
+            .into_iter()
+            .map(|pushes| {
+                streamed_over_offline(&pts, dim, (&vmax, &amax), &plan_opts, |on| {
+                    on.after_cold_pushes = pushes;
+                })
+            })
+            .collect();
         // Measured when written: 1.0066 with the steps, 1.0371 without.
         assert!(
             ratios[0] < 1.015 && ratios[1] > ratios[0] + 0.03,
