@@ -10,6 +10,9 @@ Suites (seeded, the same streams every run):
 - ``walks-tol``: the first 20 of them with a contour tolerance of 0.3 of the largest step;
 - ``dense``: 40 random smooth paths of 2,000-3,000 points in 2-6 axes, random per-axis bounds,
   ``eta`` from 1e-4 to 1e-3, no removal (the commit front's Newton steps);
+- ``long``: 40 random smooth paths of 6,000-9,000 points in 2-6 axes, random per-axis bounds
+  with low accelerations (horizons of 7-50 s, thousands of intervals in the window), ``eta``
+  from 1e-4 to 1e-3, no removal;
 - ``box``: 60 streams of 20-400 random points in a box, 2-6 axes (offline, removal without a
   tolerance takes out nearly every point);
 - ``box-tol``: the same with a tolerance of 1% of the box;
@@ -56,6 +59,14 @@ def dense(seed: int):
     return pts, v, a, {"eta": 10 ** rng.uniform(-4, -3), "remove_knots": False}
 
 
+def long(seed: int):
+    rng = np.random.default_rng(510 + seed)
+    n, d = int(rng.integers(6000, 9000)), int(rng.integers(2, 7))
+    pts = ex.random_smooth(n, d, 910 + seed)
+    v, a = 10 ** rng.uniform(-0.5, 0.5, d), 10 ** rng.uniform(-1, 0.5, d)
+    return pts, v, a, {"eta": 10 ** rng.uniform(-4, -3), "remove_knots": False}
+
+
 def box(seed: int, tol: bool = False):
     rng = np.random.default_rng(seed)
     n, d = int(rng.integers(20, 400)), int(rng.integers(2, 7))
@@ -78,6 +89,7 @@ SUITES = {
     "walks": (walk, 80),
     "walks-tol": (walk_tol, 20),
     "dense": (dense, 40),
+    "long": (long, 40),
     "box": (box, 60),
     "box-tol": (lambda s: box(s, True), 60),
     "smooth": (smooth, 300),
