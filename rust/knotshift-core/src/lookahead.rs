@@ -120,7 +120,13 @@ pub const COMMIT_FRONT_STEPS: usize = 2;
 /// us). Those halves were the front half and the middle of at most 1,024 intervals next to the
 /// committed part, which left the last quarter before the tail block (and, on longer windows,
 /// everything past 1,024) to the older block; taking the blocks in turn up to the tail block
-/// (with [`AFTER_COLD_PUSHES`]) took the `dense` suite's largest from 1.0279 to 1.0060.
+/// (with [`AFTER_COLD_PUSHES`]) took the `dense` suite's largest from 1.0279 to 1.0060. They
+/// also run before the first commit, which on long horizons comes thousands of pushes in (the
+/// tracked iterate had drifted 12.7 s from the window's optimum over 1,551 points in `long`
+/// stream 3): benches/bench_online_hard.py's `long` suite (40 streams of 6,000-9,000 points,
+/// horizons of 7-50 s) 8 -> 2 above 1.02, median 1.0018 -> 1.0006, largest 1.057 -> 1.030;
+/// 120 `dense` streams largest 1.0387 -> 1.0204; `smooth`, the removal suites and the 360
+/// streams unchanged.
 pub const WHOLE_WINDOW_STEPS: usize = 1;
 /// Interior-point mode: pushes without a commit between two whole-window steps
 /// ([`WHOLE_WINDOW_STEPS`]).
@@ -660,10 +666,8 @@ impl OnlinePlanner {
             // window's block, or the block before the tail, covers it (the push costs about
             // what it did). Not a batch: a batch usually commits, and would lose its rounds'
             // older steps to a step it never takes.
-            let whole_due = k == 1
-                && self.whole_steps > 0
-                && self.since_whole + 1 >= WHOLE_WINDOW_EVERY
-                && self.next_piece > 3;
+            let whole_due =
+                k == 1 && self.whole_steps > 0 && self.since_whole + 1 >= WHOLE_WINDOW_EVERY;
             let older = if whole_due || (k == 1 && self.after_cold > 0) {
                 0
             } else {
@@ -732,9 +736,10 @@ impl OnlinePlanner {
             // few pushes longer, and the per-commit work is shared.
             if self.pieces_ending_by(until, COMMIT_BATCH) < COMMIT_BATCH {
                 // The whole window's steps on pushes that commit nothing (a commit batch
-                // carries the commit front's steps and the shrinks).
+                // carries the commit front's steps and the shrinks), before the first commit
+                // too (see WHOLE_WINDOW_STEPS).
                 self.since_whole += 1;
-                if self.since_whole >= WHOLE_WINDOW_EVERY && self.next_piece > 3 {
+                if self.since_whole >= WHOLE_WINDOW_EVERY {
                     self.since_whole = 0;
                     let mut e = 0;
                     self.track_whole_window(&mut e);
@@ -2616,9 +2621,10 @@ mod tests {
                 })
             })
             .collect();
-        // Measured when written: 1.0066 with the steps, 1.0371 without.
+        // Measured when written: 1.0066 with the steps, 1.0371 without; with the whole-window
+        // steps before the first commit too, 1.0041 and 1.0262.
         assert!(
-            ratios[0] < 1.015 && ratios[1] > ratios[0] + 0.03,
+            ratios[0] < 1.01 && ratios[1] > ratios[0] + 0.015,
             "online / offline with the steps after the cold solve {:.4}, without {:.4}",
             ratios[0],
             ratios[1]
