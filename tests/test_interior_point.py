@@ -165,3 +165,25 @@ def test_plan_many_takes_the_method():
         assert b == knotshift.plan(p, 1.0, 2.0)
         assert s == knotshift.plan(p, 1.0, 2.0, method="sweep")
         assert b.duration <= s.duration
+
+
+def test_an_iterate_an_ulp_outside_the_exact_check_falls_back_to_a_centre():
+    # A 6,574-point 2-D stream with low per-axis accelerations (bench_online_hard.py's `long`
+    # seed 19). The barrier's last iterate (19.10 s) kept every term positive by its own
+    # rounding but had an acceleration ratio of 1 + 2e-16 by the exact check; the whole result
+    # was dropped and the plan fell back to the sweep and a barrier run from it: 92.5 s, 4.8x
+    # what the online planner streaming the same points reached (19.13 s).
+    points = ex.random_smooth(6574, 2, 929)
+    v = np.array([0.7457748420901065, 2.8735573212855323])
+    a = np.array([0.2438804027277029, 2.813656402971861])
+    kw = {"eta": 0.0004338010680357822, "remove_knots": False}
+    plan = knotshift.plan(points, v, a, **kw)
+    check_trajectory(plan, points, v, a, label="long stream 19")
+    online = knotshift.OnlinePlanner(v, a, dim=2, keep_history=False, **kw)
+    end = 0.0
+    for row in points:
+        for seg in online.push(row):
+            end = seg.t_end
+    for seg in online.finish():
+        end = seg.t_end
+    assert plan.duration <= end * 1.001, (plan.duration, end)

@@ -1906,6 +1906,8 @@ def optimize_intervals(
     last_delta = [0.0]
     first_after_growth = False
     done = False
+    # The iterate after each centring, newest last: the fallbacks of the exact check.
+    centres: list[list[float]] = []
     while not done:
         for _ in range(MAX_CENTRING):
             if out.newton_steps >= max_newton:
@@ -1951,6 +1953,7 @@ def optimize_intervals(
         if done:
             break
         duration = _seq_sum(h)
+        centres.append(list(h))
         if m / tau <= gap * duration:
             out.converged = True
             break
@@ -1960,14 +1963,21 @@ def optimize_intervals(
             break
         tau *= TAU_GROWTH
         first_after_growth = True
-    # Accept only an exactly feasible, shorter result.
-    duration = _seq_sum(h)
-    floor_ok = all(h[i] >= eta for i in range(3, big_n + 1))
-    if floor_ok and duration < duration0:
-        rv, ra = all_ratios(state.x, h, limits)
+    if not centres or centres[-1] != h:
+        centres.append(list(h))
+    # Accept only an exactly feasible, shorter result: the last iterate, or where it fails the
+    # exact check the newest centre that passes it (near the bounds the barrier's own rounding
+    # can leave a ratio an ulp above 1 by all_ratios').
+    for cand in reversed(centres):
+        duration = _seq_sum(cand)
+        floor_ok = all(cand[i] >= eta for i in range(3, big_n + 1))
+        if not (floor_ok and duration < duration0):
+            continue
+        rv, ra = all_ratios(state.x, cand, limits)
         if rv <= 1.0 and ra <= 1.0:
-            state.h = h
+            state.h = cand
             out.improved = True
+            break
     return out
 
 

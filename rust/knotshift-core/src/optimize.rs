@@ -1128,7 +1128,8 @@ impl<'a> Barrier<'a> {
 ///
 /// Precondition: the state is feasible (every ratio `<= 1`, every interval `>= eta`).
 /// Guarantee: `state.h` is replaced only by intervals that are exactly feasible by
-/// [`all_ratios`] and at least `eta`, with a shorter duration; otherwise it is unchanged.
+/// [`all_ratios`] and at least `eta`, with a shorter duration (the last iterate, else the
+/// newest centre of the path that is); otherwise it is unchanged.
 pub fn optimize_intervals(
     state: &mut KnotState,
     limits: &Limits,
@@ -1159,7 +1160,7 @@ pub fn optimize_intervals(
         .iter()
         .map(|v| v * stretch * (1.0 + opts.start_slack))
         .collect();
-    let best = {
+    let candidates = {
         let bar = Barrier::new(state, limits, eta, frozen);
         if !bar.free.iter().any(|&f| f) {
             return out;
@@ -1187,6 +1188,8 @@ pub fn optimize_intervals(
         let mut stalled = false;
         let mut last_delta = 0.0;
         let mut first_after_growth = false;
+        // The iterate after each centring, newest last: the fallbacks of the exact check.
+        let mut centres: Vec<Vec<f64>> = Vec::new();
         'outer: loop {
             // Centring: Newton steps on phi_tau until the decrement is small (or, inexactly, after
             // MAX_CENTRING steps: a nearly flat direction can make Newton's progress linear).
@@ -1240,6 +1243,7 @@ pub fn optimize_intervals(
                 }
             }
             let duration: f64 = h.iter().sum();
+            centres.push(h.clone());
             if m / tau <= opts.gap * duration {
                 out.converged = true;
                 break;
@@ -1257,16 +1261,27 @@ pub fn optimize_intervals(
             first_after_growth = true;
         }
         out.tau = tau;
-        h
+        if centres.last() != Some(&h) {
+            centres.push(h);
+        }
+        centres
     };
-    // Accept only an exactly feasible, shorter result.
-    let duration: f64 = best.iter().sum();
-    let floor_ok = (3..=big_n).all(|i| best[i] >= eta);
-    if floor_ok && duration < duration0 {
-        let (rv, ra) = all_ratios(&state.x, &best, state.d, limits);
+    // Accept only an exactly feasible, shorter result: the last iterate, or where it fails the
+    // exact check the newest centre that passes it. Near the bounds (a large weight) the barrier
+    // keeps every term positive by its own rounding, which can leave a ratio an ulp above 1 by
+    // `all_ratios`' (a 6,574-point stream's 19.10 s iterate failed by 2e-16 and the plan fell
+    // back to 92.5 s).
+    for cand in candidates.into_iter().rev() {
+        let duration: f64 = cand.iter().sum();
+        let floor_ok = (3..=big_n).all(|i| cand[i] >= eta);
+        if !(floor_ok && duration < duration0) {
+            continue;
+        }
+        let (rv, ra) = all_ratios(&state.x, &cand, state.d, limits);
         if rv <= 1.0 && ra <= 1.0 {
-            state.h = best;
+            state.h = cand;
             out.improved = true;
+            break;
         }
     }
     out
