@@ -615,12 +615,42 @@ def test_a_segment_refuses_nan_and_string_times_as_a_trajectory_does():
     assert np.all(np.isfinite(seg([seg.t_start, mid, seg.t_end], 2)))
 
 
-def test_batch_pushes_keep_their_older_block_steps():
-    # Found by a stress run: a push due for the whole-window step left out the older block's
-    # step in every round of its batch; batches mostly commit (and the whole-window step runs
-    # only on pushes that commit nothing), so a stream pushed 20 points at a time lost a third
-    # of its Newton steps: 1.647 of offline instead of 1.331 here (1.175 against 1.029 in the
-    # stress run's 5-D circle).
+def test_batches_plan_as_their_points_pushed_one_at_a_time():
+    # Found by a stress run: interior-point mode planned a batch at once (its new intervals
+    # starting long, at most 32 rounds of steps on the last 24), and committed most of it before
+    # the steps reached it: this curve pushed 24 points at a time ended 1.71x after offline,
+    # 100 at a time 2.90x (one at a time 1.015x). Measured since: 1.0084 and 1.0093.
+    s = np.linspace(0, 1, 1500)
+    p = np.c_[np.sin(2 * np.pi * s) * 2, np.cos(3 * np.pi * s)]
+    kw = dict(eta=1e-3, remove_knots=False)
+    off = knotshift.plan(p, 1.0, 2.0, **kw)
+    for b in (24, 100):
+        on = knotshift.OnlinePlanner(1.0, 2.0, dim=2, **kw)
+        for i in range(0, len(p), b):
+            on.push(p[i : i + b])
+        on.finish()
+        check_trajectory(on.committed, p, 1.0, 2.0, label=f"batches of {b}")
+        assert on.committed.duration / off.duration < 1.03, (b, on.committed.duration)
+        assert on.stats["pushes"] == -(-len(p) // b)
+    # After the first plan, a batch is exactly its points pushed one at a time.
+    runs = []
+    for chunked in (True, False):
+        on = knotshift.OnlinePlanner(1.0, 2.0, dim=2, **kw)
+        segments = on.push(p[:40])
+        rest = p[40:]
+        parts = np.array_split(rest, 23) if chunked else list(rest)
+        for part in parts:
+            segments += on.push(part)
+        segments += on.finish()
+        runs.append((on.committed.knots, [seg.t_end for seg in segments]))
+    assert np.array_equal(runs[0][0], runs[1][0])
+    assert runs[0][1][-1] == runs[1][1][-1]
+
+
+def test_a_helix_pushed_in_batches_ends_near_offline():
+    # A stress run's 5-D helix with a tolerance, pushed 20 points at a time: 1.647 of offline
+    # while a batch due for the whole-window step left out its older block's steps, 1.331 once
+    # it kept them, 1.045 since batches are planned point by point.
     s = np.linspace(0, 2 * np.pi, 600)
     p = np.zeros((600, 5))
     p[:, 0], p[:, 1] = 0.0095 * np.cos(s), 0.0095 * np.sin(s)
@@ -633,4 +663,4 @@ def test_batch_pushes_keep_their_older_block_steps():
         on.push(p[i : i + 20])
     on.finish()
     check_trajectory(on.committed, p, v, a, label="batches of 20")
-    assert on.committed.duration / off.duration < 1.45, on.committed.duration / off.duration
+    assert on.committed.duration / off.duration < 1.1, on.committed.duration / off.duration

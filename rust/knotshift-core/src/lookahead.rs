@@ -155,6 +155,22 @@ pub const AFTER_COLD_PUSHES: usize = 64;
 pub const AFTER_COLD_STEPS: usize = 1;
 /// See [`AFTER_COLD_PUSHES`].
 pub const AFTER_COLD_WINDOW: usize = 192;
+/// Interior-point mode, where the free part holds at least [`PRE_TAIL_MIN_FREE`] intervals
+/// (horizons of many seconds, or short intervals): every this many such pushes, one that is not
+/// due for the whole-window step takes the [`AFTER_COLD_STEPS`] steps on the
+/// [`AFTER_COLD_WINDOW`] intervals before the tail block in place of the older block's. There
+/// the provisional stop spreads over hundreds of intervals and after each push its old profile
+/// must become a cruise again; the whole-window blocks (at most [`WHOLE_WINDOW_BLOCK`]) come back
+/// to it only every few dozen pushes. benches/bench_online_hard.py's `long` suite (40 streams
+/// of 6,000-9,000 points, horizons of 7-50 s): 3 -> 0 above 1.02 of offline, largest 1.0297 ->
+/// 1.0140, mean 1.0046 -> 1.0017 (every 8 pushes on any window: largest 1.0185 at about +10%
+/// of a dense 6-D stream's instructions; every 16: 1.0452; in place of every other
+/// whole-window step: 1.0467). 21 of 120 `dense` streams reach the threshold (19 shorter, at
+/// most 0.0095 of offline, 2 longer by at most 3e-5); the `smooth` suite and online_probe's
+/// 6-D stream never do (their instructions unchanged).
+pub const PRE_TAIL_EVERY: usize = 8;
+/// See [`PRE_TAIL_EVERY`]: twice [`WHOLE_WINDOW_BLOCK`].
+pub const PRE_TAIL_MIN_FREE: usize = 2 * WHOLE_WINDOW_BLOCK;
 /// A push never commits the last this many intervals. In interior-point mode appended
 /// intervals start long and shrink over a few pushes. In sweep mode (where this came later) a
 /// continuation needs `x_{N-1}`, `x_N` and the junction free: on sparse points, whose knot
@@ -394,6 +410,10 @@ pub struct OnlinePlanner {
     after_cold_pushes: usize,
     /// Pushes without a commit since the last whole-window steps.
     since_whole: usize,
+    /// Pushes with a long free part since the last step before the tail ([`PRE_TAIL_EVERY`]).
+    since_pre_tail: usize,
+    /// Pushes planned, a batch split into its points counting each (the trials' cadence).
+    rounds: usize,
     /// Which block the next whole-window step takes (`track_whole_window`).
     whole_position: usize,
     /// Pushes left that take the steps after the cold solve ([`AFTER_COLD_PUSHES`]).
@@ -485,6 +505,8 @@ impl OnlinePlanner {
             whole_steps: WHOLE_WINDOW_STEPS,
             after_cold_pushes: AFTER_COLD_PUSHES,
             since_whole: 0,
+            since_pre_tail: 0,
+            rounds: 0,
             whole_position: 0,
             after_cold: 0,
             contour_index_points: CONTOUR_INDEX_POINTS,
@@ -598,29 +620,66 @@ impl OnlinePlanner {
             all.extend_from_slice(&fresh);
             self.first_margin(&all)?;
         }
-        if self.state.is_some() {
-            // Before anything changes (a refused push leaves the planner as it was): the
-            // bounds' rounding margin for the end time this push may reach, estimated by the
-            // uniform stretch through the last point and the new ones, so that the new pieces
-            // are planned against it (the margin raised after the push covered only the next
-            // push's: a stream whose next points lie far away broke a bound by 2e-7 of it).
-            let mut through = self.points[self.points.len() - d..].to_vec();
-            through.extend_from_slice(&fresh);
-            let (x, _) = tripled_control_points(&through, d);
-            let eta = self.opts.plan.eta;
-            let h = initial_intervals(&x, d, &self.base_limits, eta)?;
-            let reach = self.end_time() + h.iter().sum::<f64>();
-            // As offline (16 eps T0 / eta, T0 the uniform stretch's duration).
-            let m = 16.0 * f64::EPSILON * reach / eta;
-            if m.is_nan() || m > MAX_ROUNDING_MARGIN {
-                return Err(too_long(eta, reach));
+        // Interior-point mode plans a batch after the first plan as its points pushed one at
+        // a time (the same result): each point gets the tail block's steps for the pushes it
+        // spends in it and commits come between them. A batch planned at once (its new
+        // intervals starting long, at most 32 rounds of steps on the last 24) was committed
+        // before the steps reached most of it: a 1,500-point curve pushed 100 points at a time
+        // ended 2.9x after offline (24 at a time 1.71x, one at a time 1.015x).
+        if self.state.is_some() && self.opts.plan.method == Method::InteriorPoint && fresh.len() > d
+        {
+            // Before anything changes: the whole batch's reach is checked (each point's then
+            // holds too, short of a plan far longer than the uniform stretch); each point
+            // raises the margin for its own, as pushed alone.
+            self.reach_margin(&fresh)?;
+            self.stats.pushes += 1;
+            let mut out = Vec::new();
+            for row in fresh.chunks(d) {
+                out.extend(self.push_fresh(row.to_vec(), false)?);
             }
+            return Ok(out);
+        }
+        self.push_fresh(fresh, true)
+    }
+
+    /// The bounds' rounding margin for the end time a push of `fresh` (deduplicated rows) may
+    /// reach, estimated by the uniform stretch through the last point and the new ones; an
+    /// error if that end time is too long for double precision. Precondition: a plan exists.
+    fn reach_margin(&self, fresh: &[f64]) -> Result<f64> {
+        let d = self.dim;
+        let mut through = self.points[self.points.len() - d..].to_vec();
+        through.extend_from_slice(fresh);
+        let (x, _) = tripled_control_points(&through, d);
+        let eta = self.opts.plan.eta;
+        let h = initial_intervals(&x, d, &self.base_limits, eta)?;
+        let reach = self.end_time() + h.iter().sum::<f64>();
+        // As offline (16 eps T0 / eta, T0 the uniform stretch's duration).
+        let m = 16.0 * f64::EPSILON * reach / eta;
+        if m.is_nan() || m > MAX_ROUNDING_MARGIN {
+            return Err(too_long(eta, reach));
+        }
+        Ok(m)
+    }
+
+    /// [`OnlinePlanner::push`] of deduplicated rows `fresh` (nonempty) whose first plan's or
+    /// batch's checks passed; `count`: the push counts in the statistics (not a batch's point).
+    fn push_fresh(&mut self, fresh: Vec<f64>, count: bool) -> Result<Vec<Segment>> {
+        let d = self.dim;
+        if self.state.is_some() {
+            // Before anything changes (a refused push leaves the planner as it was), raised
+            // before the push is planned so that the new pieces are planned against it (the
+            // margin raised after the push covered only the next push's: a stream whose next
+            // points lie far away broke a bound by 2e-7 of it).
+            let m = self.reach_margin(&fresh)?;
             if m > self.margin {
                 self.margin = m;
                 self.limits = self.base_limits.scaled(1.0 - m);
             }
         }
-        self.stats.pushes += 1;
+        if count {
+            self.stats.pushes += 1;
+        }
+        self.rounds += 1;
         self.stats.points += fresh.len() / d;
         if self.next_piece > 3 {
             // Something was committed without the cold solve (`advance`): no adoption is
@@ -658,29 +717,28 @@ impl OnlinePlanner {
                 self.track(all, all, &mut evals);
             }
         } else if ip {
+            // `push` splits a batch into its points.
             let k = fresh.len() / d;
+            debug_assert_eq!(k, 1);
             self.extend_ip(old_len, k)?;
-            // A batch gets the Newton steps its points would get one by one (at most 32 rounds).
-            // A single point due for the whole-window step (if the push commits nothing), or
-            // pushed in the steps after the cold solve, leaves out the older block's step: the
-            // window's block, or the block before the tail, covers it (the push costs about
-            // what it did). Not a batch: a batch usually commits, and would lose its rounds'
-            // older steps to a step it never takes.
-            let whole_due =
-                k == 1 && self.whole_steps > 0 && self.since_whole + 1 >= WHOLE_WINDOW_EVERY;
-            let older = if whole_due || (k == 1 && self.after_cold > 0) {
+            // A push due for the whole-window step (if it commits nothing), one of the steps
+            // after the cold solve or a step before the tail block leaves out the older block's
+            // step: the window's block, or the block before the tail, covers it (the push costs
+            // about what it did).
+            let whole_due = self.whole_steps > 0 && self.since_whole + 1 >= WHOLE_WINDOW_EVERY;
+            let after_cold = self.after_cold > 0;
+            let before_tail = after_cold || (!whole_due && self.pre_tail_due());
+            let older = if whole_due || before_tail {
                 0
             } else {
                 TRACK_STEPS_OLDER
             };
-            for _ in 0..k.min(32) {
-                self.track(TRACK_STEPS, older, &mut evals);
+            self.track(TRACK_STEPS, older, &mut evals);
+            if after_cold {
+                self.after_cold -= 1;
             }
-            // After the cold solve, the block where its stop lay (a batch: its rounds).
-            let rounds = k.min(32).min(self.after_cold);
-            self.after_cold -= k.min(self.after_cold);
-            for _ in 0..rounds {
-                self.track_after_cold(&mut evals);
+            if before_tail {
+                self.track_before_tail(&mut evals);
             }
         } else {
             let ext = self.extend(old_len, fresh.len() / d)?;
@@ -801,13 +859,13 @@ impl OnlinePlanner {
             // up once the copy is far behind (on smooth paths the sweep mode is slower).
             let end = self.end_time();
             let fed = trial.planner.push(fresh).is_ok();
-            let pushed = trial.planner.stats.pushes - trial.pushes_at_start;
+            let pushed = trial.planner.rounds - trial.pushes_at_start;
             let behind = trial.planner.end_time() - end;
             if !fed
                 || (pushed > TRIAL_GIVE_UP_AFTER
                     && behind > TRIAL_GIVE_UP * (end - trial.end_at_start))
             {
-                self.trial_at = self.stats.pushes + self.trial_gap;
+                self.trial_at = self.rounds + self.trial_gap;
                 self.trial_gap = (2 * self.trial_gap).min(TRIAL_MAX_GAP);
                 return;
             }
@@ -839,11 +897,11 @@ impl OnlinePlanner {
                 self.continue_by_sweeps();
                 return;
             }
-            self.trial_at = self.stats.pushes + self.trial_gap;
+            self.trial_at = self.rounds + self.trial_gap;
             self.trial_gap = (2 * self.trial_gap).min(TRIAL_MAX_GAP);
             return;
         }
-        if self.stats.pushes < self.trial_at || self.opts.plan.method != Method::InteriorPoint {
+        if self.rounds < self.trial_at || self.opts.plan.method != Method::InteriorPoint {
             return;
         }
         let history = (
@@ -852,7 +910,7 @@ impl OnlinePlanner {
         );
         let mut planner = self.clone();
         (self.history_x, self.history_h) = history;
-        let pushes_at_start = planner.stats.pushes;
+        let pushes_at_start = planner.rounds;
         planner.opts.keep_history = false;
         planner.opts.plan.method = Method::Sweep;
         planner.cursor = None;
@@ -1042,6 +1100,7 @@ impl OnlinePlanner {
                 let real = std::mem::replace(self, *shadow);
                 let mut stats = self.stats;
                 stats.pushes = real.stats.pushes;
+                self.rounds = real.rounds;
                 stats.points = real.stats.points;
                 stats.newton_steps += real.stats.newton_steps;
                 stats.constraint_evaluations += real.stats.constraint_evaluations + *evals;
@@ -1588,10 +1647,26 @@ impl OnlinePlanner {
         self.track_block(first, hi, step, self.front_steps, evals);
     }
 
-    /// Interior-point mode, on the [`AFTER_COLD_PUSHES`] pushes after the cold solve:
-    /// [`AFTER_COLD_STEPS`] Newton steps at the tracked weight on the [`AFTER_COLD_WINDOW`]
-    /// free intervals before the tail block, where the cold solve's stop lay.
-    fn track_after_cold(&mut self, evals: &mut u64) {
+    /// Interior-point mode: whether this push takes the step before the tail block of
+    /// [`PRE_TAIL_EVERY`] (counts the pushes with a free part of [`PRE_TAIL_MIN_FREE`]).
+    fn pre_tail_due(&mut self) -> bool {
+        let n = self.state.as_ref().map_or(0, |st| st.big_n());
+        if n.saturating_sub(self.first_free_local()) < PRE_TAIL_MIN_FREE {
+            return false;
+        }
+        self.since_pre_tail += 1;
+        if self.since_pre_tail < PRE_TAIL_EVERY {
+            return false;
+        }
+        self.since_pre_tail = 0;
+        true
+    }
+
+    /// Interior-point mode, on the [`AFTER_COLD_PUSHES`] pushes after the cold solve (where its
+    /// stop lay) and every [`PRE_TAIL_EVERY`] pushes on long windows: [`AFTER_COLD_STEPS`]
+    /// Newton steps at the tracked weight on the [`AFTER_COLD_WINDOW`] free intervals before
+    /// the tail block.
+    fn track_before_tail(&mut self, evals: &mut u64) {
         let Some((first, n, tau)) = self.free_before_tail() else {
             return;
         };
