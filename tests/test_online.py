@@ -647,6 +647,62 @@ def test_batches_plan_as_their_points_pushed_one_at_a_time():
     assert runs[0][1][-1] == runs[1][1][-1]
 
 
+@settings(
+    max_examples=EXAMPLES // 2,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+@given(
+    seed=st.integers(0, 10_000),
+    m=st.integers(3, 120),
+    d=st.integers(1, 4),
+    remove_knots=st.booleans(),
+    tolerance=st.sampled_from([None, 0.05]),
+    data=st.data(),
+)
+def test_any_chunking_after_the_first_push_equals_single_pushes(
+    seed, m, d, remove_knots, tolerance, data
+):
+    # Interior-point mode plans a batch after the first push as its points one at a time: the
+    # same first push, then any chunking of the rest (with the clock advanced after the same
+    # points), gives the same committed motion bit for bit as pushing the rest point by point.
+    rng = np.random.default_rng(seed)
+    points = np.cumsum(rng.normal(size=(m, d)) * 0.2, axis=0)
+    v, a = rng.uniform(0.5, 2.0, d), rng.uniform(1.0, 5.0, d)
+    kw = dict(remove_knots=remove_knots, tolerance=tolerance)
+    first = data.draw(st.integers(2, m - 1))  # the first push makes the first plan
+    chunks = []
+    while first + sum(chunks) < m:
+        chunks.append(data.draw(st.integers(1, m - first - sum(chunks))))
+    ends = np.cumsum(chunks) + first
+    clock = {int(e): data.draw(st.floats(0.0, 0.5)) for e in ends if data.draw(st.booleans())}
+    results = []
+    for sizes in (chunks, [1] * (m - first)):
+        on = knotshift.OnlinePlanner(v, a, dim=d, **kw)
+        segs = on.push(points[:first])
+        i, t = first, 0.0
+        for size in sizes:
+            segs += on.push(points[i : i + size])
+            i += size
+            if i in clock:
+                t += clock[i]
+                segs += on.advance(t)
+        segs += on.finish()
+        results.append((on.committed, segs[-1].t_end if segs else 0.0, on.stats))
+    (batched, end_b, stats_b), (single, end_s, stats_s) = results
+    label = f"seed {seed} first {first} chunks {chunks}"
+    check_trajectory(single, points, v, a, label=label)
+    if any(st[k] for st in (stats_b, stats_s) for k in ("switched_to_sweeps", "at_floor")):
+        # Sweep mode (knot removal where it pays, or intervals at the floor) plans a batch at
+        # once.
+        check_trajectory(batched, points, v, a, label=label)
+        return
+    assert np.array_equal(batched.knots, single.knots), label
+    assert np.array_equal(batched.control_points, single.control_points), label
+    assert end_b == end_s, label
+    check_trajectory(batched, points, v, a, label=label)
+
+
 def test_a_helix_pushed_in_batches_ends_near_offline():
     # A stress run's 5-D helix with a tolerance, pushed 20 points at a time: 1.647 of offline
     # while a batch due for the whole-window step left out its older block's steps, 1.331 once
