@@ -561,6 +561,47 @@ def test_a_refused_push_leaves_the_planner_as_it_was():
     check_trajectory(on.committed, np.array([[0.0], [1.0]]), 1.0, 1.0, label="after refusal")
 
 
+def test_a_push_near_the_longest_motion_is_planned_or_refused_whole():
+    # Found by a stress run: a check after the push (twice the end time against the largest
+    # rounding margin) refused pushes it had already planned: their points stayed, a batch's
+    # committed segments were lost, and a first push that `plan` accepts (a 1.6e6 s motion at
+    # eta = 1e-4) was refused while its plan was kept.
+    first = np.array(
+        [
+            [43095.020040083204, -79462.5994071976, -19553.582927020216, 13159.22271241387],
+            [105789.90567223019, -258108.75982402964, -71565.04978175434, -12252.983454491648],
+            [216928.21604310276, -373734.60490405944, -163933.70693249642, 128588.58176221875],
+        ]
+    )
+    first = np.c_[first, [-7829.547373771293, -3821.5984989915587, -3392.879294104466]]
+    kw = dict(eta=1e-4, norm="euclidean")
+    v, a = 0.44338252255999544, 9.016669387415902
+    off = knotshift.plan(first, v, a, **kw)
+    assert 32 * np.finfo(float).eps * off.duration / 1e-4 > 1e-4  # twice it is too long
+    on = knotshift.OnlinePlanner(v, a, dim=5, **kw)
+    assert on.push(first) == []
+    on.finish()
+    assert on.committed.duration == off.duration
+    # A batch whose end lies within reach: planned, and every committed segment returned.
+    on = knotshift.OnlinePlanner(1.0, 0.5, dim=2, eta=1e-4, remove_knots=False)
+    start = np.c_[np.linspace(0.0, 1.0, 20), np.zeros(20)]
+    segs = on.push(start[:3])
+    for q in start[3:]:
+        segs += on.push(q)
+    far = np.c_[1.0 + np.arange(1, 21) * 1.0e5, np.zeros(20)]
+    segs += on.push(far)
+    before = dict(on.stats)
+    # The next point would take the stream past what eta = 1e-4 can hold: refused whole.
+    with pytest.raises(knotshift.ParameterError, match=r"eta = 0.0001: .*too long"):
+        on.push([[2.0e6 + 1.0, 0.0], [4.0e6, 0.0]])
+    assert on.stats == before
+    segs += on.finish()
+    points = np.vstack([start, far])
+    check_trajectory(on.committed, points, 1.0, 0.5, label="near the longest motion")
+    assert segs[0].t_start == 0.0 and segs[-1].t_end == on.committed.duration
+    assert all(p.t_end == q.t_start for p, q in zip(segs, segs[1:]))
+
+
 @pytest.mark.parametrize(
     "pts, v, a, eta",
     [
@@ -656,20 +697,22 @@ def test_batches_plan_as_their_points_pushed_one_at_a_time():
     seed=st.integers(0, 10_000),
     m=st.integers(3, 120),
     d=st.integers(1, 4),
+    method=st.sampled_from(METHODS),
     remove_knots=st.booleans(),
     tolerance=st.sampled_from([None, 0.05]),
     data=st.data(),
 )
-def test_any_chunking_after_the_first_push_equals_single_pushes(
-    seed, m, d, remove_knots, tolerance, data
+def test_any_chunking_after_the_first_plan_equals_single_pushes(
+    seed, m, d, method, remove_knots, tolerance, data
 ):
-    # Interior-point mode plans a batch after the first push as its points one at a time: the
-    # same first push, then any chunking of the rest (with the clock advanced after the same
-    # points), gives the same committed motion bit for bit as pushing the rest point by point.
+    # A batch after the first plan is planned as its points one at a time: the same first
+    # push, then any chunking of the rest (with the clock advanced after the same points),
+    # gives the same committed motion bit for bit as pushing the rest point by point, in both
+    # modes (the interior-point planner may go to sweep mode on the way).
     rng = np.random.default_rng(seed)
     points = np.cumsum(rng.normal(size=(m, d)) * 0.2, axis=0)
     v, a = rng.uniform(0.5, 2.0, d), rng.uniform(1.0, 5.0, d)
-    kw = dict(remove_knots=remove_knots, tolerance=tolerance)
+    kw = dict(method=method, remove_knots=remove_knots, tolerance=tolerance)
     first = data.draw(st.integers(2, m - 1))  # the first push makes the first plan
     chunks = []
     while first + sum(chunks) < m:
@@ -691,12 +734,7 @@ def test_any_chunking_after_the_first_push_equals_single_pushes(
         results.append((on.committed, segs[-1].t_end if segs else 0.0, on.stats))
     (batched, end_b, stats_b), (single, end_s, stats_s) = results
     label = f"seed {seed} first {first} chunks {chunks}"
-    check_trajectory(single, points, v, a, label=label)
-    if any(st[k] for st in (stats_b, stats_s) for k in ("switched_to_sweeps", "at_floor")):
-        # Sweep mode (knot removal where it pays, or intervals at the floor) plans a batch at
-        # once.
-        check_trajectory(batched, points, v, a, label=label)
-        return
+    assert stats_b["switched_to_sweeps"] == stats_s["switched_to_sweeps"], label
     assert np.array_equal(batched.knots, single.knots), label
     assert np.array_equal(batched.control_points, single.control_points), label
     assert end_b == end_s, label

@@ -344,12 +344,11 @@ class OnlinePlanner:
         After every push, the committed motion followed by :meth:`provisional`'s rest is one
         C2 rest-to-rest motion through every point received, within ``vmax`` and ``amax``
         (:math:`3 |x^{(1)}_k| \le V`, :math:`6 |x^{(2)}_k| \le A` on its control points, as
-        offline). Cost: amortised O(1) per point, memory bounded by the horizon. In
-        interior-point mode a batch after the first plan is planned exactly as its points pushed
-        one at a time (it costs what they would; the push that makes the first plan plans its
-        points at once, as :func:`knotshift.plan`, and sweep mode, where the planner switched
-        to it, plans a batch at once); the whole batch's reach is checked before anything
-        changes."""
+        offline). Cost: amortised O(1) per point, memory bounded by the horizon. A batch after
+        the first plan is planned exactly as its points pushed one at a time (it costs what they
+        would; the push that makes the first plan plans its points at once, as
+        :func:`knotshift.plan`). A refusal (a stream too long for ``eta``) is decided for the
+        whole batch before anything changes."""
         if (
             type(points) is np.ndarray
             and points.dtype == np.float64

@@ -620,26 +620,27 @@ impl OnlinePlanner {
             all.extend_from_slice(&fresh);
             self.first_margin(&all)?;
         }
-        // Interior-point mode plans a batch after the first plan as its points pushed one at
-        // a time (the same result): each point gets the tail block's steps for the pushes it
-        // spends in it and commits come between them. A batch planned at once (its new
-        // intervals starting long, at most 32 rounds of steps on the last 24) was committed
+        // A batch after the first plan is planned as its points pushed one at a time (the
+        // same result): in interior-point mode each point gets the tail block's steps for the
+        // pushes it spends in it and commits come between them. A batch planned at once (its
+        // new intervals starting long, at most 32 rounds of steps on the last 24) was committed
         // before the steps reached most of it: a 1,500-point curve pushed 100 points at a time
-        // ended 2.9x after offline (24 at a time 1.71x, one at a time 1.015x).
-        if self.state.is_some() && self.opts.plan.method == Method::InteriorPoint && fresh.len() > d
-        {
-            // Before anything changes: the whole batch's reach is checked (each point's then
-            // holds too, short of a plan far longer than the uniform stretch); each point
-            // raises the margin for its own, as pushed alone.
+        // ended 2.9x after offline (24 at a time 1.71x, one at a time 1.015x). Sweep mode, one
+        // sweep over a batch, had ended 1.05-1.21x after offline on a stream where single
+        // pushes ended 0.83x.
+        if self.state.is_some() && fresh.len() > d {
+            // Before anything changes: the whole batch's reach is checked; each point then
+            // raises the margin for its own, as pushed alone (within the largest one: the
+            // batch's check stands for theirs, so nothing is refused halfway).
             self.reach_margin(&fresh)?;
             self.stats.pushes += 1;
             let mut out = Vec::new();
             for row in fresh.chunks(d) {
-                out.extend(self.push_fresh(row.to_vec(), false)?);
+                out.extend(self.push_fresh(row.to_vec(), true)?);
             }
             return Ok(out);
         }
-        self.push_fresh(fresh, true)
+        self.push_fresh(fresh, false)
     }
 
     /// The bounds' rounding margin for the end time a push of `fresh` (deduplicated rows) may
@@ -662,21 +663,27 @@ impl OnlinePlanner {
     }
 
     /// [`OnlinePlanner::push`] of deduplicated rows `fresh` (nonempty) whose first plan's or
-    /// batch's checks passed; `count`: the push counts in the statistics (not a batch's point).
-    fn push_fresh(&mut self, fresh: Vec<f64>, count: bool) -> Result<Vec<Segment>> {
+    /// batch's checks passed; `in_batch`: a point of a batch (the batch is the push counted in
+    /// the statistics, and its check stands for the point's).
+    fn push_fresh(&mut self, fresh: Vec<f64>, in_batch: bool) -> Result<Vec<Segment>> {
         let d = self.dim;
         if self.state.is_some() {
             // Before anything changes (a refused push leaves the planner as it was), raised
             // before the push is planned so that the new pieces are planned against it (the
             // margin raised after the push covered only the next push's: a stream whose next
-            // points lie far away broke a bound by 2e-7 of it).
-            let m = self.reach_margin(&fresh)?;
+            // points lie far away broke a bound by 2e-7 of it). A batch's point: checked with
+            // the batch.
+            let m = match self.reach_margin(&fresh) {
+                Ok(m) => m,
+                Err(_) if in_batch => MAX_ROUNDING_MARGIN,
+                Err(e) => return Err(e),
+            };
             if m > self.margin {
                 self.margin = m;
                 self.limits = self.base_limits.scaled(1.0 - m);
             }
         }
-        if count {
+        if !in_batch {
             self.stats.pushes += 1;
         }
         self.rounds += 1;
@@ -763,12 +770,13 @@ impl OnlinePlanner {
         }
         self.stats.constraint_evaluations += evals;
         // Knot times grow with the stream: the margin for the next extension covers up to
-        // twice the present end time (16 eps T / eta, as offline).
-        let m = 32.0 * f64::EPSILON * self.end_time() / self.opts.plan.eta;
+        // twice the present end time (16 eps T / eta, as offline), at most the largest one. Not
+        // a refusal: the push is planned (a stream too long for the next points is refused by
+        // their own check, before anything changes; an error here had kept the refused push's
+        // points, and lost a batch's committed segments).
+        let m =
+            (32.0 * f64::EPSILON * self.end_time() / self.opts.plan.eta).min(MAX_ROUNDING_MARGIN);
         if m > self.margin {
-            if m > MAX_ROUNDING_MARGIN {
-                return Err(too_long(self.opts.plan.eta, self.end_time()));
-            }
             self.margin = m;
             self.limits = self.base_limits.scaled(1.0 - m);
         }
