@@ -688,6 +688,29 @@ def test_batches_plan_as_their_points_pushed_one_at_a_time():
     assert runs[0][1][-1] == runs[1][1][-1]
 
 
+@pytest.mark.parametrize("seed", [1, 32, 37, 59])
+def test_a_stream_near_the_longest_motion_finishes(seed):
+    # Found while checking the margin cap: pushes are checked by their own reach (the tracked
+    # plan's end plus the new points' uniform stretch), but finish with nothing committed
+    # replanned offline from the whole uniform stretch, which can be too long for double
+    # precision where the plan is not: finish refused a stream whose pushes it had accepted
+    # (these four random walks of 1e4-2e5 per step at eta = 1e-4, motions of 1e6-3e6 s).
+    rng = np.random.default_rng(seed)
+    d, m = int(rng.integers(1, 4)), int(rng.integers(5, 60))
+    pts = np.cumsum(rng.normal(size=(m, d)), 0) * 10 ** rng.uniform(4, 5.3)
+    v, a = 1.0, 10 ** rng.uniform(-1, 1)
+    on = knotshift.OnlinePlanner(v, a, dim=d, eta=1e-4, remove_knots=bool(seed % 2))
+    i, segs = 0, []
+    with pytest.raises(knotshift.ParameterError, match=r"eta = 0.0001: .*too long"):
+        while i < m:
+            k = int(rng.integers(1, 8)) if seed % 4 else 1
+            segs += on.push(pts[i : i + k])
+            i += k
+    segs += on.finish()
+    check_trajectory(on.committed, pts[:i], v, a, label=f"seed {seed}")
+    assert segs[-1].t_end == on.committed.duration
+
+
 @settings(
     max_examples=EXAMPLES // 2,
     deadline=None,

@@ -1754,8 +1754,15 @@ impl OnlinePlanner {
     fn finish_ip(&mut self) -> Result<()> {
         let eta = self.opts.plan.eta;
         let mut evals = 0;
-        if self.next_piece == 3 && self.base == 0 {
-            let st = self.uniform_state(true)?;
+        // With nothing committed, the offline plan of everything received (as `plan`), unless
+        // its uniform stretch is too long for double precision where the pushes' plan was not
+        // (their reach counts the tracked plan's end): then the free part is solved as below.
+        let offline = if self.next_piece == 3 && self.base == 0 {
+            self.uniform_state(true).ok()
+        } else {
+            None
+        };
+        if let Some(st) = offline {
             let contour = self.contour_owned();
             let (best, out) = interior_point(
                 st,
