@@ -348,7 +348,9 @@ class OnlinePlanner:
         the first plan is planned exactly as its points pushed one at a time (it costs what they
         would; the push that makes the first plan plans its points at once, as
         :func:`knotshift.plan`). A refusal (a stream too long for ``eta``) is decided for the
-        whole batch before anything changes."""
+        whole batch before anything changes, from the uniform stretch through all its points:
+        within about a factor of two of the longest motion ``eta`` allows, a batch may be
+        refused whose points pushed one at a time would be accepted."""
         if (
             type(points) is np.ndarray
             and points.dtype == np.float64
