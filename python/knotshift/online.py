@@ -350,7 +350,9 @@ class OnlinePlanner:
         :func:`knotshift.plan`). A refusal (a stream too long for ``eta``) is decided for the
         whole batch before anything changes, from the uniform stretch through all its points:
         within about a factor of two of the longest motion ``eta`` allows, a batch may be
-        refused whose points pushed one at a time would be accepted."""
+        refused whose points pushed one at a time would be accepted (and, rarely, accepted
+        where one of its points alone would be refused: the batch's check stands for its
+        points')."""
         if (
             type(points) is np.ndarray
             and points.dtype == np.float64
