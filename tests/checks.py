@@ -67,6 +67,18 @@ def check_trajectory(traj, points, vmax, amax, norm="axis", label=""):
     return t, x, v, a
 
 
+def streamed_end(planner, points) -> float:
+    """Push ``points`` one at a time into ``planner``, finish, and return the end time of the
+    last segment committed (the streamed motion's duration)."""
+    end = 0.0
+    for row in points:
+        for seg in planner.push(row):
+            end = seg.t_end
+    for seg in planner.finish():
+        end = seg.t_end
+    return end
+
+
 def random_case(seed: int) -> dict:
     """A seeded random path and options; 1 to 6 dimensions, 2 to 40 points."""
     rng = np.random.default_rng(seed)

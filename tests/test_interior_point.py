@@ -16,7 +16,7 @@ from scipy.optimize import minimize
 import knotshift
 from knotshift import examples as ex
 
-from checks import check_trajectory, random_case
+from checks import check_trajectory, random_case, streamed_end
 
 NAMED = {
     "triangle": (ex.triangle(30), 0.5, 2.0),
@@ -179,11 +179,5 @@ def test_an_iterate_an_ulp_outside_the_exact_check_falls_back_to_a_centre():
     kw = {"eta": 0.0004338010680357822, "remove_knots": False}
     plan = knotshift.plan(points, v, a, **kw)
     check_trajectory(plan, points, v, a, label="long stream 19")
-    online = knotshift.OnlinePlanner(v, a, dim=2, keep_history=False, **kw)
-    end = 0.0
-    for row in points:
-        for seg in online.push(row):
-            end = seg.t_end
-    for seg in online.finish():
-        end = seg.t_end
+    end = streamed_end(knotshift.OnlinePlanner(v, a, dim=2, keep_history=False, **kw), points)
     assert plan.duration <= end * 1.001, (plan.duration, end)

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 import knotshift
 from knotshift import examples as ex
 
-from checks import check_trajectory
+from checks import check_trajectory, streamed_end
 
 #: Hypothesis examples per property test (more for a long local run, as in test_properties.py).
 EXAMPLES = int(os.environ.get("KNOTSHIFT_HYPOTHESIS_EXAMPLES", "40"))
@@ -303,12 +303,7 @@ def test_a_dense_stream_at_the_floor_continues_by_sweeps_as_offline():
     v, a = ex.DEFAULT_BOUNDS["cam_like"]
     off = knotshift.plan(points, v, a)
     on = knotshift.OnlinePlanner(v, a, dim=2, keep_history=False)
-    end = 0.0
-    for row in points:
-        for seg in on.push(row):
-            end = seg.t_end
-    for seg in on.finish():
-        end = seg.t_end
+    end = streamed_end(on, points)
     assert on.stats["at_floor"] and on.stats["knots_removed"] > 10_000
     assert end / off.duration <= 1.02, end / off.duration
 
