@@ -2928,14 +2928,18 @@ def main(argv: list[str] | None = None) -> int:
             print(problem)
         bench_md = os.path.join(REPO, "BENCHMARKS.md")
         text = markdown(results, scale, env, s, elapsed, missing, counts, jerk, resample)
-        # The online planner's section is bench_online.py's: keep it as it stands.
+        # The exact velocity and online planner sections are bench_exact_velocity.py's and
+        # bench_online.py's: keep them as they stand.
         if os.path.exists(bench_md):
             with open(bench_md, encoding="utf-8") as f:
                 old = f.read()
-            begin, end = "<!-- ONLINE_BEGIN", "<!-- ONLINE_END -->"
-            if begin in old and end in old:
-                kept = old[old.index(begin) : old.index(end) + len(end)]
-                text = text.rstrip("\n") + "\n\n" + kept + "\n"
+            for begin, end in (
+                ("<!-- EXACT_VELOCITY_BEGIN", "<!-- EXACT_VELOCITY_END -->"),
+                ("<!-- ONLINE_BEGIN", "<!-- ONLINE_END -->"),
+            ):
+                if begin in old and end in old:
+                    kept = old[old.index(begin) : old.index(end) + len(end)]
+                    text = text.rstrip("\n") + "\n\n" + kept + "\n"
         with open(bench_md, "w", encoding="utf-8") as f:
             f.write(text)
         readme = os.path.join(REPO, "README.md")

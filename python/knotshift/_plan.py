@@ -87,9 +87,17 @@ def plan(
         Bound the velocity by its exact maximum on each knot span (the velocity is a quadratic
         spline: on span :math:`[t_s, t_{s+1}]` it is the quadratic Bezier curve with end points
         its values at the knots and middle point :math:`3 x^{(1)}_{s-1}`) instead of through
-        the control polygon, :math:`3 |x^{(1)}_k| \le V`, which is conservative. It gains most
-        on sparse points (about 5% on a 12-point circle with the interior-point method) and
-        little on dense ones, where the polygon is nearly tight.
+        the control polygon, :math:`3 |x^{(1)}_k| \le V`, which is conservative. With
+        ``norm="axis"`` the interior-point method solves problem (8) with the exact bound
+        itself: per span and axis, :math:`|b(u)| \le V` on :math:`[0, 1]` holds exactly when
+        the quadratics :math:`V \mp b(u)` are nonnegative there, whose barrier it uses (it
+        also runs the method on the polygon bound and keeps the shorter motion, so the exact
+        bound never lengthens it). It gains most on sparse points where the velocity binds
+        (5% to 35% shorter on sparse random walks and 12- to 20-point circles, about 1% on
+        a 40-point figure eight, nothing on dense paths, where the polygon is tight), at about
+        10 to 60 times the planning time (benches/bench_exact_velocity.py). With
+        ``norm="euclidean"`` the barrier keeps the polygon bound and only the polishing sweeps
+        use the exact one.
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
     arm : TwoLinkArm, optional

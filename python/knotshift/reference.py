@@ -1458,6 +1458,137 @@ def window4(g: Any, hm: Any) -> tuple[tuple[float, ...], tuple[tuple[float, ...]
     )
 
 
+class Jet5:
+    """A value with its gradient and Hessian (lower triangle, packed ``(u, v)``, ``v <= u``, at
+    ``u (u + 1) / 2 + v``) in the five intervals of a span's window (jet.rs ``Jet5``: the same
+    operations in the same order)."""
+
+    __slots__ = ("v", "g", "h")
+
+    def __init__(self, v: float, g: list[float] | None = None, h: list[float] | None = None):
+        self.v = v
+        self.g = g if g is not None else [0.0] * 5
+        self.h = h if h is not None else [0.0] * 15
+
+    @staticmethod
+    def linear(value: float, positions: tuple[int, ...]) -> Jet5:
+        j = Jet5(value)
+        for p in positions:
+            j.g[p] = 1.0
+        return j
+
+    def mul(self, o: Jet5) -> Jet5:
+        g = [self.v * o.g[u] + o.v * self.g[u] for u in range(5)]
+        h = [0.0] * 15
+        idx = 0
+        for u in range(5):
+            for v in range(u + 1):
+                h[idx] = (
+                    self.v * o.h[idx] + o.v * self.h[idx] + self.g[u] * o.g[v] + o.g[u] * self.g[v]
+                )
+                idx += 1
+        return Jet5(self.v * o.v, g, h)
+
+    def chain(self, f0: float, f1: float, f2: float) -> Jet5:
+        g = [f1 * self.g[u] for u in range(5)]
+        h = [0.0] * 15
+        idx = 0
+        for u in range(5):
+            for v in range(u + 1):
+                h[idx] = f1 * self.h[idx] + f2 * self.g[u] * self.g[v]
+                idx += 1
+        return Jet5(f0, g, h)
+
+    def recip(self) -> Jet5:
+        r = 1.0 / self.v
+        return self.chain(r, -r * r, 2.0 * r * r * r)
+
+    def sqrt(self) -> Jet5:
+        s = math.sqrt(self.v)
+        d1 = 0.5 / s
+        return self.chain(s, d1, -0.5 * d1 / self.v)
+
+
+def sym3_index(i: int, j: int) -> int:
+    """Index of ``(i, j)`` in a packed symmetric 3x3 (``00, 01, 02, 11, 12, 22``)."""
+    a, b = (i, j) if i <= j else (j, i)
+    return ((0, 1, 2), (1, 3, 4), (2, 4, 5))[a][b]
+
+
+def bernstein_factors(p: list[float]) -> tuple | None:
+    """optimize.rs ``bernstein_factors``: the barrier of ``p(u) = p0 (1-u)^2 + 2 p1 u (1-u) + p2
+    u^2 >= 0`` on ``[0, 1]``, ``-ln D - ln E`` with ``D = p0 p2 - t^2``, ``E = p1 - t`` at the
+    minimising ``t = (p1 - S) / 3``, ``S = sqrt(p1^2 + 3 p0 p2)`` (as ``-p0 p2 / (p1 + S)``
+    where ``p1 > 0``): ``(D, E, (gradient, packed Hessian))`` in ``p``, or ``None`` unless
+    ``p0, p2, D, E > 0``. (``p`` is nonnegative on ``[0, 1]`` exactly when ``Q = [[p0, t], [t,
+    p2]]`` is positive semidefinite and ``p1 >= t`` for some ``t``.)"""
+    p0, p1, p2 = p
+    if not (p0 > 0.0 and p2 > 0.0):
+        return None
+    pp = p0 * p2
+    root = math.sqrt(p1 * p1 + 3.0 * pp)
+    t = -pp / (p1 + root) if p1 > 0.0 else (p1 - root) / 3.0
+    dd = pp - t * t
+    e = p1 - t
+    if not (dd > 0.0 and e > 0.0):
+        return None
+    idd, ie = 1.0 / dd, 1.0 / e
+    id2, ie2 = idd * idd, ie * ie
+    grad = [-p2 * idd, -ie, -p0 * idd]
+    gpp = [p2 * p2 * id2, 0.0, t * t * id2, ie2, 0.0, p0 * p0 * id2]
+    gtp = [-2.0 * t * p2 * id2, -ie2, -2.0 * t * p0 * id2]
+    gtt = 2.0 * idd + 4.0 * t * t * id2 + ie2
+    igtt = 1.0 / gtt
+    hess = [
+        gpp[0] - gtp[0] * gtp[0] * igtt,
+        gpp[1] - gtp[0] * gtp[1] * igtt,
+        gpp[2] - gtp[0] * gtp[2] * igtt,
+        gpp[3] - gtp[1] * gtp[1] * igtt,
+        gpp[4] - gtp[1] * gtp[2] * igtt,
+        gpp[5] - gtp[2] * gtp[2] * igtt,
+    ]
+    return dd, e, (grad, hess)
+
+
+def exact_forms(h: list[float], s: int) -> list[float]:
+    """Span ``s``'s eight velocity forms ``z`` (optimize.rs ``Barrier::exact_forms``), in which
+    the rescaled Bernstein coefficients of ``p = 1 + sg b`` are linear (:func:`exact_coefficients`):
+    ``z0 = h_{s-1} + h_s``, ``z1 = R = sqrt((h_{s-1} + h_s)(h_s + h_{s+1}))``, ``z2 = h_s +
+    h_{s+1}``, ``z3 = h_s / S_{s-2}``, ``z4 = h_{s-1} / S_{s-1}``, ``z5 = R / S_{s-1}``, ``z6 =
+    h_{s+1} / S_{s-1}``, ``z7 = h_s / S_s``."""
+    hl, hs, hr = h[s - 1], h[s], h[s + 1]
+    al, ar = hl + hs, hs + hr
+    r = math.sqrt(al * ar)
+    is0 = 1.0 / (h[s - 2] + hl + hs)
+    is1 = 1.0 / (hl + hs + hr)
+    is2 = 1.0 / (hs + hr + h[s + 2])
+    return [al, r, ar, hs * is0, hl * is1, r * is1, hr * is1, hs * is2]
+
+
+def exact_jets(h: list[float], s: int) -> list[Jet5]:
+    """:func:`exact_forms` with their derivatives in the window ``h_{s-2}..h_{s+2}``."""
+    hl, hs, hr = h[s - 1], h[s], h[s + 1]
+    al = Jet5.linear(hl + hs, (1, 2))
+    ar = Jet5.linear(hs + hr, (2, 3))
+    r = al.mul(ar).sqrt()
+    is0 = Jet5.linear(h[s - 2] + hl + hs, (0, 1, 2)).recip()
+    is1 = Jet5.linear(hl + hs + hr, (1, 2, 3)).recip()
+    is2 = Jet5.linear(hs + hr + h[s + 2], (2, 3, 4)).recip()
+    jl, js, jr = Jet5.linear(hl, (1,)), Jet5.linear(hs, (2,)), Jet5.linear(hr, (3,))
+    return [al, r, ar, js.mul(is0), jl.mul(is1), r.mul(is1), jr.mul(is1), js.mul(is2)]
+
+
+def exact_coefficients(z: list[float], rows: tuple[float, float, float], sg: float) -> list[float]:
+    """The rescaled Bernstein coefficients ``(P0, P1, P2)`` for one axis (``rows = (l_{s-2},
+    l_{s-1}, l_s)``, ``l_k = D_k / (V/3)``) and sign ``sg``."""
+    l0, l1, l2 = rows
+    return [
+        z[0] + sg * (l0 * z[3] + l1 * z[4]),
+        z[1] + sg * (l1 * z[5]),
+        z[2] + sg * (l1 * z[6] + l2 * z[7]),
+    ]
+
+
 class Barrier:
     """The barrier problem over one state's control points (optimize.rs ``Barrier``).
 
@@ -1467,8 +1598,12 @@ class Barrier:
     or ``D_k`` is non-zero, and the floor ``h_i - eta``; with a jerk bound also ``w^2 -
     dr^2`` per axis or ``w^2 - |dr|^2`` (Euclidean) on span ``k = 3..N``, ``w = (J/A) h_k``,
     ``dr = r_k - r_{k-1}``, where ``D_{k-2..k}`` is not all zero; a constraint that reads no
-    free interval is left out (a constant). The velocity stays the polygon bound of (5) also
-    with ``exact_velocity`` (:func:`optimize_intervals` stretches the start until it holds).
+    free interval is left out (a constant). With ``exact_velocity`` and per-axis bounds
+    (``exact``, optimize.rs ``exact_in_barrier``) the velocity is bounded exactly instead of by
+    the polygon of (5): per span ``s = 3..N``, axis and sign, :func:`bernstein_factors`'
+    barrier of the rescaled Bernstein coefficients of ``1 -+ b`` (:func:`exact_forms`, window
+    ``h_{s-2..s+2}``); with the Euclidean norm the velocity stays the polygon bound
+    (:func:`optimize_intervals` stretches the start until it holds).
     ``terms`` counts ``m`` as Rust does (per axis ``2 d`` for every acceleration and jerk
     point in the barrier). The Hessian's half-bandwidth ``bw`` is 3, or 4 with a jerk bound
     (the jerk on span ``k`` reads ``h_{k-2..k+2}``)."""
@@ -1493,10 +1628,11 @@ class Barrier:
             return any(free[i] for i in range(lo, hi + 1))
 
         terms = sum(1 for f in free if f)
+        self.exact = bool(limits.exact_velocity) and self.axis
         self.vel = [0.0] * (big_n + 1)
         for k in range(1, big_n + 1):
             c = norm_ratio(state.x[k] - state.x[k - 1], limits.vlim, limits.norm)
-            if not touches(k, k + 2):
+            if self.exact or not touches(k, k + 2):
                 c = 0.0
             self.vel[k] = c
             if c > 0.0:
@@ -1530,7 +1666,25 @@ class Barrier:
                 self.jerk[k] = (moving[k] or moving[k - 1]) and touches(k - 2, k + 2)
                 if self.jerk[k]:
                     terms += per_point
-        self.bw = BAND_JERK if self.beta is not None else BAND
+        # With exact: dv[k][a] = D_k / (V/3); espan[s]: span s's terms are in the barrier (an
+        # axis moves on it and its window h_{s-2..s+2} reads a free interval).
+        self.dv: list[list[float]] = []
+        self.espan = [0] * (big_n + 1)
+        if self.exact:
+            vlim = [float(v) for v in limits.vlim]
+            self.dv = [[0.0] * d for _ in range(big_n + 1)]
+            for k in range(1, big_n + 1):
+                for a in range(d):
+                    self.dv[k][a] = (x[k][a] - x[k - 1][a]) / vlim[a]
+            for s in range(3, big_n + 1):
+                moving = sum(
+                    1 for a in range(d) if any(self.dv[k][a] != 0.0 for k in range(s - 2, s + 1))
+                )
+                if moving > 0 and touches(s - 2, s + 2):
+                    self.espan[s] = 1
+                    # Two signs per moving axis, each a barrier of parameter 3.
+                    terms += 6 * moving
+        self.bw = BAND_JERK if (self.beta is not None or self.exact) else BAND
         self.terms = terms
 
     def _add_accel_window(
@@ -1601,6 +1755,8 @@ class Barrier:
                 if not q > 0.0:
                     return math.inf
                 logs.push(q)
+        if self.exact and not self._exact_value(h, logs):
+            return math.inf
         if self.beta is not None:
             beta = self.beta
             for k in range(3, big_n + 1):
@@ -1626,6 +1782,82 @@ class Barrier:
                     logs.push(q)
         v = -logs.ln()
         return math.inf if math.isnan(v) else v
+
+    def _exact_value(self, h: list[float], logs: LogSum) -> bool:
+        """Pushes the exact velocity terms' factors (optimize.rs ``exact_value``): per span,
+        axis and sign, :func:`bernstein_factors`' ``D`` and ``E``; ``False`` outside their
+        domain."""
+        for s in range(3, self.big_n + 1):
+            if not self.espan[s]:
+                continue
+            z = exact_forms(h, s)
+            for a in range(self.d):
+                lv = (self.dv[s - 2][a], self.dv[s - 1][a], self.dv[s][a])
+                if lv[0] == 0.0 and lv[1] == 0.0 and lv[2] == 0.0:
+                    continue
+                for sg in (-1.0, 1.0):
+                    f = bernstein_factors(exact_coefficients(z, lv, sg))
+                    if f is None:
+                        return False
+                    logs.push(f[0])
+                    logs.push(f[1])
+        return True
+
+    def _exact_derivs(self, h: list[float], grad: list[float], hess: list[float]) -> bool:
+        """Adds the exact velocity terms' gradient and Hessian (optimize.rs ``exact_derivs``):
+        per span, the derivatives in the eight forms summed over axes and signs, mapped to the
+        window once by the forms' :class:`Jet5`; ``False`` outside their domain."""
+        of = (0, 1, 2, 0, 0, 1, 2, 2)
+        for s in range(3, self.big_n + 1):
+            if not self.espan[s]:
+                continue
+            z = exact_forms(h, s)
+            fa = [0.0] * 8
+            fm = [0.0] * 36
+            any_axis = False
+            for a in range(self.d):
+                lv = (self.dv[s - 2][a], self.dv[s - 1][a], self.dv[s][a])
+                if lv[0] == 0.0 and lv[1] == 0.0 and lv[2] == 0.0:
+                    continue
+                any_axis = True
+                for sg in (-1.0, 1.0):
+                    f = bernstein_factors(exact_coefficients(z, lv, sg))
+                    if f is None:
+                        return False
+                    fg, fh = f[2]
+                    q = (1.0, 1.0, 1.0, sg * lv[0], sg * lv[1], sg * lv[1], sg * lv[1], sg * lv[2])
+                    idx = 0
+                    for u in range(8):
+                        fa[u] += fg[of[u]] * q[u]
+                        for v in range(u + 1):
+                            fm[idx] += fh[sym3_index(of[u], of[v])] * q[u] * q[v]
+                            idx += 1
+            if not any_axis:
+                continue
+            jets = exact_jets(h, s)
+            g5 = [0.0] * 5
+            h5 = [0.0] * 15
+            for j, jet in enumerate(jets):
+                for u in range(5):
+                    g5[u] += fa[j] * jet.g[u]
+                for i in range(15):
+                    h5[i] += fa[j] * jet.h[i]
+            y = [[0.0] * 5 for _ in range(8)]
+            for j in range(8):
+                for k in range(8):
+                    m = fm[j * (j + 1) // 2 + k] if k <= j else fm[k * (k + 1) // 2 + j]
+                    for v in range(5):
+                        y[j][v] += m * jets[k].g[v]
+            idx = 0
+            for u in range(5):
+                for v in range(u + 1):
+                    x = 0.0
+                    for j in range(8):
+                        x += jets[j].g[u] * y[j][v]
+                    h5[idx] += x
+                    idx += 1
+            self._add_window5(s, g5, h5, grad, hess)
+        return True
 
     def r(self, h: list[float], k: int, a: int) -> float:
         """``r_{k,a}``: acceleration point ``k`` over its bound on axis ``a`` (signed)."""
@@ -1792,6 +2024,8 @@ class Barrier:
                 for e in range(6):
                     hm[e] += 2.0 * rh2[e] * iq
             self._add_accel_window(k, g, hm, grad, hess)
+        if self.exact and not self._exact_derivs(h, grad, hess):
+            return False
         if self.beta is not None:
             for k in range(3, big_n + 1):
                 if not self.jerk[k]:
@@ -1877,10 +2111,11 @@ def optimize_intervals(
     big_n = state.big_n
     n = big_n + 4
     duration0 = state.duration()
-    # The barrier bounds the velocity through the control polygon (conservative). With the
-    # exact velocity bound the state may exceed that: stretch the start until it holds.
+    # With the exact velocity bound and the Euclidean norm the barrier bounds the velocity
+    # through the control polygon (conservative), which the state may exceed: stretch the
+    # start until it holds. Per axis the barrier has the exact bound itself.
     stretch = 1.0
-    if limits.exact_velocity:
+    if limits.exact_velocity and limits.norm != "axis":
         rv, _ = all_ratios(state.x, state.h, limits.without_exact_velocity())
         if not math.isfinite(rv) or (rv > 1.0 and any(frozen)):
             return out
@@ -2057,6 +2292,22 @@ class JointOutcome:
     converged: bool = True
 
 
+def exact_in_barrier(limits: Limits) -> bool:
+    """optimize.rs ``exact_in_barrier``: the barrier bounds the velocity exactly (with
+    ``exact_velocity`` and per-axis bounds)."""
+    return bool(limits.exact_velocity) and limits.norm == "axis"
+
+
+def polygon_start(state: State, poly: Limits, eta: float) -> State | None:
+    """plan.rs ``polygon_start``: the state with the uniform intervals of the polygon velocity
+    bound (:func:`initial_intervals` under ``poly``), or ``None`` if there are none."""
+    try:
+        h = initial_intervals(state.x, poly, eta)
+    except ValueError:
+        return None
+    return State(list(state.x), h, list(state.origin), list(state.guarded))
+
+
 def improve_jointly(
     state: State,
     limits: Limits,
@@ -2136,6 +2387,48 @@ class ReferencePlan:
         from ._bspline import BSpline
 
         return BSpline(self.knots, self.control_points, 3)
+
+
+def _interior_point(
+    state: State,
+    limits: Limits,
+    eta: float,
+    eps: float,
+    remove_knots: bool,
+    contour: Contour | None,
+    max_sweeps: int,
+) -> tuple[State, int, int, int, bool, int]:
+    """plan.rs ``interior_point_on``: the sweeps on a copy, the barrier rounds
+    (:func:`improve_jointly`) from the uniform stretch and, where the sweeps' result is shorter,
+    from that result too; the shortest wins. Returns the state, Newton steps, sweeps, removed
+    knots, convergence and constraint evaluations (``state.evals`` after the polishing sweeps'
+    own counting, as Rust's one counter)."""
+    copy = State(list(state.x), list(state.h), list(state.origin), list(state.guarded))
+    swept = sweep_to_fixpoint(copy, limits, eta, eps, remove_knots, contour, max_sweeps)
+    # The barrier keeps every knot (h_3..h_N, each >= eta), so it cannot go below
+    # (N - 2) eta; where the sweeps (with their removals) are already there, skip it.
+    floor = float(state.big_n - 2) * eta
+    if copy.duration() <= floor:
+        return (copy, 0, *swept, state.evals + copy.evals)
+    ip = improve_jointly(state, limits, eta, eps, remove_knots, contour, max_sweeps)
+    newton_steps = ip.newton_steps
+    sweeps, removed_total, converged = ip.sweeps, ip.removed, ip.converged
+    evals = state.evals + copy.evals  # one counter in Rust
+    if copy.duration() < state.duration():
+        # The problem is not convex, and the sweeps' removals can pay: the barrier from the
+        # sweeps' result too; keep the best.
+        again = State(list(copy.x), list(copy.h), list(copy.origin), list(copy.guarded))
+        ip2 = improve_jointly(again, limits, eta, eps, remove_knots, contour, max_sweeps)
+        newton_steps += ip2.newton_steps
+        evals += again.evals
+        sweeps, removed_total, converged = swept
+        state = copy
+        if again.duration() < copy.duration():
+            state = again
+            sweeps += ip2.sweeps
+            removed_total += ip2.removed
+            converged = converged and ip2.converged
+    return state, newton_steps, sweeps, removed_total, converged, evals
 
 
 def plan(
@@ -2223,35 +2516,26 @@ def plan(
         )
         evals = state.evals
     else:
-        # The sweeps run on a copy; the barrier starts from the uniform stretch too.
-        copy = State(list(state.x), list(state.h), list(state.origin), list(state.guarded))
-        swept = sweep_to_fixpoint(copy, limits, eta, eps, remove_knots, contour, max_sweeps)
-        # The barrier keeps every knot (h_3..h_N, each >= eta), so it cannot go below
-        # (N - 2) eta; where the sweeps (with their removals) are already there, skip it.
-        floor = float(state.big_n - 2) * eta
-        if copy.duration() <= floor:
-            evals = state.evals + copy.evals
-            state = copy
-            sweeps, removed_total, converged = swept
-        else:
-            ip = improve_jointly(state, limits, eta, eps, remove_knots, contour, max_sweeps)
-            newton_steps = ip.newton_steps
-            sweeps, removed_total, converged = ip.sweeps, ip.removed, ip.converged
-            evals = state.evals + copy.evals  # one counter in Rust
-            if copy.duration() < state.duration():
-                # The problem is not convex, and the sweeps' removals can pay: the barrier from
-                # the sweeps' result too; keep the best.
-                again = State(list(copy.x), list(copy.h), list(copy.origin), list(copy.guarded))
-                ip2 = improve_jointly(again, limits, eta, eps, remove_knots, contour, max_sweeps)
-                newton_steps += ip2.newton_steps
-                evals += again.evals
-                sweeps, removed_total, converged = swept
-                state = copy
-                if again.duration() < copy.duration():
-                    state = again
-                    sweeps += ip2.sweeps
-                    removed_total += ip2.removed
-                    converged = converged and ip2.converged
+        poly = limits.without_exact_velocity()
+        poly_start = polygon_start(state, poly, eta) if exact_in_barrier(limits) else None
+        args = (eta, eps, remove_knots, contour, max_sweeps)
+        state, newton_steps, sweeps, removed_total, converged, evals = _interior_point(
+            state, limits, *args
+        )
+        if poly_start is not None:
+            # With the exact velocity bound in the barrier, also the whole method on the
+            # polygon bound from its own start, then the exact polishing sweeps; the shorter
+            # wins (plan.rs interior_point).
+            pst, pn, ps, pr, pc, pe = _interior_point(poly_start, poly, *args)
+            before = pst.evals
+            polish = sweep_to_fixpoint(
+                pst, limits, eta, eps, remove_knots, contour, max_sweeps, bracket="illinois"
+            )
+            newton_steps += pn
+            evals += pe + pst.evals - before
+            if pst.duration() < state.duration():
+                state = pst
+                sweeps, removed_total, converged = ps + polish[0], pr + polish[1], pc and polish[2]
     kept_rows = set(state.origin)
     removed = [index[r] for r in range(len(index)) if r not in kept_rows]
     knots = state.knots(eta)

@@ -11,6 +11,7 @@
 //! - [`contour`]: the curve's distance from the programmed polyline (the removal tolerance).
 //! - [`optimize`]: problem (8) in all intervals jointly (barrier method, banded Newton steps).
 //! - [`banded`]: banded symmetric Cholesky for those Newton steps.
+//! - [`jet`]: second-order forward-mode derivatives over five intervals (exact velocity terms).
 //! - [`plan`]: the offline planner that strings them together.
 //! - [`lookahead`]: the online look-ahead planner (points stream in, C2 segments out).
 //! - [`quadratic`]: the velocity-only quadratic spline in closed form (12).
@@ -25,6 +26,7 @@ pub mod constraints;
 pub mod contour;
 pub mod error;
 pub mod extrema;
+pub mod jet;
 pub mod kinematics;
 pub mod lookahead;
 pub mod optimize;

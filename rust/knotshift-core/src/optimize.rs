@@ -36,6 +36,7 @@
 
 use crate::banded::SymBanded;
 use crate::constraints::{all_ratios, jerk_ratio_between, norm_ratio, ratios_below, Limits, Norm};
+use crate::jet::Jet5;
 use crate::shift::KnotState;
 
 /// Relative slack of the starting point: the given intervals times `1 + START_SLACK`.
@@ -71,6 +72,73 @@ pub const TRACK_PROXIMAL_OLDER: f64 = 1.0;
 /// within a few steps: 0.03 against 0.25 took the streams above 1.02 of the offline duration
 /// from 7 of 240 to none.
 pub const TRACK_SHIFT_WARM: f64 = 0.03;
+
+/// Whether the barrier bounds the velocity exactly: with `exact_velocity` and per-axis bounds.
+/// On span `s` the velocity over `V/3` is, per axis, the quadratic Bezier curve `(b0, b1, b2)`
+/// of [`crate::constraints::exact_velocity_in`], and `|b(u)| <= 1` on `[0, 1]` holds exactly
+/// when, for both signs, the quadratic `p = 1 -+ b` (Bernstein coefficients) is nonnegative on
+/// `[0, 1]`: [`bernstein_factors`]' barrier per span, axis and sign replaces the polygon's
+/// `S_k >= c_k`. With the Euclidean norm the barrier keeps the polygon bound and only the
+/// polishing sweeps use the exact one.
+pub fn exact_in_barrier(limits: &Limits) -> bool {
+    limits.exact_velocity && limits.norm == Norm::Axis
+}
+
+/// Index of `(i, j)` in a packed symmetric 3x3 ([`Sym3`]'s order `00, 01, 02, 11, 12, 22`).
+#[inline]
+fn sym3_index(i: usize, j: usize) -> usize {
+    let (a, b) = if i <= j { (i, j) } else { (j, i) };
+    [[0, 1, 2], [1, 3, 4], [2, 4, 5]][a][b]
+}
+
+/// The barrier of the quadratic `p(u) = p0 (1-u)^2 + 2 p1 u (1-u) + p2 u^2 >= 0` on `[0, 1]`
+/// ([`exact_in_barrier`]): that holds exactly when `p = sigma_0 + u (1 - u) sigma_1` with
+/// `sigma_0 = [1-u, u] Q [1-u, u]^T`, `Q = [[p0, t], [t, p2]]` positive semidefinite and
+/// `sigma_1 = 2 (p1 - t) >= 0` for some `t` (Markov-Lukacs), so `-ln det Q - ln(p1 - t)`
+/// minimised over `t` is a barrier of that set (self-concordant with parameter 3, where
+/// `-ln(p1 + sqrt(p0 p2))` is not: it has no bounded Hessian where the velocity cruises at its
+/// bound, `p0, p1, p2 -> 0` together). The minimiser is `t = (p1 - S) / 3` with
+/// `S = sqrt(p1^2 + 3 p0 p2)` (formed as `-p0 p2 / (p1 + S)` where `p1 > 0`, without
+/// cancellation). Returns `D = p0 p2 - t^2`, `E = p1 - t` (the barrier is `-ln D - ln E`) and
+/// the barrier's gradient and Hessian in `p` (packed like [`Sym3`]): by the envelope theorem
+/// the partial derivatives of `G(p, t) = -ln(p0 p2 - t^2) - ln(p1 - t)` at `t`, and
+/// `G_pp - G_pt G_tp / G_tt`; `None` unless `p0, p2, D, E > 0`.
+#[inline]
+fn bernstein_factors(p: [f64; 3]) -> Option<(f64, f64, ([f64; 3], Sym3))> {
+    let [p0, p1, p2] = p;
+    if !(p0 > 0.0 && p2 > 0.0) {
+        return None;
+    }
+    let pp = p0 * p2;
+    let root = (p1 * p1 + 3.0 * pp).sqrt();
+    let t = if p1 > 0.0 {
+        -pp / (p1 + root)
+    } else {
+        (p1 - root) / 3.0
+    };
+    let dd = pp - t * t;
+    let e = p1 - t;
+    if !(dd > 0.0 && e > 0.0) {
+        return None;
+    }
+    let (id, ie) = (1.0 / dd, 1.0 / e);
+    let (id2, ie2) = (id * id, ie * ie);
+    let grad = [-p2 * id, -ie, -p0 * id];
+    // G_pp (00, 01, 02, 11, 12, 22), G_tp and G_tt.
+    let gpp = [p2 * p2 * id2, 0.0, t * t * id2, ie2, 0.0, p0 * p0 * id2];
+    let gtp = [-2.0 * t * p2 * id2, -ie2, -2.0 * t * p0 * id2];
+    let gtt = 2.0 * id + 4.0 * t * t * id2 + ie2;
+    let igtt = 1.0 / gtt;
+    let hess = [
+        gpp[0] - gtp[0] * gtp[0] * igtt,
+        gpp[1] - gtp[0] * gtp[1] * igtt,
+        gpp[2] - gtp[0] * gtp[2] * igtt,
+        gpp[3] - gtp[1] * gtp[1] * igtt,
+        gpp[4] - gtp[1] * gtp[2] * igtt,
+        gpp[5] - gtp[2] * gtp[2] * igtt,
+    ];
+    Some((dd, e, (grad, hess)))
+}
 
 /// Options of [`optimize_intervals`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -134,6 +202,14 @@ struct Barrier<'a> {
     beta: Option<Vec<f64>>,
     /// Per `k = 3..=N`: the jerk constraint is not identically satisfied.
     jerk: Vec<bool>,
+    /// The exact velocity bound is in the barrier ([`exact_in_barrier`]): no polygon velocity
+    /// terms, and per span `s` the terms of [`Barrier::exact_span`].
+    exact: bool,
+    /// With `exact`: `D_k / (V/3)` per row `k` and axis (row-major like `dl`).
+    dv: Vec<f64>,
+    /// With `exact`, per span `s = 3..=N`: 1 if its terms are in the barrier (an axis moves
+    /// on it and its window `h_{s-2}..h_{s+2}` holds a variable), else 0.
+    espan: Vec<u8>,
     /// Number of barrier terms `m`.
     terms: usize,
     /// Per `k`: the acceleration point moves (kept for its allocation).
@@ -146,6 +222,8 @@ struct Barrier<'a> {
 #[derive(Debug, Clone, Default)]
 struct BarrierBuffers {
     vel: Vec<f64>,
+    dv: Vec<f64>,
+    espan: Vec<u8>,
     free: Vec<bool>,
     dl: Vec<f64>,
     accel: Vec<bool>,
@@ -318,6 +396,8 @@ impl<'a> Barrier<'a> {
         let big_n = x.len() / d - 1;
         let BarrierBuffers {
             mut vel,
+            mut dv,
+            mut espan,
             mut free,
             mut dl,
             mut accel,
@@ -338,6 +418,7 @@ impl<'a> Barrier<'a> {
             Norm::Euclidean => 1,
         };
         let mut terms = free.iter().filter(|&&f| f).count();
+        let exact = exact_in_barrier(limits);
         reset(&mut vel, big_n + 1, 0.0);
         reset(&mut diff, d, 0.0);
         reset(&mut dl, (big_n + 1) * d, 0.0);
@@ -362,7 +443,7 @@ impl<'a> Barrier<'a> {
                 *o = v / alim_of(a);
             }
             moving[k] = row.iter().any(|&q| q != 0.0);
-            let c = if touches(&free, k, k + 2) {
+            let c = if !exact && touches(&free, k, k + 2) {
                 norm_ratio(&diff, &limits.vlim, limits.norm)
             } else {
                 0.0
@@ -398,11 +479,33 @@ impl<'a> Barrier<'a> {
                 }
             }
         }
+        reset(&mut dv, if exact { (big_n + 1) * d } else { 0 }, 0.0);
+        reset(&mut espan, if exact { big_n + 1 } else { 0 }, 0);
+        if exact {
+            for k in 1..=big_n {
+                for a in 0..d {
+                    dv[k * d + a] = (x[k * d + a] - x[(k - 1) * d + a]) / limits.vlim[a];
+                }
+            }
+            for s in 3..=big_n {
+                let moving = (0..d)
+                    .filter(|&a| (s - 2..=s).any(|k| dv[k * d + a] != 0.0))
+                    .count();
+                if moving > 0 && touches(&free, s - 2, s + 2) {
+                    espan[s] = 1;
+                    // Two signs per moving axis, each a barrier of parameter 3.
+                    terms += 6 * moving;
+                }
+            }
+        }
         Barrier {
             d,
             big_n,
             limits,
             eta,
+            exact,
+            dv,
+            espan,
             vel,
             free,
             dl,
@@ -419,6 +522,8 @@ impl<'a> Barrier<'a> {
     fn into_buffers(self) -> BarrierBuffers {
         BarrierBuffers {
             vel: self.vel,
+            dv: self.dv,
+            espan: self.espan,
             free: self.free,
             dl: self.dl,
             accel: self.accel,
@@ -546,6 +651,9 @@ impl<'a> Barrier<'a> {
                 }
             }
         }
+        if self.exact && !self.exact_value(h, &mut logs) {
+            return f64::INFINITY;
+        }
         if let Some(beta) = &self.beta {
             // r_{k,a} for every k once (each jerk term reads two consecutive points).
             let mut rr = vec![0.0; (big_n + 1) * d];
@@ -611,6 +719,201 @@ impl<'a> Barrier<'a> {
             let r = (l1 * i1 - l0 * i0) * ip;
             logs.push(1.0 - r * r);
         }
+    }
+
+    /// Span `s`'s eight velocity forms `z`, in which the rescaled Bernstein coefficients of
+    /// `p = 1 + sg b` (`b` the velocity's Bezier points over `V/3`, `sg = -1, +1`) are linear:
+    /// `P0 = z0 + sg (l_{s-2} z3 + l_{s-1} z4)`, `P1 = z1 + sg l_{s-1} z5`,
+    /// `P2 = z2 + sg (l_{s-1} z6 + l_s z7)` (`l_k = D_k / (V/3)`), with `z0 = h_{s-1} + h_s`,
+    /// `z1 = R = sqrt((h_{s-1} + h_s)(h_s + h_{s+1}))`, `z2 = h_s + h_{s+1}`,
+    /// `z3 = h_s / S_{s-2}`, `z4 = h_{s-1} / S_{s-1}`, `z5 = R / S_{s-1}`, `z6 = h_{s+1} / S_{s-1}`,
+    /// `z7 = h_s / S_s`. These are `(a^2 p0, a c p1, c^2 p2)` for `a^2 = h_{s-1} + h_s`,
+    /// `c^2 = h_s + h_{s+1}`, a scaling that keeps the set of nonnegative quadratics
+    /// ([`bernstein_factors`]) and clears the knot weights of `b0` and `b2`: where the velocity
+    /// cruises at its bound, `P` stays zero, without curvature, along the directions that keep
+    /// the sums `S` (the polygon's barrier has none there either; with `p` itself the terms'
+    /// curvature made the Hessian indefinite there and the Newton steps stalled).
+    #[inline]
+    fn exact_forms(h: &[f64], s: usize) -> [f64; 8] {
+        let (hl, hs, hr) = (h[s - 1], h[s], h[s + 1]);
+        let (al, ar) = (hl + hs, hs + hr);
+        let r = (al * ar).sqrt();
+        let is0 = 1.0 / (h[s - 2] + hl + hs);
+        let is1 = 1.0 / (hl + hs + hr);
+        let is2 = 1.0 / (hs + hr + h[s + 2]);
+        [al, r, ar, hs * is0, hl * is1, r * is1, hr * is1, hs * is2]
+    }
+
+    /// [`Barrier::exact_forms`] with their derivatives in the window `h_{s-2}..h_{s+2}` (the
+    /// same values, formed in the same order).
+    #[inline]
+    fn exact_jets(h: &[f64], s: usize) -> [Jet5; 8] {
+        let (hl, hs, hr) = (h[s - 1], h[s], h[s + 1]);
+        let al = Jet5::linear(hl + hs, &[1, 2]);
+        let ar = Jet5::linear(hs + hr, &[2, 3]);
+        let r = al.mul(&ar).sqrt();
+        let is0 = Jet5::linear(h[s - 2] + hl + hs, &[0, 1, 2]).recip();
+        let is1 = Jet5::linear(hl + hs + hr, &[1, 2, 3]).recip();
+        let is2 = Jet5::linear(hs + hr + h[s + 2], &[2, 3, 4]).recip();
+        let (jl, js, jr) = (
+            Jet5::linear(hl, &[1]),
+            Jet5::linear(hs, &[2]),
+            Jet5::linear(hr, &[3]),
+        );
+        [
+            al,
+            r,
+            ar,
+            js.mul(&is0),
+            jl.mul(&is1),
+            r.mul(&is1),
+            jr.mul(&is1),
+            js.mul(&is2),
+        ]
+    }
+
+    /// The scaled differences `(l_{s-2}, l_{s-1}, l_s)` of span `s` on axis `a`.
+    #[inline]
+    fn exact_rows(&self, s: usize, a: usize) -> (f64, f64, f64) {
+        let d = self.d;
+        (
+            self.dv[(s - 2) * d + a],
+            self.dv[(s - 1) * d + a],
+            self.dv[s * d + a],
+        )
+    }
+
+    /// The rescaled Bernstein coefficients `(P0, P1, P2)` of [`Barrier::exact_forms`] for one
+    /// axis and sign.
+    #[inline]
+    fn exact_coefficients(z: &[f64; 8], (l0, l1, l2): (f64, f64, f64), sg: f64) -> [f64; 3] {
+        [
+            z[0] + sg * (l0 * z[3] + l1 * z[4]),
+            z[1] + sg * (l1 * z[5]),
+            z[2] + sg * (l1 * z[6] + l2 * z[7]),
+        ]
+    }
+
+    /// The exact velocity terms' factors ([`exact_in_barrier`]) pushed onto `logs`: per span,
+    /// axis and sign, [`bernstein_factors`]' `D` and `E` of [`Barrier::exact_coefficients`];
+    /// `false` outside their domain.
+    fn exact_value(&self, h: &[f64], logs: &mut LogSum) -> bool {
+        for s in 3..=self.big_n {
+            if self.espan[s] == 0 {
+                continue;
+            }
+            let z = Self::exact_forms(h, s);
+            for a in 0..self.d {
+                let l = self.exact_rows(s, a);
+                if l.0 == 0.0 && l.1 == 0.0 && l.2 == 0.0 {
+                    continue;
+                }
+                for sg in [-1.0, 1.0] {
+                    match bernstein_factors(Self::exact_coefficients(&z, l, sg)) {
+                        Some((dd, e, _)) => {
+                            logs.push(dd);
+                            logs.push(e);
+                        }
+                        None => return false,
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// Adds the exact velocity terms' gradient and Hessian ([`Barrier::exact_value`]'s terms):
+    /// per span, their derivatives in the eight forms `z` of [`Barrier::exact_forms`] are
+    /// summed over axes and signs (the coefficients are linear in `z`), then mapped to the
+    /// window `h_{s-2}..h_{s+2}` once through the forms' [`Jet5`]s. `false` outside the terms'
+    /// domain.
+    fn exact_derivs(&self, h: &[f64], grad: &mut [f64], hess: &mut SymBanded) -> bool {
+        // The coefficient each form feeds.
+        const OF: [usize; 8] = [0, 1, 2, 0, 0, 1, 2, 2];
+        for s in 3..=self.big_n {
+            if self.espan[s] == 0 {
+                continue;
+            }
+            let z = Self::exact_forms(h, s);
+            // Form-space gradient and Hessian (lower triangle, row by row) over the terms.
+            let mut fa = [0.0; 8];
+            let mut fm = [0.0; 36];
+            let mut any = false;
+            for a in 0..self.d {
+                let l = self.exact_rows(s, a);
+                if l.0 == 0.0 && l.1 == 0.0 && l.2 == 0.0 {
+                    continue;
+                }
+                any = true;
+                for sg in [-1.0, 1.0] {
+                    let Some((_, _, (fg, fh))) =
+                        bernstein_factors(Self::exact_coefficients(&z, l, sg))
+                    else {
+                        return false;
+                    };
+                    // d P_i / d z_j.
+                    let q = [
+                        1.0,
+                        1.0,
+                        1.0,
+                        sg * l.0,
+                        sg * l.1,
+                        sg * l.1,
+                        sg * l.1,
+                        sg * l.2,
+                    ];
+                    let mut idx = 0;
+                    for u in 0..8 {
+                        fa[u] += fg[OF[u]] * q[u];
+                        for v in 0..=u {
+                            fm[idx] += fh[sym3_index(OF[u], OF[v])] * q[u] * q[v];
+                            idx += 1;
+                        }
+                    }
+                }
+            }
+            if !any {
+                continue;
+            }
+            let jets = Self::exact_jets(h, s);
+            let mut g5 = [0.0; 5];
+            let mut h5: L5 = [0.0; 15];
+            for (j, jet) in jets.iter().enumerate() {
+                for u in 0..5 {
+                    g5[u] += fa[j] * jet.g[u];
+                }
+                for i in 0..15 {
+                    h5[i] += fa[j] * jet.h[i];
+                }
+            }
+            // sum_jk fm_jk grad z_j grad z_k^T: first y_j = sum_k fm_jk grad z_k.
+            let mut y = [[0.0; 5]; 8];
+            for j in 0..8 {
+                for k in 0..8 {
+                    let m = if k <= j {
+                        fm[j * (j + 1) / 2 + k]
+                    } else {
+                        fm[k * (k + 1) / 2 + j]
+                    };
+                    for v in 0..5 {
+                        y[j][v] += m * jets[k].g[v];
+                    }
+                }
+            }
+            let mut idx = 0;
+            for u in 0..5 {
+                for v in 0..=u {
+                    let mut x = 0.0;
+                    for j in 0..8 {
+                        x += jets[j].g[u] * y[j][v];
+                    }
+                    h5[idx] += x;
+                    idx += 1;
+                }
+            }
+            Self::add_window5(s, &g5, &h5, grad, hess);
+        }
+        true
     }
 
     /// Gradient and Hessian of `phi = tau sum h + barrier` at a strictly feasible `h` (rows of
@@ -753,6 +1056,9 @@ impl<'a> Barrier<'a> {
                 self.add_accel_window(k, g, &hm, grad, hess);
             }
         }
+        if self.exact && !self.exact_derivs(h, grad, hess) {
+            return None;
+        }
         if let Some(beta) = &self.beta {
             if self.limits.norm == Norm::Axis {
                 for k in 3..=big_n {
@@ -800,8 +1106,9 @@ impl<'a> Barrier<'a> {
         if !VALUE {
             return Some(0.0);
         }
-        if self.beta.is_some() {
-            // The jerk terms' factors are formed differently here: a separate value pass.
+        if self.beta.is_some() || self.exact {
+            // The jerk and exact velocity terms' factors are formed differently here: a separate
+            // value pass.
             let v = self.value(h);
             return v.is_finite().then_some(v);
         }
@@ -1141,10 +1448,11 @@ pub fn optimize_intervals(
     let big_n = state.big_n();
     let n = big_n + 4;
     let duration0 = state.duration();
-    // The barrier bounds the velocity through the control polygon (conservative). With the
-    // exact velocity bound the state may exceed that: stretch the start until it holds.
+    // With the exact velocity bound and the Euclidean norm the barrier bounds the velocity
+    // through the control polygon (conservative), which the state may exceed: stretch the
+    // start until it holds. Per axis the barrier has the exact bound itself.
     let mut stretch = 1.0;
-    if limits.exact_velocity {
+    if limits.exact_velocity && !exact_in_barrier(limits) {
         let poly = Limits {
             exact_velocity: false,
             ..limits.clone()
@@ -1172,7 +1480,11 @@ pub fn optimize_intervals(
         }
         let m = bar.terms as f64;
         let mut grad = vec![0.0; n];
-        let bw = if bar.beta.is_some() { 4 } else { 3 };
+        let bw = if bar.beta.is_some() || bar.exact {
+            4
+        } else {
+            3
+        };
         let mut hess = SymBanded::zeros(n, bw);
         let mut factor = SymBanded::zeros(n, bw);
         let mut dir = vec![0.0; n];
@@ -1372,7 +1684,11 @@ pub fn track_intervals(
         f64::NAN
     };
     if max_steps > 0 || value.is_finite() {
-        let bw = if bar.beta.is_some() { 4 } else { 3 };
+        let bw = if bar.beta.is_some() || bar.exact {
+            4
+        } else {
+            3
+        };
         hess.reset(n, bw);
         reset(grad, n, 0.0);
         reset(dir, n, 0.0);
@@ -1546,15 +1862,17 @@ mod tests {
     }
 
     /// The value the first derivative pass of a track returns is `Barrier::value` bit for bit,
-    /// for both norms, with and without a jerk bound, and `None` exactly where `value` is
-    /// infinite.
+    /// for both norms, with and without a jerk bound and the exact velocity bound, and `None`
+    /// exactly where `value` is infinite.
     #[test]
     fn the_derivative_pass_returns_the_barriers_value() {
-        for (norm, jmax) in [
-            (Norm::Axis, None),
-            (Norm::Euclidean, None),
-            (Norm::Axis, Some(8.0)),
-            (Norm::Euclidean, Some(8.0)),
+        for (norm, jmax, exact) in [
+            (Norm::Axis, None, false),
+            (Norm::Euclidean, None, false),
+            (Norm::Axis, Some(8.0), false),
+            (Norm::Euclidean, Some(8.0), false),
+            (Norm::Axis, None, true),
+            (Norm::Axis, Some(8.0), true),
         ] {
             let d = 6;
             let pts = paths::random_smooth(60, d, 3);
@@ -1562,11 +1880,13 @@ mod tests {
             if let Some(j) = jmax {
                 limits = Limits::with_jerk(&[1.0], &[2.0], Some(&[j]), norm, d).unwrap();
             }
+            limits.exact_velocity = exact;
             let st = state_for(&pts, d, &limits);
             let frozen = vec![false; st.h.len()];
             let bar = Barrier::new(&st, &limits, 0.005, &frozen);
+            assert_eq!(bar.exact, exact);
             let n = st.h.len();
-            let bw = if jmax.is_some() { 4 } else { 3 };
+            let bw = if jmax.is_some() || exact { 4 } else { 3 };
             let (mut grad, mut hess) = (vec![0.0; n], SymBanded::zeros(n, bw));
             let mut scratch = Scratch::default();
             // Inside (the stretched start), at the bound to 1e-9 (the uniform stretch makes one
@@ -1646,12 +1966,16 @@ mod tests {
     fn barrier_derivatives_match_finite_differences() {
         // The last case holds one axis still: its jerk terms `-ln(w^2)` are in the barrier's
         // value, so they must be in its derivatives too.
-        for (norm, jerk, still) in [
-            (Norm::Axis, None, false),
-            (Norm::Euclidean, None, false),
-            (Norm::Axis, Some(3.0), false),
-            (Norm::Euclidean, Some(3.0), false),
-            (Norm::Axis, Some(3.0), true),
+        // The exact velocity cases: sparse points, so that the exact terms bind in places.
+        for (norm, jerk, still, exact) in [
+            (Norm::Axis, None, false, false),
+            (Norm::Euclidean, None, false, false),
+            (Norm::Axis, Some(3.0), false, false),
+            (Norm::Euclidean, Some(3.0), false, false),
+            (Norm::Axis, Some(3.0), true, false),
+            (Norm::Axis, None, false, true),
+            (Norm::Axis, Some(3.0), false, true),
+            (Norm::Axis, None, true, true),
         ] {
             let d = 3;
             let mut pts = paths::random_smooth(12, d, 7);
@@ -1661,7 +1985,8 @@ mod tests {
                 }
             }
             let j = jerk.map(|j| vec![j]);
-            let limits = Limits::with_jerk(&[1.0], &[2.0], j.as_deref(), norm, d).unwrap();
+            let mut limits = Limits::with_jerk(&[1.0], &[2.0], j.as_deref(), norm, d).unwrap();
+            limits.exact_velocity = exact;
             let st = state_for(&pts, d, &limits);
             let frozen = vec![false; st.h.len()];
             let bar = Barrier::new(&st, &limits, 0.005, &frozen);
@@ -1685,7 +2010,7 @@ mod tests {
                 let fd = tau + (bar.value(&hp) - bar.value(&hm)) / (2.0 * step);
                 assert!(
                     (fd - grad[i]).abs() <= 1e-5 * grad[i].abs().max(1.0),
-                    "{norm:?} grad[{i}] = {} fd {fd}",
+                    "{norm:?} {exact} grad[{i}] = {} fd {fd}",
                     grad[i]
                 );
                 let mut gp = vec![0.0; n];
@@ -1698,7 +2023,70 @@ mod tests {
                     let an = hess.get(i, j);
                     assert!(
                         (fd2 - an).abs() <= 1e-4 * an.abs().max(1.0),
-                        "{norm:?} hess[{i},{j}] = {an} fd {fd2}"
+                        "{norm:?} {exact} hess[{i},{j}] = {an} fd {fd2}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// `bernstein_factors` accepts exactly the strictly nonnegative quadratics on `[0, 1]` (by
+    /// dense sampling of random coefficients), and its gradient and Hessian agree with finite
+    /// differences of `-ln D - ln E`.
+    #[test]
+    fn bernstein_barrier_is_exact_and_its_derivatives_match() {
+        let mut seed = 12345u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut inside, mut outside) = (0, 0);
+        for _ in 0..20_000 {
+            let p = [2.0 * next() - 0.2, 4.0 * next() - 2.5, 2.0 * next() - 0.2];
+            let min = (0..=2000)
+                .map(|i| {
+                    let u = i as f64 / 2000.0;
+                    p[0] * (1.0 - u) * (1.0 - u) + 2.0 * p[1] * u * (1.0 - u) + p[2] * u * u
+                })
+                .fold(f64::INFINITY, f64::min);
+            let got = bernstein_factors(p).is_some();
+            // Away from the boundary (a margin for the sampling), the two must agree.
+            if min > 1e-6 {
+                assert!(got, "{p:?}: min {min} but rejected");
+                inside += 1;
+            } else if min < -1e-6 {
+                assert!(!got, "{p:?}: min {min} but accepted");
+                outside += 1;
+            }
+        }
+        assert!(inside > 3000 && outside > 3000, "{inside} {outside}");
+        let f = |p: [f64; 3]| {
+            let (dd, e, _) = bernstein_factors(p).unwrap();
+            -dd.ln() - e.ln()
+        };
+        // Interior vertex (p1 < 0), a positive middle coefficient, near the cruise apex.
+        for p in [[0.5, -0.2, 0.8], [0.3, 0.6, 0.1], [2e-3, 1e-3, 3e-3]] {
+            let (_, _, (g, hm)) = bernstein_factors(p).unwrap();
+            for i in 0..3 {
+                let e = 1e-7 * p[i].abs();
+                let (mut pp, mut pm) = (p, p);
+                pp[i] += e;
+                pm[i] -= e;
+                let fd = (f(pp) - f(pm)) / (2.0 * e);
+                assert!(
+                    (fd - g[i]).abs() <= 1e-6 * g[i].abs().max(1.0),
+                    "{p:?} g{i}"
+                );
+                let gp = bernstein_factors(pp).unwrap().2 .0;
+                let gm = bernstein_factors(pm).unwrap().2 .0;
+                for j in 0..3 {
+                    let fd2 = (gp[j] - gm[j]) / (2.0 * e);
+                    let an = hm[sym3_index(i, j)];
+                    assert!(
+                        (fd2 - an).abs() <= 1e-5 * an.abs().max(1.0),
+                        "{p:?} h{i}{j}"
                     );
                 }
             }

@@ -709,7 +709,58 @@ pub(crate) fn interior_point(
     evals: &mut u64,
 ) -> (KnotState, JointOutcome) {
     let parallel = sweep_work(&uniform, limits, contour.is_some()) >= PARALLEL_SWEEP_WORK;
-    interior_point_on(uniform, limits, opts, contour, evals, parallel)
+    let poly = Limits {
+        exact_velocity: false,
+        ..limits.clone()
+    };
+    let poly_start = crate::optimize::exact_in_barrier(limits)
+        .then(|| polygon_start(&uniform, &poly, opts.eta))
+        .flatten();
+    let (state, out) = interior_point_on(uniform, limits, opts, contour, evals, parallel);
+    let Some(start) = poly_start else {
+        return (state, out);
+    };
+    // With the exact velocity bound in the barrier, also the whole method on the polygon bound
+    // (its feasible set lies inside the exact one's) from the polygon's own uniform start, then
+    // the exact polishing sweeps: the shorter wins, so the exact bound never gives a longer
+    // motion than the polygon's (the problem is not convex, and knot removals take different
+    // paths: of 46 seeded paths without removal the exact barrier alone was longer once, by
+    // 5e-6; a 22-point walk with removal 3.6% longer).
+    let (mut poly_state, poly_out) =
+        interior_point_on(start, &poly, opts, contour, evals, parallel);
+    let polish_opts = PlanOptions {
+        bracket: Bracket::Illinois,
+        ..opts.clone()
+    };
+    let polish = sweep_to_fixpoint(&mut poly_state, 3, 3, limits, &polish_opts, contour, evals);
+    let newton_steps = out.newton_steps + poly_out.newton_steps;
+    if poly_state.duration() < state.duration() {
+        let joint = JointOutcome {
+            newton_steps,
+            sweeps: poly_out.sweeps + polish.sweeps,
+            removed: poly_out.removed + polish.removed,
+            converged: poly_out.converged && polish.converged,
+        };
+        (poly_state, joint)
+    } else {
+        (
+            state,
+            JointOutcome {
+                newton_steps,
+                ..out
+            },
+        )
+    }
+}
+
+/// The state with the uniform intervals of the polygon velocity bound ([`initial_intervals`]
+/// under `poly`, the limits with the polygon bound; the exact bound's uniform start can exceed
+/// it), or `None` if there are none.
+fn polygon_start(state: &KnotState, poly: &Limits, eta: f64) -> Option<KnotState> {
+    let h = initial_intervals(&state.x, state.d, poly, eta).ok()?;
+    let mut out = state.clone();
+    out.h = h;
+    Some(out)
 }
 
 /// [`interior_point`], the sweep's copy and the first barrier run on two threads if `parallel`
