@@ -84,9 +84,31 @@ pub fn exact_in_barrier(limits: &Limits) -> bool {
     limits.exact_velocity && limits.norm == Norm::Axis
 }
 
+/// The Bernstein coefficient (0, 1, 2) each of the eight exact velocity forms feeds
+/// ([`Barrier::exact_forms`]).
+const EXACT_OF: [usize; 8] = [0, 1, 2, 0, 0, 1, 2, 2];
+
+/// The lower triangle of the forms' 8x8 Hessian, row by row: `(u, v, f)` with `v <= u` and `f`
+/// the packed index ([`sym3_index`]) of the coefficients' Hessian entry it takes.
+const EXACT_PAIRS: [(usize, usize, usize); 36] = exact_pairs();
+
+const fn exact_pairs() -> [(usize, usize, usize); 36] {
+    let mut out = [(0, 0, 0); 36];
+    let (mut u, mut idx) = (0, 0);
+    while u < 8 {
+        let mut v = 0;
+        while v <= u {
+            out[idx] = (u, v, sym3_index(EXACT_OF[u], EXACT_OF[v]));
+            idx += 1;
+            v += 1;
+        }
+        u += 1;
+    }
+    out
+}
+
 /// Index of `(i, j)` in a packed symmetric 3x3 ([`Sym3`]'s order `00, 01, 02, 11, 12, 22`).
-#[inline]
-fn sym3_index(i: usize, j: usize) -> usize {
+const fn sym3_index(i: usize, j: usize) -> usize {
     let (a, b) = if i <= j { (i, j) } else { (j, i) };
     [[0, 1, 2], [1, 3, 4], [2, 4, 5]][a][b]
 }
@@ -828,8 +850,6 @@ impl<'a> Barrier<'a> {
     /// window `h_{s-2}..h_{s+2}` once through the forms' [`Jet5`]s. `false` outside the terms'
     /// domain.
     fn exact_derivs(&self, h: &[f64], grad: &mut [f64], hess: &mut SymBanded) -> bool {
-        // The coefficient each form feeds.
-        const OF: [usize; 8] = [0, 1, 2, 0, 0, 1, 2, 2];
         for s in 3..=self.big_n {
             if self.espan[s] == 0 {
                 continue;
@@ -862,13 +882,11 @@ impl<'a> Barrier<'a> {
                         sg * l.1,
                         sg * l.2,
                     ];
-                    let mut idx = 0;
                     for u in 0..8 {
-                        fa[u] += fg[OF[u]] * q[u];
-                        for v in 0..=u {
-                            fm[idx] += fh[sym3_index(OF[u], OF[v])] * q[u] * q[v];
-                            idx += 1;
-                        }
+                        fa[u] += fg[EXACT_OF[u]] * q[u];
+                    }
+                    for (m, &(u, v, f)) in fm.iter_mut().zip(&EXACT_PAIRS) {
+                        *m += fh[f] * q[u] * q[v];
                     }
                 }
             }
@@ -888,15 +906,13 @@ impl<'a> Barrier<'a> {
             }
             // sum_jk fm_jk grad z_j grad z_k^T: first y_j = sum_k fm_jk grad z_k.
             let mut y = [[0.0; 5]; 8];
-            for j in 0..8 {
-                for k in 0..8 {
-                    let m = if k <= j {
-                        fm[j * (j + 1) / 2 + k]
-                    } else {
-                        fm[k * (k + 1) / 2 + j]
-                    };
+            for (&m, &(j, k, _)) in fm.iter().zip(&EXACT_PAIRS) {
+                for v in 0..5 {
+                    y[j][v] += m * jets[k].g[v];
+                }
+                if j != k {
                     for v in 0..5 {
-                        y[j][v] += m * jets[k].g[v];
+                        y[k][v] += m * jets[j].g[v];
                     }
                 }
             }
