@@ -94,8 +94,8 @@ def plan(
         also runs the method on the polygon bound and keeps the shorter motion, so the exact
         bound never lengthens it). It gains most on sparse points where the velocity binds
         (5% to 35% shorter on sparse random walks and 12- to 20-point circles, about 1% on
-        a 40-point figure eight, nothing on dense paths, where the polygon is tight), at about
-        10 to 60 times the planning time (benches/bench_exact_velocity.py). With
+        a 40-point figure eight, nothing on dense paths, where the polygon is tight), at 5 to
+        40 times the planning time, 9 times at the median (benches/bench_exact_velocity.py). With
         ``norm="euclidean"`` the barrier keeps the polygon bound and only the polishing sweeps
         use the exact one.
     max_sweeps : int, default 1000
