@@ -190,6 +190,33 @@ def test_plan_options_passed_through(tmp_path: Path, capsys: pytest.CaptureFixtu
         assert "NOT converged" in err
 
 
+def test_plan_jerk_and_exact_velocity_passed_through(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Sparse points, where the exact velocity bound shortens the motion and the polygon bound
+    # is exceeded; the written samples hold the bounds (velocity and acceleration by the
+    # file's columns, the jerk by the trajectory the CLI planned).
+    src = tmp_path / "circle.csv"
+    pts = examples.circle(12)
+    np.savetxt(src, pts, delimiter=",", fmt="%.17g")
+    out = tmp_path / "out.csv"
+    argv = ["plan", str(src), "--vmax", "0.5", "--amax", "20", "--jmax", "200", "150"]
+    assert main([*argv, "--exact-velocity", "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    traj = knotshift.plan(pts, 0.5, 20.0, jmax=[200.0, 150.0], exact_velocity=True)
+    poly = knotshift.plan(pts, 0.5, 20.0, jmax=[200.0, 150.0])
+    assert traj.duration < poly.duration * 0.99, (traj.duration, poly.duration)
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert data[-1, 0] == pytest.approx(traj.duration, rel=1e-12)
+    assert f"{traj.duration:.6g}" in err
+    assert np.all(np.abs(data[:, 3:5]) <= 0.5 * (1 + 1e-9))
+    assert np.all(np.abs(data[:, 5:7]) <= 20.0 * (1 + 1e-9))
+    report = traj.verify()
+    assert report.ok and report.jerk_ratio <= 1 + 1e-9, report
+    x1 = traj.derivative_control_points()[0]
+    assert float(np.max(np.abs(3.0 * x1))) > 0.5 * 1.001  # beyond the polygon bound
+
+
 def _summary_duration(err: str) -> float:
     match = re.search(r"duration (\S+) s", err)
     assert match, err

@@ -818,6 +818,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
             progress.advance()
         vmax = args.vmax[0] if len(args.vmax) == 1 else args.vmax
         amax = args.amax[0] if len(args.amax) == 1 else args.amax
+        jmax = None
+        if args.jmax is not None:
+            jmax = args.jmax[0] if len(args.jmax) == 1 else args.jmax
         traj = plan(
             plan_points,
             vmax,
@@ -830,6 +833,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
             max_sweeps=args.max_sweeps,
             arm=arm,
             method=args.method,
+            jmax=jmax,
+            exact_velocity=args.exact_velocity,
         )
         progress.advance()
         n = _write_output(args.output, traj, args.dt, names, arm)
@@ -1027,6 +1032,22 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="+",
         required=True,
         help="acceleration bound, like --vmax, units of IN per second^2",
+    )
+    p.add_argument(
+        "--jmax",
+        metavar="J",
+        type=_bound_value,
+        nargs="+",
+        default=None,
+        help="jerk bound, like --vmax, units of IN per second^3 (default: none); exact, the "
+        "jerk is constant on each knot span",
+    )
+    p.add_argument(
+        "--exact-velocity",
+        action="store_true",
+        help="bound the velocity by its exact maximum on each knot span instead of the "
+        "paper's control polygon (shorter motions on sparse points, several times the "
+        "planning time)",
     )
     p.add_argument(
         "--dt", type=float, default=0.005, help="output cycle time in seconds (default 0.005)"
