@@ -15,6 +15,7 @@ import argparse
 import contextlib
 import io
 import os
+import sys
 import time
 from functools import partial
 
@@ -22,6 +23,9 @@ import numpy as np
 
 import knotshift
 from knotshift import examples as ex
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from bench_online import marked_section, replace_marked  # noqa: E402  (the script beside this one)
 
 
 def walk(seed: int, n: int, d: int) -> np.ndarray:
@@ -105,30 +109,10 @@ def run(quick: bool) -> None:
     )
 
 
-EXACT_BEGIN = "<!-- EXACT_VELOCITY_BEGIN: written by benches/bench_exact_velocity.py --write -->"
-EXACT_END = "<!-- EXACT_VELOCITY_END -->"
-
-
-def section(output: str) -> str:
-    return (
-        f"{EXACT_BEGIN}\n## The exact velocity bound\n\n"
-        "One run of `python benches/bench_exact_velocity.py` (medians; a noisy 2-core machine), "
-        "as it printed it.\n\n```\n" + output.rstrip() + f"\n```\n{EXACT_END}\n"
-    )
-
-
-def replace_section(text: str, new: str) -> str:
-    """``text`` with its exact velocity section replaced by ``new`` (where it has none: before
-    the online planner's section, as ``compare.py --write`` orders them, or at the end)."""
-    if EXACT_BEGIN in text and EXACT_END in text:
-        start = text.index(EXACT_BEGIN)
-        end = text.index(EXACT_END) + len(EXACT_END) + 1
-        return text[:start] + new + text[end:]
-    online = "<!-- ONLINE_BEGIN"
-    if online in text:
-        at = text.index(online)
-        return text[:at] + new + "\n" + text[at:]
-    return text.rstrip("\n") + "\n\n" + new
+EXACT_MARKERS = (
+    "<!-- EXACT_VELOCITY_BEGIN: written by benches/bench_exact_velocity.py --write -->",
+    "<!-- EXACT_VELOCITY_END -->",
+)
 
 
 def main() -> None:
@@ -147,8 +131,12 @@ def main() -> None:
         path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "BENCHMARKS.md")
         with open(path, encoding="utf-8") as f:
             text = f.read()
+        section = marked_section(
+            EXACT_MARKERS, "The exact velocity bound", "bench_exact_velocity.py", out.getvalue()
+        )
         with open(path, "w", encoding="utf-8") as f:
-            f.write(replace_section(text, section(out.getvalue())))
+            # Before the online planner's section, as compare.py --write orders them.
+            f.write(replace_marked(text, section, EXACT_MARKERS, before="<!-- ONLINE_BEGIN"))
 
 
 if __name__ == "__main__":

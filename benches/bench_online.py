@@ -143,22 +143,40 @@ ONLINE_BEGIN = "<!-- ONLINE_BEGIN: written by benches/bench_online.py --write --
 ONLINE_END = "<!-- ONLINE_END -->"
 
 
+def marked_section(markers: tuple[str, str], title: str, script: str, output: str) -> str:
+    """A BENCHMARKS.md section holding one run's output of ``script``, between ``markers``."""
+    begin, end = markers
+    return (
+        f"{begin}\n## {title}\n\n"
+        f"One run of `python benches/{script}` (medians; a noisy 2-core machine), as it "
+        "printed it.\n\n```\n" + output.rstrip() + f"\n```\n{end}\n"
+    )
+
+
+def replace_marked(text: str, section: str, markers: tuple[str, str], before: str = "") -> str:
+    """``text`` with its section between ``markers`` replaced by ``section``; where it has none,
+    inserted before the line starting with ``before`` (if given and found), else appended."""
+    begin, end = markers
+    if begin in text and end in text:
+        start = text.index(begin)
+        stop = text.index(end) + len(end) + 1
+        return text[:start] + section + text[stop:]
+    if before and before in text:
+        at = text.index(before)
+        return text[:at] + section + "\n" + text[at:]
+    return text.rstrip("\n") + "\n\n" + section
+
+
 def online_section(output: str) -> str:
     """The BENCHMARKS.md section holding one run's output, between its markers."""
-    return (
-        f"{ONLINE_BEGIN}\n## The online planner\n\n"
-        "One run of `python benches/bench_online.py` (medians; a noisy 2-core machine), as it "
-        "printed it.\n\n```\n" + output.rstrip() + f"\n```\n{ONLINE_END}\n"
+    return marked_section(
+        (ONLINE_BEGIN, ONLINE_END), "The online planner", "bench_online.py", output
     )
 
 
 def replace_online_section(text: str, section: str) -> str:
     """``text`` with its online section replaced by ``section`` (appended if it has none)."""
-    if ONLINE_BEGIN in text and ONLINE_END in text:
-        start = text.index(ONLINE_BEGIN)
-        end = text.index(ONLINE_END) + len(ONLINE_END) + 1
-        return text[:start] + section + text[end:]
-    return text.rstrip("\n") + "\n\n" + section
+    return replace_marked(text, section, (ONLINE_BEGIN, ONLINE_END))
 
 
 class Tee(io.StringIO):

@@ -606,6 +606,19 @@ pub struct JointOutcome {
     pub converged: bool,
 }
 
+impl JointOutcome {
+    /// This outcome together with the sweeps `sw` run before or after it, counting
+    /// `newton_steps` Newton steps in all.
+    fn with_sweeps(self, sw: &SweepOutcome, newton_steps: usize) -> JointOutcome {
+        JointOutcome {
+            newton_steps,
+            sweeps: self.sweeps + sw.sweeps,
+            removed: self.removed + sw.removed,
+            converged: self.converged && sw.converged,
+        }
+    }
+}
+
 /// Most rounds of barrier solve and knot removal in [`improve_jointly`].
 pub const MAX_JOINT_ROUNDS: usize = 4;
 
@@ -735,13 +748,7 @@ pub(crate) fn interior_point(
     let polish = sweep_to_fixpoint(&mut poly_state, 3, 3, limits, &polish_opts, contour, evals);
     let newton_steps = out.newton_steps + poly_out.newton_steps;
     if poly_state.duration() < state.duration() {
-        let joint = JointOutcome {
-            newton_steps,
-            sweeps: poly_out.sweeps + polish.sweeps,
-            removed: poly_out.removed + polish.removed,
-            converged: poly_out.converged && polish.converged,
-        };
-        (poly_state, joint)
+        (poly_state, poly_out.with_sweeps(&polish, newton_steps))
     } else {
         (
             state,
@@ -814,13 +821,7 @@ fn interior_point_on(
     let again_out = improve_jointly(&mut again, limits, opts, contour, evals);
     let newton_steps = ip_out.newton_steps + again_out.newton_steps;
     if again.duration() < swept.duration() {
-        let out = JointOutcome {
-            newton_steps,
-            sweeps: sw.sweeps + again_out.sweeps,
-            removed: sw.removed + again_out.removed,
-            converged: sw.converged && again_out.converged,
-        };
-        (again, out)
+        (again, again_out.with_sweeps(&sw, newton_steps))
     } else {
         (
             swept,
