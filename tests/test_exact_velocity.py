@@ -125,16 +125,27 @@ def test_interior_point_reaches_the_optimum_with_the_exact_bound(seed):
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.integers(0, 2**31 - 1), smooth=st.booleans())
-def test_the_exact_bound_never_lengthens_the_interior_point_motion(seed, smooth):
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    smooth=st.booleans(),
+    jerk=st.booleans(),
+    removal=st.booleans(),
+)
+def test_the_exact_bound_never_lengthens_the_interior_point_motion(seed, smooth, jerk, removal):
     # The polygon bound's feasible set lies inside the exact one's, and plan keeps the shorter
-    # of the exact barrier's and the polygon barrier's results.
+    # of its result and that of the method on the polygon bound as plan runs it without
+    # exact_velocity (the same start and rounding margin, so the same motion), polished by the
+    # exact sweeps: never longer, to the last bit (a stress run had found a jerk-bounded plan
+    # 9.5e-6 longer while the polygon run took the exact plan's rounding margin).
     rng = np.random.default_rng(seed)
     n, d = int(rng.integers(4, 40)), int(rng.integers(1, 4))
     pts = ex.random_smooth(n, d, seed % 1000) if smooth else _walk(seed)[0]
     v, a = 10 ** rng.uniform(-0.5, 0.5, d), 10 ** rng.uniform(0.0, 1.5, d)
-    poly = knotshift.plan(pts, v, a)
-    exact = knotshift.plan(pts, v, a, exact_velocity=True)
-    info = f"seed {seed} smooth {smooth}: {exact.duration!r} vs {poly.duration!r}"
-    assert exact.duration <= poly.duration * (1.0 + 1e-9), info
+    kw = {"remove_knots": removal}
+    if jerk:
+        kw["jmax"] = 10 ** rng.uniform(0.5, 2.5, d)
+    poly = knotshift.plan(pts, v, a, **kw)
+    exact = knotshift.plan(pts, v, a, exact_velocity=True, **kw)
+    info = f"seed {seed} smooth {smooth} {kw}: {exact.duration!r} vs {poly.duration!r}"
+    assert exact.duration <= poly.duration, info
     assert exact.verify().ok, info

@@ -2298,14 +2298,20 @@ def exact_in_barrier(limits: Limits) -> bool:
     return bool(limits.exact_velocity) and limits.norm == "axis"
 
 
-def polygon_start(state: State, poly: Limits, eta: float) -> State | None:
-    """plan.rs ``polygon_start``: the state with the uniform intervals of the polygon velocity
-    bound (:func:`initial_intervals` under ``poly``), or ``None`` if there are none."""
+def polygon_start(
+    x: list[np.ndarray], origin: list[int], user_limits: Limits, eta: float
+) -> tuple[State, Limits] | None:
+    """plan.rs ``polygon_start``: the start and the limits of :func:`plan` on the polygon
+    velocity bound, as it makes them without ``exact_velocity`` (uniform intervals, the bounds
+    shrunk by its own rounding margin), or ``None`` if there are none."""
+    poly = user_limits.without_exact_velocity()
     try:
-        h = initial_intervals(state.x, poly, eta)
+        margin = rounding_margin(initial_intervals(x, poly, eta), eta)
+        limits = poly.for_rounding(margin, eta)
+        h = initial_intervals(x, limits, eta)
     except ValueError:
         return None
-    return State(list(state.x), h, list(state.origin), list(state.guarded))
+    return State(list(x), h, list(origin)), limits
 
 
 def improve_jointly(
@@ -2494,6 +2500,7 @@ def plan(
     # The result's absolute knots round each interval by up to 2 eps T / eta relative: plan
     # against bounds shrunk by 16 eps T0 / eta so that they hold on the returned knots.
     margin = rounding_margin(initial_intervals(x, limits, eta), eta)
+    user_limits = limits
     limits = limits.for_rounding(margin, eta)
     state = State(x, initial_intervals(x, limits, eta), origin)
     lengths = None
@@ -2516,17 +2523,21 @@ def plan(
         )
         evals = state.evals
     else:
-        poly = limits.without_exact_velocity()
-        poly_start = polygon_start(state, poly, eta) if exact_in_barrier(limits) else None
+        poly_start = (
+            polygon_start(state.x, state.origin, user_limits, eta)
+            if exact_in_barrier(limits)
+            else None
+        )
         args = (eta, eps, remove_knots, contour, max_sweeps)
         state, newton_steps, sweeps, removed_total, converged, evals = _interior_point(
             state, limits, *args
         )
         if poly_start is not None:
             # With the exact velocity bound in the barrier, also the whole method on the
-            # polygon bound from its own start, then the exact polishing sweeps; the shorter
-            # wins (plan.rs interior_point).
-            pst, pn, ps, pr, pc, pe = _interior_point(poly_start, poly, *args)
+            # polygon bound as plan runs it without exact_velocity (its own start and rounding
+            # margin), then the exact polishing sweeps; the shorter wins (plan.rs
+            # interior_point).
+            pst, pn, ps, pr, pc, pe = _interior_point(*poly_start, *args)
             before = pst.evals
             polish = sweep_to_fixpoint(
                 pst, limits, eta, eps, remove_knots, contour, max_sweeps, bracket="illinois"

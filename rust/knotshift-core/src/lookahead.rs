@@ -1770,6 +1770,7 @@ impl OnlinePlanner {
                 &self.opts.plan,
                 borrow(&contour).as_ref(),
                 &mut evals,
+                None,
             );
             self.stats.newton_steps += out.newton_steps;
             self.stats.sweeps += out.sweeps;

@@ -713,32 +713,32 @@ pub fn sweep_work(state: &KnotState, limits: &Limits, contour: bool) -> usize {
 /// of them by 3.6% median, 16% at most, for 6% more Newton steps in all). Starting from the
 /// uniform stretch takes fewer Newton steps than from a sweep fixpoint (measured). The barrier
 /// keeps every knot (`h_3..h_N`, each `>= eta`), so it cannot go below `(N - 2) eta`: where the
-/// sweep is already there, it is skipped.
+/// sweep is already there, it is skipped. With `polygon` (given where the exact velocity bound is
+/// in the barrier) the same on the polygon bound from its own start, then the exact polishing
+/// sweeps; the shorter of the two wins.
 pub(crate) fn interior_point(
     uniform: KnotState,
     limits: &Limits,
     opts: &PlanOptions,
     contour: Option<&Contour>,
     evals: &mut u64,
+    polygon: Option<PolygonStart>,
 ) -> (KnotState, JointOutcome) {
     let parallel = sweep_work(&uniform, limits, contour.is_some()) >= PARALLEL_SWEEP_WORK;
-    let poly = Limits {
-        exact_velocity: false,
-        ..limits.clone()
-    };
-    let poly_start = crate::optimize::exact_in_barrier(limits)
-        .then(|| polygon_start(&uniform, &poly, opts.eta))
-        .flatten();
     let (state, out) = interior_point_on(uniform, limits, opts, contour, evals, parallel);
-    let Some(start) = poly_start else {
+    let Some(PolygonStart {
+        state: start,
+        limits: poly,
+    }) = polygon
+    else {
         return (state, out);
     };
     // With the exact velocity bound in the barrier, also the whole method on the polygon bound
-    // (its feasible set lies inside the exact one's) from the polygon's own uniform start, then
-    // the exact polishing sweeps: the shorter wins, so the exact bound never gives a longer
-    // motion than the polygon's (the problem is not convex, and knot removals take different
-    // paths: of 46 seeded paths without removal the exact barrier alone was longer once, by
-    // 5e-6; a 22-point walk with removal 3.6% longer).
+    // as `plan` without `exact_velocity` runs it (its own start and rounding margin, so the
+    // same result), then the exact polishing sweeps (which only shorten): the shorter wins, so
+    // the exact bound never gives a longer motion than the polygon's (the problem is not
+    // convex, and knot removals take different paths: of 46 seeded paths without removal the
+    // exact barrier alone was longer once, by 5e-6; a 22-point walk with removal 3.6% longer).
     let (mut poly_state, poly_out) =
         interior_point_on(start, &poly, opts, contour, evals, parallel);
     let polish_opts = PlanOptions {
@@ -760,14 +760,35 @@ pub(crate) fn interior_point(
     }
 }
 
-/// The state with the uniform intervals of the polygon velocity bound ([`initial_intervals`]
-/// under `poly`, the limits with the polygon bound; the exact bound's uniform start can exceed
-/// it), or `None` if there are none.
-fn polygon_start(state: &KnotState, poly: &Limits, eta: f64) -> Option<KnotState> {
-    let h = initial_intervals(&state.x, state.d, poly, eta).ok()?;
-    let mut out = state.clone();
-    out.h = h;
-    Some(out)
+/// The start of [`plan`] on the polygon velocity bound, for a plan with the exact one in the
+/// barrier ([`interior_point`]): the uniform intervals and the limits shrunk for rounding as
+/// `plan` makes them without `exact_velocity`.
+pub(crate) struct PolygonStart {
+    state: KnotState,
+    limits: Limits,
+}
+
+/// [`PolygonStart`] from the control points, their origins and the user's limits (those of
+/// `plan` before the rounding margin), or `None` if the polygon bound has no start.
+fn polygon_start(
+    x: &[f64],
+    d: usize,
+    origin: &[usize],
+    user_limits: &Limits,
+    eta: f64,
+) -> Option<PolygonStart> {
+    let poly = Limits {
+        exact_velocity: false,
+        ..user_limits.clone()
+    };
+    let h = initial_intervals(x, d, &poly, eta).ok()?;
+    let margin = rounding_margin(&h, eta).ok()?;
+    let limits = poly.for_rounding(margin, eta);
+    let h = initial_intervals(x, d, &limits, eta).ok()?;
+    Some(PolygonStart {
+        state: KnotState::new(x.to_vec(), h, d, origin.to_vec()),
+        limits,
+    })
 }
 
 /// [`interior_point`], the sweep's copy and the first barrier run on two threads if `parallel`
@@ -919,6 +940,10 @@ pub fn plan_with_arm(
     let user_limits = limits.clone();
     let limits = limits.for_rounding(margin, opts.eta);
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
+    let polygon = (opts.method == Method::InteriorPoint
+        && crate::optimize::exact_in_barrier(&limits))
+    .then(|| polygon_start(&x, dim, &origin, &user_limits, opts.eta))
+    .flatten();
     let mut state = KnotState::new(x, h, dim, origin);
     let mut stats = PlanStats {
         initial_duration: state.end_time(opts.eta),
@@ -957,7 +982,7 @@ pub fn plan_with_arm(
             }
         }
         Method::InteriorPoint => {
-            let (best, out) = interior_point(state, &limits, opts, contour, &mut evals);
+            let (best, out) = interior_point(state, &limits, opts, contour, &mut evals, polygon);
             state = best;
             out
         }
