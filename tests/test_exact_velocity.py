@@ -130,8 +130,11 @@ def test_interior_point_reaches_the_optimum_with_the_exact_bound(seed):
     smooth=st.booleans(),
     jerk=st.booleans(),
     removal=st.booleans(),
+    norm=st.sampled_from(["axis", "euclidean"]),
 )
-def test_the_exact_bound_never_lengthens_the_interior_point_motion(seed, smooth, jerk, removal):
+def test_the_exact_bound_never_lengthens_the_interior_point_motion(
+    seed, smooth, jerk, removal, norm
+):
     # The polygon bound's feasible set lies inside the exact one's, and plan keeps the shorter
     # of its result and that of the method on the polygon bound as plan runs it without
     # exact_velocity (the same start and rounding margin, so the same motion), polished by the
@@ -140,10 +143,13 @@ def test_the_exact_bound_never_lengthens_the_interior_point_motion(seed, smooth,
     rng = np.random.default_rng(seed)
     n, d = int(rng.integers(4, 40)), int(rng.integers(1, 4))
     pts = ex.random_smooth(n, d, seed % 1000) if smooth else _walk(seed)[0]
-    v, a = 10 ** rng.uniform(-0.5, 0.5, d), 10 ** rng.uniform(0.0, 1.5, d)
-    kw = {"remove_knots": removal}
+    # Per axis the exact bound is in the barrier; with the Euclidean norm only in the polishing
+    # sweeps, but the comparison holds for both.
+    k = d if norm == "axis" else 1
+    v, a = 10 ** rng.uniform(-0.5, 0.5, k), 10 ** rng.uniform(0.0, 1.5, k)
+    kw = {"remove_knots": removal, "norm": norm}
     if jerk:
-        kw["jmax"] = 10 ** rng.uniform(0.5, 2.5, d)
+        kw["jmax"] = 10 ** rng.uniform(0.5, 2.5, k)
     poly = knotshift.plan(pts, v, a, **kw)
     exact = knotshift.plan(pts, v, a, exact_velocity=True, **kw)
     info = f"seed {seed} smooth {smooth} {kw}: {exact.duration!r} vs {poly.duration!r}"

@@ -90,14 +90,16 @@ def plan(
         the control polygon, :math:`3 |x^{(1)}_k| \le V`, which is conservative. With
         ``norm="axis"`` the interior-point method solves problem (8) with the exact bound
         itself: per span and axis, :math:`|b(u)| \le V` on :math:`[0, 1]` holds exactly when
-        the quadratics :math:`V \mp b(u)` are nonnegative there, whose barrier it uses (it
-        also runs the method on the polygon bound and keeps the shorter motion, so the exact
-        bound never lengthens it). It gains most on sparse points where the velocity binds
-        (5% to 35% shorter on sparse random walks and 12- to 20-point circles, about 1% on
-        a 40-point figure eight, nothing on dense paths, where the polygon is tight), at 5 to
-        40 times the planning time, 9 times at the median (benches/bench_exact_velocity.py). With
-        ``norm="euclidean"`` the barrier keeps the polygon bound and only the polishing sweeps
-        use the exact one.
+        the quadratics :math:`V \mp b(u)` are nonnegative there, whose barrier it uses. It
+        gains most on sparse points where the velocity binds (5% to 35% shorter on sparse
+        random walks and 12- to 20-point circles, about 1% on a 40-point figure eight, nothing
+        on dense paths, where the polygon is tight), at 5 to 40 times the planning time, 9
+        times at the median (benches/bench_exact_velocity.py). With ``norm="euclidean"`` the
+        barrier keeps the polygon bound and only the polishing sweeps use the exact one. With
+        either norm the interior-point method also runs on the polygon bound, as without
+        ``exact_velocity``, polishes that with the exact bound and keeps the shorter motion,
+        so the exact bound never lengthens it (``method="sweep"`` gives no such promise: its
+        sweeps are local).
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
     arm : TwoLinkArm, optional

@@ -2525,7 +2525,7 @@ def plan(
     else:
         poly_start = (
             polygon_start(state.x, state.origin, user_limits, eta)
-            if exact_in_barrier(limits)
+            if limits.exact_velocity
             else None
         )
         args = (eta, eps, remove_knots, contour, max_sweeps)
@@ -2533,10 +2533,9 @@ def plan(
             state, limits, *args
         )
         if poly_start is not None:
-            # With the exact velocity bound in the barrier, also the whole method on the
-            # polygon bound as plan runs it without exact_velocity (its own start and rounding
-            # margin), then the exact polishing sweeps; the shorter wins (plan.rs
-            # interior_point).
+            # With the exact velocity bound, also the whole method on the polygon bound as
+            # plan runs it without exact_velocity (its own start and rounding margin), then the
+            # exact polishing sweeps; the shorter wins (plan.rs interior_point).
             pst, pn, ps, pr, pc, pe = _interior_point(*poly_start, *args)
             before = pst.evals
             polish = sweep_to_fixpoint(

@@ -713,9 +713,9 @@ pub fn sweep_work(state: &KnotState, limits: &Limits, contour: bool) -> usize {
 /// of them by 3.6% median, 16% at most, for 6% more Newton steps in all). Starting from the
 /// uniform stretch takes fewer Newton steps than from a sweep fixpoint (measured). The barrier
 /// keeps every knot (`h_3..h_N`, each `>= eta`), so it cannot go below `(N - 2) eta`: where the
-/// sweep is already there, it is skipped. With `polygon` (given where the exact velocity bound is
-/// in the barrier) the same on the polygon bound from its own start, then the exact polishing
-/// sweeps; the shorter of the two wins.
+/// sweep is already there, it is skipped. With `polygon` (given with the exact velocity bound)
+/// the same on the polygon bound from its own start, then the exact polishing sweeps; the
+/// shorter of the two wins.
 pub(crate) fn interior_point(
     uniform: KnotState,
     limits: &Limits,
@@ -733,8 +733,9 @@ pub(crate) fn interior_point(
     else {
         return (state, out);
     };
-    // With the exact velocity bound in the barrier, also the whole method on the polygon bound
-    // as `plan` without `exact_velocity` runs it (its own start and rounding margin, so the
+    // With the exact velocity bound (in the barrier per axis, in the polishing sweeps only with
+    // the Euclidean norm), also the whole method on the polygon bound as `plan` without
+    // `exact_velocity` runs it (its own start and rounding margin, so the
     // same result), then the exact polishing sweeps (which only shorten): the shorter wins, so
     // the exact bound never gives a longer motion than the polygon's (the problem is not
     // convex, and knot removals take different paths: of 46 seeded paths without removal the
@@ -940,10 +941,9 @@ pub fn plan_with_arm(
     let user_limits = limits.clone();
     let limits = limits.for_rounding(margin, opts.eta);
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
-    let polygon = (opts.method == Method::InteriorPoint
-        && crate::optimize::exact_in_barrier(&limits))
-    .then(|| polygon_start(&x, dim, &origin, &user_limits, opts.eta))
-    .flatten();
+    let polygon = (opts.method == Method::InteriorPoint && limits.exact_velocity)
+        .then(|| polygon_start(&x, dim, &origin, &user_limits, opts.eta))
+        .flatten();
     let mut state = KnotState::new(x, h, dim, origin);
     let mut stats = PlanStats {
         initial_duration: state.end_time(opts.eta),
