@@ -131,15 +131,17 @@ def test_interior_point_reaches_the_optimum_with_the_exact_bound(seed):
     jerk=st.booleans(),
     removal=st.booleans(),
     norm=st.sampled_from(["axis", "euclidean"]),
+    method=st.sampled_from(["interior-point", "sweep"]),
 )
-def test_the_exact_bound_never_lengthens_the_interior_point_motion(
-    seed, smooth, jerk, removal, norm
-):
+def test_the_exact_bound_never_lengthens_the_motion(seed, smooth, jerk, removal, norm, method):
     # The polygon bound's feasible set lies inside the exact one's, and plan keeps the shorter
     # of its result and that of the method on the polygon bound as plan runs it without
     # exact_velocity (the same start and rounding margin, so the same motion), polished by the
     # exact sweeps: never longer, to the last bit (a stress run had found a jerk-bounded plan
-    # 9.5e-6 longer while the polygon run took the exact plan's rounding margin).
+    # 9.5e-6 longer while the polygon run took the exact plan's rounding margin). The sweep
+    # method likewise keeps the shorter of its sweeps on the exact bound and its sweeps on the
+    # polygon bound followed by sweeps on the exact one (alone, the exact sweeps had ended up
+    # to 25x longer); and the interior-point method stays no longer than the sweep's.
     rng = np.random.default_rng(seed)
     n, d = int(rng.integers(4, 40)), int(rng.integers(1, 4))
     pts = ex.random_smooth(n, d, seed % 1000) if smooth else _walk(seed)[0]
@@ -147,7 +149,7 @@ def test_the_exact_bound_never_lengthens_the_interior_point_motion(
     # sweeps, but the comparison holds for both.
     k = d if norm == "axis" else 1
     v, a = 10 ** rng.uniform(-0.5, 0.5, k), 10 ** rng.uniform(0.0, 1.5, k)
-    kw = {"remove_knots": removal, "norm": norm}
+    kw = {"remove_knots": removal, "norm": norm, "method": method}
     if jerk:
         kw["jmax"] = 10 ** rng.uniform(0.5, 2.5, k)
     poly = knotshift.plan(pts, v, a, **kw)
@@ -155,3 +157,7 @@ def test_the_exact_bound_never_lengthens_the_interior_point_motion(
     info = f"seed {seed} smooth {smooth} {kw}: {exact.duration!r} vs {poly.duration!r}"
     assert exact.duration <= poly.duration, info
     assert exact.verify().ok, info
+    if method == "interior-point":
+        kw["method"] = "sweep"
+        swept = knotshift.plan(pts, v, a, exact_velocity=True, **kw)
+        assert exact.duration <= swept.duration, (info, swept.duration)

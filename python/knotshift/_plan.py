@@ -96,10 +96,10 @@ def plan(
         on dense paths, where the polygon is tight), at 5 to 40 times the planning time, 9
         times at the median (benches/bench_exact_velocity.py). With ``norm="euclidean"`` the
         barrier keeps the polygon bound and only the polishing sweeps use the exact one. With
-        either norm the interior-point method also runs on the polygon bound, as without
-        ``exact_velocity``, polishes that with the exact bound and keeps the shorter motion,
-        so the exact bound never lengthens it (``method="sweep"`` gives no such promise: its
-        sweeps are local).
+        either norm the method also runs on the polygon bound, as without ``exact_velocity``,
+        continues from that on the exact bound and keeps the shorter motion, so the exact bound
+        never lengthens it (the interior-point method also takes the sweep method's result into
+        account, so it stays no longer than that).
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
     arm : TwoLinkArm, optional

@@ -2517,17 +2517,29 @@ def plan(
         contour = Contour(float(tolerance), cart, arm_speed_bound(lengths, limits), lengths)
     initial = float(state.knots(eta)[-1])
     newton_steps = 0
+    # The polygon bound's own start, for a plan with the exact one (before the control points
+    # change by removals).
+    poly_start = (
+        polygon_start(state.x, state.origin, user_limits, eta) if limits.exact_velocity else None
+    )
     if method == "sweep":
         sweeps, removed_total, converged = sweep_to_fixpoint(
             state, limits, eta, eps, remove_knots, contour, max_sweeps
         )
         evals = state.evals
+        if poly_start is not None:
+            # With the exact velocity bound, also the sweeps on the polygon bound as plan runs
+            # them without it, then sweeps on the exact bound from their result; the shorter
+            # wins (plan.rs).
+            pst, poly = poly_start
+            first = sweep_to_fixpoint(pst, poly, eta, eps, remove_knots, contour, max_sweeps)
+            then = sweep_to_fixpoint(pst, limits, eta, eps, remove_knots, contour, max_sweeps)
+            evals += pst.evals
+            if pst.duration() < state.duration():
+                state = pst
+                sweeps, removed_total = first[0] + then[0], first[1] + then[1]
+                converged = first[2] and then[2]
     else:
-        poly_start = (
-            polygon_start(state.x, state.origin, user_limits, eta)
-            if limits.exact_velocity
-            else None
-        )
         args = (eta, eps, remove_knots, contour, max_sweeps)
         state, newton_steps, sweeps, removed_total, converged, evals = _interior_point(
             state, limits, *args
@@ -2535,17 +2547,27 @@ def plan(
         if poly_start is not None:
             # With the exact velocity bound, also the whole method on the polygon bound as
             # plan runs it without exact_velocity (its own start and rounding margin), then the
-            # exact polishing sweeps; the shorter wins (plan.rs interior_point).
-            pst, pn, ps, pr, pc, pe = _interior_point(*poly_start, *args)
+            # exact polishing sweeps; and the sweep method's polygon candidate (polygon sweeps,
+            # then exact ones). The shortest wins (plan.rs interior_point).
+            start, poly = poly_start
+            sw = State(list(start.x), list(start.h), list(start.origin), list(start.guarded))
+            pst, pn, ps, pr, pc, pe = _interior_point(start, poly, *args)
             before = pst.evals
             polish = sweep_to_fixpoint(
                 pst, limits, eta, eps, remove_knots, contour, max_sweeps, bracket="illinois"
             )
             newton_steps += pn
             evals += pe + pst.evals - before
+            first = sweep_to_fixpoint(sw, poly, eta, eps, remove_knots, contour, max_sweeps)
+            then = sweep_to_fixpoint(sw, limits, eta, eps, remove_knots, contour, max_sweeps)
+            evals += sw.evals
             if pst.duration() < state.duration():
                 state = pst
                 sweeps, removed_total, converged = ps + polish[0], pr + polish[1], pc and polish[2]
+            if sw.duration() < state.duration():
+                state = sw
+                sweeps, removed_total = first[0] + then[0], first[1] + then[1]
+                converged = first[2] and then[2]
     kept_rows = set(state.origin)
     removed = [index[r] for r in range(len(index)) if r not in kept_rows]
     knots = state.knots(eta)

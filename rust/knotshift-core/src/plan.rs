@@ -735,11 +735,14 @@ pub(crate) fn interior_point(
     };
     // With the exact velocity bound (in the barrier per axis, in the polishing sweeps only with
     // the Euclidean norm), also the whole method on the polygon bound as `plan` without
-    // `exact_velocity` runs it (its own start and rounding margin, so the
-    // same result), then the exact polishing sweeps (which only shorten): the shorter wins, so
-    // the exact bound never gives a longer motion than the polygon's (the problem is not
-    // convex, and knot removals take different paths: of 46 seeded paths without removal the
-    // exact barrier alone was longer once, by 5e-6; a 22-point walk with removal 3.6% longer).
+    // `exact_velocity` runs it (its own start and rounding margin, so the same result), then the
+    // exact polishing sweeps (which only shorten); and the sweeps of `Method::Sweep`'s own
+    // polygon candidate (polygon sweeps from that start, then exact ones). The shortest wins, so
+    // the exact bound never gives a longer motion than the polygon's, nor than the sweep's with
+    // it (the problem is not convex, and knot removals take different paths: of 46 seeded paths
+    // without removal the exact barrier alone was longer once, by 5e-6; a 22-point walk with
+    // removal 3.6% longer).
+    let mut sweep_state = start.clone();
     let (mut poly_state, poly_out) =
         interior_point_on(start, &poly, opts, contour, evals, parallel);
     let polish_opts = PlanOptions {
@@ -747,18 +750,29 @@ pub(crate) fn interior_point(
         ..opts.clone()
     };
     let polish = sweep_to_fixpoint(&mut poly_state, 3, 3, limits, &polish_opts, contour, evals);
+    let first = sweep_to_fixpoint(&mut sweep_state, 3, 3, &poly, opts, contour, evals);
+    let then = sweep_to_fixpoint(&mut sweep_state, 3, 3, limits, opts, contour, evals);
     let newton_steps = out.newton_steps + poly_out.newton_steps;
-    if poly_state.duration() < state.duration() {
-        (poly_state, poly_out.with_sweeps(&polish, newton_steps))
-    } else {
-        (
-            state,
-            JointOutcome {
-                newton_steps,
-                ..out
-            },
-        )
+    let mut best = (
+        state,
+        JointOutcome {
+            newton_steps,
+            ..out
+        },
+    );
+    if poly_state.duration() < best.0.duration() {
+        best = (poly_state, poly_out.with_sweeps(&polish, newton_steps));
     }
+    if sweep_state.duration() < best.0.duration() {
+        let swept = JointOutcome {
+            newton_steps,
+            sweeps: first.sweeps,
+            removed: first.removed,
+            converged: first.converged,
+        };
+        best = (sweep_state, swept.with_sweeps(&then, newton_steps));
+    }
+    best
 }
 
 /// The start of [`plan`] on the polygon velocity bound, for a plan with the exact one in the
@@ -941,7 +955,8 @@ pub fn plan_with_arm(
     let user_limits = limits.clone();
     let limits = limits.for_rounding(margin, opts.eta);
     let h = initial_intervals(&x, dim, &limits, opts.eta)?;
-    let polygon = (opts.method == Method::InteriorPoint && limits.exact_velocity)
+    let polygon = limits
+        .exact_velocity
         .then(|| polygon_start(&x, dim, &origin, &user_limits, opts.eta))
         .flatten();
     let mut state = KnotState::new(x, h, dim, origin);
@@ -974,12 +989,36 @@ pub fn plan_with_arm(
     let outcome = match opts.method {
         Method::Sweep => {
             let out = sweep_to_fixpoint(&mut state, 3, 3, &limits, opts, contour, &mut evals);
-            JointOutcome {
+            let mut joint = JointOutcome {
                 newton_steps: 0,
                 sweeps: out.sweeps,
                 removed: out.removed,
                 converged: out.converged,
+            };
+            // With the exact velocity bound, also the sweeps on the polygon bound as `plan`
+            // runs them without it, then sweeps on the exact bound from their result; the
+            // shorter wins (the sweeps are local: on the exact bound alone a stress run had
+            // them end up to 25x longer than on the polygon's).
+            if let Some(PolygonStart {
+                state: mut poly_state,
+                limits: poly,
+            }) = polygon
+            {
+                let first =
+                    sweep_to_fixpoint(&mut poly_state, 3, 3, &poly, opts, contour, &mut evals);
+                let then =
+                    sweep_to_fixpoint(&mut poly_state, 3, 3, &limits, opts, contour, &mut evals);
+                if poly_state.duration() < state.duration() {
+                    state = poly_state;
+                    joint = JointOutcome {
+                        newton_steps: 0,
+                        sweeps: first.sweeps + then.sweeps,
+                        removed: first.removed + then.removed,
+                        converged: first.converged && then.converged,
+                    };
+                }
             }
+            joint
         }
         Method::InteriorPoint => {
             let (best, out) = interior_point(state, &limits, opts, contour, &mut evals, polygon);
