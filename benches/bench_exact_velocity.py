@@ -104,8 +104,8 @@ def run(quick: bool) -> None:
     r = np.array(ratios)
     print(
         f"exact / polygon: median {np.median(r):.4f}, smallest {r.min():.4f}, largest "
-        f"{r.max():.4f} (never above 1: plan keeps the polygon barrier's result where it is "
-        "shorter)"
+        f"{r.max():.4f} (never above 1: plan keeps the result of its run on the polygon bound "
+        "where that is shorter)"
     )
 
 

@@ -93,7 +93,7 @@ def plan(
         the quadratics :math:`V \mp b(u)` are nonnegative there, whose barrier it uses. It
         gains most on sparse points where the velocity binds (5% to 35% shorter on sparse
         random walks and 12- to 20-point circles, about 1% on a 40-point figure eight, nothing
-        on dense paths, where the polygon is tight), at 5 to 40 times the planning time, 9
+        on dense paths, where the polygon is tight), at 7 to 37 times the planning time, 10
         times at the median (benches/bench_exact_velocity.py). With ``norm="euclidean"`` the
         barrier keeps the polygon bound and only the polishing sweeps use the exact one. With
         either norm the method also runs on the polygon bound, as without ``exact_velocity``,
