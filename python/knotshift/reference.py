@@ -1628,7 +1628,7 @@ class Barrier:
             return any(free[i] for i in range(lo, hi + 1))
 
         terms = sum(1 for f in free if f)
-        self.exact = bool(limits.exact_velocity) and self.axis
+        self.exact = exact_in_barrier(limits)
         self.vel = [0.0] * (big_n + 1)
         for k in range(1, big_n + 1):
             c = norm_ratio(state.x[k] - state.x[k - 1], limits.vlim, limits.norm)
@@ -2115,7 +2115,7 @@ def optimize_intervals(
     # through the control polygon (conservative), which the state may exceed: stretch the
     # start until it holds. Per axis the barrier has the exact bound itself.
     stretch = 1.0
-    if limits.exact_velocity and limits.norm != "axis":
+    if limits.exact_velocity and not exact_in_barrier(limits):
         rv, _ = all_ratios(state.x, state.h, limits.without_exact_velocity())
         if not math.isfinite(rv) or (rv > 1.0 and any(frozen)):
             return out
@@ -2395,6 +2395,23 @@ class ReferencePlan:
         return BSpline(self.knots, self.control_points, 3)
 
 
+def _polygon_then_exact_sweeps(
+    state: State,
+    poly: Limits,
+    limits: Limits,
+    eta: float,
+    eps: float,
+    remove_knots: bool,
+    contour: Contour | None,
+    max_sweeps: int,
+) -> tuple[int, int, bool]:
+    """plan.rs ``polygon_then_exact_sweeps``: sweeps on the polygon bound ``poly``, then on the
+    exact ``limits`` from their result; sweeps and removed knots of both, and convergence."""
+    first = sweep_to_fixpoint(state, poly, eta, eps, remove_knots, contour, max_sweeps)
+    then = sweep_to_fixpoint(state, limits, eta, eps, remove_knots, contour, max_sweeps)
+    return first[0] + then[0], first[1] + then[1], first[2] and then[2]
+
+
 def _interior_point(
     state: State,
     limits: Limits,
@@ -2522,6 +2539,7 @@ def plan(
     poly_start = (
         polygon_start(state.x, state.origin, user_limits, eta) if limits.exact_velocity else None
     )
+    args = (eta, eps, remove_knots, contour, max_sweeps)
     if method == "sweep":
         sweeps, removed_total, converged = sweep_to_fixpoint(
             state, limits, eta, eps, remove_knots, contour, max_sweeps
@@ -2532,15 +2550,12 @@ def plan(
             # them without it, then sweeps on the exact bound from their result; the shorter
             # wins (plan.rs).
             pst, poly = poly_start
-            first = sweep_to_fixpoint(pst, poly, eta, eps, remove_knots, contour, max_sweeps)
-            then = sweep_to_fixpoint(pst, limits, eta, eps, remove_knots, contour, max_sweeps)
+            swept = _polygon_then_exact_sweeps(pst, poly, limits, *args)
             evals += pst.evals
             if pst.duration() < state.duration():
                 state = pst
-                sweeps, removed_total = first[0] + then[0], first[1] + then[1]
-                converged = first[2] and then[2]
+                sweeps, removed_total, converged = swept
     else:
-        args = (eta, eps, remove_knots, contour, max_sweeps)
         state, newton_steps, sweeps, removed_total, converged, evals = _interior_point(
             state, limits, *args
         )
@@ -2558,16 +2573,14 @@ def plan(
             )
             newton_steps += pn
             evals += pe + pst.evals - before
-            first = sweep_to_fixpoint(sw, poly, eta, eps, remove_knots, contour, max_sweeps)
-            then = sweep_to_fixpoint(sw, limits, eta, eps, remove_knots, contour, max_sweeps)
+            swept = _polygon_then_exact_sweeps(sw, poly, limits, *args)
             evals += sw.evals
             if pst.duration() < state.duration():
                 state = pst
                 sweeps, removed_total, converged = ps + polish[0], pr + polish[1], pc and polish[2]
             if sw.duration() < state.duration():
                 state = sw
-                sweeps, removed_total = first[0] + then[0], first[1] + then[1]
-                converged = first[2] and then[2]
+                sweeps, removed_total, converged = swept
     kept_rows = set(state.origin)
     removed = [index[r] for r in range(len(index)) if r not in kept_rows]
     knots = state.knots(eta)

@@ -606,6 +606,17 @@ pub struct JointOutcome {
     pub converged: bool,
 }
 
+impl From<SweepOutcome> for JointOutcome {
+    fn from(sw: SweepOutcome) -> Self {
+        JointOutcome {
+            newton_steps: 0,
+            sweeps: sw.sweeps,
+            removed: sw.removed,
+            converged: sw.converged,
+        }
+    }
+}
+
 impl JointOutcome {
     /// This outcome together with the sweeps `sw` run before or after it, counting
     /// `newton_steps` Newton steps in all.
@@ -750,8 +761,7 @@ pub(crate) fn interior_point(
         ..opts.clone()
     };
     let polish = sweep_to_fixpoint(&mut poly_state, 3, 3, limits, &polish_opts, contour, evals);
-    let first = sweep_to_fixpoint(&mut sweep_state, 3, 3, &poly, opts, contour, evals);
-    let then = sweep_to_fixpoint(&mut sweep_state, 3, 3, limits, opts, contour, evals);
+    let swept = polygon_then_exact_sweeps(&mut sweep_state, &poly, limits, opts, contour, evals);
     let newton_steps = out.newton_steps + poly_out.newton_steps;
     let mut best = (
         state,
@@ -764,15 +774,30 @@ pub(crate) fn interior_point(
         best = (poly_state, poly_out.with_sweeps(&polish, newton_steps));
     }
     if sweep_state.duration() < best.0.duration() {
-        let swept = JointOutcome {
-            newton_steps,
-            sweeps: first.sweeps,
-            removed: first.removed,
-            converged: first.converged,
-        };
-        best = (sweep_state, swept.with_sweeps(&then, newton_steps));
+        best = (
+            sweep_state,
+            JointOutcome {
+                newton_steps,
+                ..swept
+            },
+        );
     }
     best
+}
+
+/// [`Method::Sweep`]'s candidate with the exact velocity bound: sweeps on the polygon bound
+/// `poly` (from [`PolygonStart`]), then on the exact `limits` from their result; what both did.
+fn polygon_then_exact_sweeps(
+    state: &mut KnotState,
+    poly: &Limits,
+    limits: &Limits,
+    opts: &PlanOptions,
+    contour: Option<&Contour>,
+    evals: &mut u64,
+) -> JointOutcome {
+    let first = sweep_to_fixpoint(state, 3, 3, poly, opts, contour, evals);
+    let then = sweep_to_fixpoint(state, 3, 3, limits, opts, contour, evals);
+    JointOutcome::from(first).with_sweeps(&then, 0)
 }
 
 /// The start of [`plan`] on the polygon velocity bound, for a plan with the exact one in the
@@ -839,12 +864,7 @@ fn interior_point_on(
     };
     let (swept, sw, sweep_evals) = swept_run;
     *evals += sweep_evals;
-    let sweep_outcome = JointOutcome {
-        newton_steps: 0,
-        sweeps: sw.sweeps,
-        removed: sw.removed,
-        converged: sw.converged,
-    };
+    let sweep_outcome = JointOutcome::from(sw);
     if swept.duration() <= floor {
         return (swept, sweep_outcome);
     }
@@ -989,12 +1009,7 @@ pub fn plan_with_arm(
     let outcome = match opts.method {
         Method::Sweep => {
             let out = sweep_to_fixpoint(&mut state, 3, 3, &limits, opts, contour, &mut evals);
-            let mut joint = JointOutcome {
-                newton_steps: 0,
-                sweeps: out.sweeps,
-                removed: out.removed,
-                converged: out.converged,
-            };
+            let mut joint = JointOutcome::from(out);
             // With the exact velocity bound, also the sweeps on the polygon bound as `plan`
             // runs them without it, then sweeps on the exact bound from their result; the
             // shorter wins (the sweeps are local: on the exact bound alone a stress run had
@@ -1004,18 +1019,17 @@ pub fn plan_with_arm(
                 limits: poly,
             }) = polygon
             {
-                let first =
-                    sweep_to_fixpoint(&mut poly_state, 3, 3, &poly, opts, contour, &mut evals);
-                let then =
-                    sweep_to_fixpoint(&mut poly_state, 3, 3, &limits, opts, contour, &mut evals);
+                let swept = polygon_then_exact_sweeps(
+                    &mut poly_state,
+                    &poly,
+                    &limits,
+                    opts,
+                    contour,
+                    &mut evals,
+                );
                 if poly_state.duration() < state.duration() {
                     state = poly_state;
-                    joint = JointOutcome {
-                        newton_steps: 0,
-                        sweeps: first.sweeps + then.sweeps,
-                        removed: first.removed + then.removed,
-                        converged: first.converged && then.converged,
-                    };
+                    joint = swept;
                 }
             }
             joint
