@@ -25,6 +25,7 @@ def plan_many(
     method: str = "interior-point",
     jmax: Any = None,
     exact_velocity: bool = False,
+    decimate: bool = True,
 ) -> list[Trajectory | _core.KnotshiftError]:
     """Plan many paths in parallel on all cores, with the same bounds and options.
 
@@ -36,7 +37,9 @@ def plan_many(
     ----------
     paths : iterable of array_like, each of shape (M_k, d_k)
         The programmed points of each path (dimensions may differ if the bounds are scalars).
-    vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax, exact_velocity
+    vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method
+        As for :func:`knotshift.plan`.
+    jmax, exact_velocity, decimate
         As for :func:`knotshift.plan`.
 
     Returns
@@ -83,6 +86,7 @@ def plan_many(
         as_method(method),
         j,
         as_flag(exact_velocity, "exact_velocity"),
+        as_flag(decimate, "decimate"),
     )
     out: list[Trajectory | _core.KnotshiftError] = []
     it = iter(raw)

@@ -52,6 +52,7 @@ def plan(
     arm: TwoLinkArm | None = None,
     jmax: _F1 | None = None,
     exact_velocity: bool = False,
+    decimate: bool = True,
 ) -> _PlanTuple: ...
 def plan_many(
     paths: list[_F2],
@@ -66,6 +67,7 @@ def plan_many(
     method: str,
     jmax: _F1 | None = None,
     exact_velocity: bool = False,
+    decimate: bool = True,
 ) -> list[_PlanTuple | KnotshiftError]: ...
 def verify(
     spline: BSpline,

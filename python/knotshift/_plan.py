@@ -27,6 +27,7 @@ def plan(
     method: str = "interior-point",
     jmax: Any = None,
     exact_velocity: bool = False,
+    decimate: bool = True,
 ) -> Trajectory:
     r"""Plan a rest-to-rest C2 motion through the programmed points (Hoffmann & Sauer 2006).
 
@@ -100,6 +101,19 @@ def plan(
         continues from that on the exact bound and keeps the shorter motion, so the exact bound
         never lengthens it (the interior-point method also takes the sweep method's result into
         account, so it stays no longer than that).
+    decimate : bool, default True
+        With ``method="interior-point"``, ``remove_knots`` and no ``tolerance``: where the
+        programmed points are so dense that long runs of knot intervals sit at the floor
+        ``eta`` (the motion is then bounded by ``(N + 1) eta``, not by the velocity or
+        acceleration bounds), remove every other knot of each run of at least 32 floor
+        intervals at once, stretch time uniformly until every bound holds, and solve problem
+        (8) again from there; repeated while it shortens the motion, undone where it does not.
+        Single removals cannot do this: each leaves one long interval among floor intervals,
+        where the acceleration jumps. On 10,000 CAM points (``examples.cam_like``) the motion
+        goes from 50.04 s to 14.00 s (TOPP-RA's on the same points: 13.46 s), on 20,000 points
+        of a circle from 100.04 s to 7.16 s. The curve moves with the points it drops (no
+        contour tolerance applies: give ``tolerance`` to bound that). ``False`` keeps to
+        single removals, as the online planner's pushes do.
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
     arm : TwoLinkArm, optional
@@ -157,6 +171,7 @@ def plan(
         None if arm is None else arm._inner,
         j,
         as_flag(exact_velocity, "exact_velocity"),
+        as_flag(decimate, "decimate"),
     )
     return Trajectory._make(
         inner,

@@ -1129,6 +1129,69 @@ def try_remove(state: State, j: int, limits: Limits, contour: Contour | None) ->
     return True
 
 
+#: removal.rs ``MIN_DECIMATION_RUN``: shorter runs of floor intervals are not decimated.
+MIN_DECIMATION_RUN = 32
+
+
+def decimate_floor_runs(state: State, limits: Limits, eta: float) -> int:
+    """removal.rs ``decimate_floor_runs``: in every run of at least ``MIN_DECIMATION_RUN``
+    consecutive intervals at the floor ``eta``, remove ``x_{i+1}`` (merging ``h_i`` and
+    ``h_{i+1}``) for every other ``i`` from the run's start; then, if a bound broke, scale every
+    interval by ``r (1 + 1e-9)``, ``r = max(r_v, sqrt(r_a), cbrt(r_j))`` (velocity, acceleration
+    and jerk scale with ``1/r``, ``1/r^2``, ``1/r^3``). Returns the number removed; 0 leaves the
+    state unchanged. No contour check (the caller decimates only without a tolerance)."""
+    n = state.big_n
+    remove = [False] * (n + 1)
+    count = 0
+    q = 3
+    while q <= n:
+        if state.h[q] > eta:
+            q += 1
+            continue
+        start = q
+        while q <= n and state.h[q] <= eta:
+            q += 1
+        if q - start >= MIN_DECIMATION_RUN:
+            for i in range(start, q - 1, 2):
+                if removable(state, i + 1):
+                    remove[i + 1] = True
+                    count += 1
+    if count == 0:
+        return 0
+    x = [state.x[m] for m in range(n + 1) if not remove[m]]
+    origin = [state.origin[m] for m in range(n + 1) if not remove[m]]
+    h: list[float] = []
+    guarded: list[bool] = []
+    m = 0
+    while m < len(state.h):
+        if m + 1 < len(remove) and remove[m + 1]:
+            h.append(state.h[m] + state.h[m + 1])
+            guarded.append(state.guarded[m] or state.guarded[m + 1])
+            m += 2
+        else:
+            h.append(state.h[m])
+            guarded.append(state.guarded[m])
+            m += 1
+    nn = len(x) - 1
+    state.evals += 1
+    rv, ra = ratios_between(x, h, limits, 1, nn)
+    rj = jerk_ratio_in(x, h, limits, 3, nn)
+    stretch = _fmax(_fmax(rv, math.sqrt(ra)), cbrt(rj))
+    if not math.isfinite(stretch):
+        return 0
+    if stretch > 1.0:
+        factor = stretch * (1.0 + 1e-9)
+        for i in range(3, nn + 1):
+            h[i] *= factor
+        state.evals += 1
+        rv, ra = ratios_between(x, h, limits, 1, nn)
+        rj = jerk_ratio_in(x, h, limits, 3, nn)
+        if not (rv <= 1.0 and ra <= 1.0 and rj <= 1.0):
+            return 0
+    state.x, state.h, state.origin, state.guarded = x, h, origin, guarded
+    return count
+
+
 # --------------------------------------------------------------------------------------------
 # The interior-point method (optimize.rs, banded.rs, plan.rs: improve_jointly)
 # --------------------------------------------------------------------------------------------
@@ -1163,6 +1226,8 @@ BAND = 3
 BAND_JERK = 4
 #: Most rounds of barrier solve and knot removal in :func:`improve_jointly`.
 MAX_JOINT_ROUNDS = 4
+#: plan.rs ``MAX_DECIMATIONS``: most floor decimations in one :func:`improve_jointly`.
+MAX_DECIMATIONS = 24
 
 
 def _ln(v: float) -> float:
@@ -2322,6 +2387,7 @@ def improve_jointly(
     remove_knots: bool,
     contour: Contour | None,
     max_sweeps: int,
+    decimate: bool = True,
 ) -> JointOutcome:
     """plan.rs ``improve_jointly``, on a feasible state: rounds of
 
@@ -2331,11 +2397,17 @@ def improve_jointly(
        the constraints the barrier left strictly inside to equality (``eps``) and may remove
        knots;
     3. with ``remove_knots``, a removal pass over every interval at the floor ``eta``;
+    4. with ``decimate``, ``remove_knots`` and no contour: :func:`decimate_floor_runs`, then the
+       next round from its stretch; if that round ends no shorter than the state before the
+       decimation, that state comes back and the rounds end;
 
-    repeated while knots go, at most ``MAX_JOINT_ROUNDS`` times. Barrier evaluations count as
-    constraint evaluations (``state.evals``)."""
+    repeated while knots go, at most ``MAX_JOINT_ROUNDS`` times (rounds after a decimation do
+    not count). Barrier evaluations count as constraint evaluations (``state.evals``)."""
     out = JointOutcome()
-    for _ in range(MAX_JOINT_ROUNDS):
+    before = None  # (x, h, origin, guarded, converged) before the last decimation
+    rounds = decimations = 0
+    decimating = decimate and remove_knots and contour is None
+    while True:
         n = len(state.h)
         frozen = [False] * n
         for s, guarded in enumerate(state.guarded):
@@ -2364,7 +2436,29 @@ def improve_jointly(
                     removed += 1
                     out.removed += 1
                 i += 1
-        if removed == 0:
+        if before is not None:
+            x, h, origin, guarded, was_converged = before
+            before = None
+            if state.duration() >= _seq_sum(h):
+                # The decimation did not pay: back to the state before it, and stop.
+                out.removed -= (len(x) - 1) - state.big_n
+                state.x, state.h, state.origin, state.guarded = x, h, origin, guarded
+                out.converged = was_converged
+                break
+        else:
+            rounds += 1
+        if decimating and decimations < MAX_DECIMATIONS:
+            snapshot = (
+                list(state.x), list(state.h), list(state.origin), list(state.guarded),
+                out.converged,
+            )  # fmt: skip
+            k = decimate_floor_runs(state, limits, eta)
+            if k > 0:
+                decimations += 1
+                out.removed += k
+                before = snapshot
+                continue  # solve from the stretch
+        if removed == 0 or rounds >= MAX_JOINT_ROUNDS:
             break
     return out
 
@@ -2420,6 +2514,7 @@ def _interior_point(
     remove_knots: bool,
     contour: Contour | None,
     max_sweeps: int,
+    decimate: bool = True,
 ) -> tuple[State, int, int, int, bool, int]:
     """plan.rs ``interior_point_on``: the sweeps on a copy, the barrier rounds
     (:func:`improve_jointly`) from the uniform stretch and, where the sweeps' result is shorter,
@@ -2429,11 +2524,13 @@ def _interior_point(
     copy = State(list(state.x), list(state.h), list(state.origin), list(state.guarded))
     swept = sweep_to_fixpoint(copy, limits, eta, eps, remove_knots, contour, max_sweeps)
     # The barrier keeps every knot (h_3..h_N, each >= eta), so it cannot go below
-    # (N - 2) eta; where the sweeps (with their removals) are already there, skip it.
+    # (N - 2) eta; where the sweeps (with their removals) are already there, skip it, unless
+    # floor decimations can go below.
     floor = float(state.big_n - 2) * eta
-    if copy.duration() <= floor:
+    decimating = decimate and remove_knots and contour is None
+    if copy.duration() <= floor and not decimating:
         return (copy, 0, *swept, state.evals + copy.evals)
-    ip = improve_jointly(state, limits, eta, eps, remove_knots, contour, max_sweeps)
+    ip = improve_jointly(state, limits, eta, eps, remove_knots, contour, max_sweeps, decimate)
     newton_steps = ip.newton_steps
     sweeps, removed_total, converged = ip.sweeps, ip.removed, ip.converged
     evals = state.evals + copy.evals  # one counter in Rust
@@ -2441,7 +2538,7 @@ def _interior_point(
         # The problem is not convex, and the sweeps' removals can pay: the barrier from the
         # sweeps' result too; keep the best.
         again = State(list(copy.x), list(copy.h), list(copy.origin), list(copy.guarded))
-        ip2 = improve_jointly(again, limits, eta, eps, remove_knots, contour, max_sweeps)
+        ip2 = improve_jointly(again, limits, eta, eps, remove_knots, contour, max_sweeps, decimate)
         newton_steps += ip2.newton_steps
         evals += again.evals
         sweeps, removed_total, converged = swept
@@ -2469,6 +2566,7 @@ def plan(
     method: str = "interior-point",
     jmax: Any = None,
     exact_velocity: bool = False,
+    decimate: bool = True,
 ) -> ReferencePlan:
     """The same algorithm and signature as :func:`knotshift.plan`, in NumPy.
 
@@ -2489,7 +2587,9 @@ def plan(
     J`` on every span ``k = 3..N`` (exact: the jerk of a cubic is constant on a span), in every
     check beside velocity and acceleration. ``exact_velocity``: the velocity is bounded by its
     exact maximum on each span (:func:`exact_velocity_in`) instead of the control polygon of
-    (5); the barrier keeps the polygon bound (:func:`optimize_intervals`).
+    (5); the barrier keeps the polygon bound (:func:`optimize_intervals`). ``decimate``: with
+    the interior-point method, knot removal and no tolerance, :func:`improve_jointly` halves
+    long runs of floor intervals (:func:`decimate_floor_runs`) where that pays.
 
     An unknown ``method`` raises :class:`knotshift.ParameterError` (Rust's message), so does an
     ``exact_velocity`` without a truth value; a bad ``jmax`` raises the
@@ -2557,7 +2657,7 @@ def plan(
                 sweeps, removed_total, converged = swept
     else:
         state, newton_steps, sweeps, removed_total, converged, evals = _interior_point(
-            state, limits, *args
+            state, limits, *args, decimate=bool(decimate)
         )
         if poly_start is not None:
             # With the exact velocity bound, also the whole method on the polygon bound as
@@ -2566,7 +2666,7 @@ def plan(
             # then exact ones). The shortest wins (plan.rs interior_point).
             start, poly = poly_start
             sw = State(list(start.x), list(start.h), list(start.origin), list(start.guarded))
-            pst, pn, ps, pr, pc, pe = _interior_point(start, poly, *args)
+            pst, pn, ps, pr, pc, pe = _interior_point(start, poly, *args, decimate=bool(decimate))
             before = pst.evals
             polish = sweep_to_fixpoint(
                 pst, limits, eta, eps, remove_knots, contour, max_sweeps, bracket="illinois"

@@ -21,7 +21,7 @@ use crate::contour::{segment_spheres, segment_twins, Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::kinematics::TwoLinkArm;
 use crate::optimize::{optimize_intervals, BarrierOptions};
-use crate::removal::{removable, try_remove};
+use crate::removal::{decimate_floor_runs, removable, try_remove};
 use crate::shift::{relax_interval, Bracket, KnotState, Relaxed};
 use std::time::Instant;
 
@@ -79,6 +79,11 @@ pub struct PlanOptions {
     /// bisection; the interior-point method's polishing sweeps use regula falsi
     /// ([`Bracket::Illinois`]) whatever this says.
     pub bracket: Bracket,
+    /// With [`Method::InteriorPoint`], `remove_knots` and no contour tolerance: halve the
+    /// knots of long runs of intervals at the floor `eta` between barrier rounds
+    /// ([`crate::removal::decimate_floor_runs`], kept only where it shortens the motion). On by
+    /// default; off, the method keeps to single removals (as the online planner's pushes do).
+    pub decimate: bool,
 }
 
 /// How [`plan`] shortens the motion.
@@ -129,6 +134,7 @@ impl Default for PlanOptions {
             jmax: None,
             exact_velocity: false,
             bracket: Bracket::Bisection,
+            decimate: true,
         }
     }
 }
@@ -630,8 +636,20 @@ impl JointOutcome {
     }
 }
 
-/// Most rounds of barrier solve and knot removal in [`improve_jointly`].
+/// Most rounds of barrier solve and knot removal in [`improve_jointly`] (rounds that follow a
+/// floor decimation do not count: each is needed to re-solve from the decimation's stretch).
 pub const MAX_JOINT_ROUNDS: usize = 4;
+
+/// Most floor decimations in one [`improve_jointly`]: each halves the knots of the runs it
+/// takes, so a run of `L` intervals is gone after `log2(L / MIN_DECIMATION_RUN)` of them
+/// (measured: 4 to 5 on 10,000 to 30,000 dense points, before the one that does not pay).
+pub const MAX_DECIMATIONS: usize = 24;
+
+/// Whether [`improve_jointly`] decimates floor runs: the option, knot removal, no contour
+/// tolerance (the decimation does not check the contour).
+pub fn decimates(opts: &PlanOptions, contour: Option<&Contour>) -> bool {
+    opts.decimate && opts.remove_knots && contour.is_none()
+}
 
 /// The interior-point stage of [`Method::InteriorPoint`] on a feasible state: rounds of
 ///
@@ -641,8 +659,13 @@ pub const MAX_JOINT_ROUNDS: usize = 4;
 ///    equality (`eps`) and may remove knots;
 /// 3. with `remove_knots`, a removal pass over every interval at the floor `eta` (the barrier
 ///    optimum often has a bound active there too, where the sweep would not try removal);
+/// 4. where [`decimates`], [`crate::removal::decimate_floor_runs`]: long runs at the floor lose
+///    every other knot and time stretches until feasible; the next round solves from there, and
+///    if its result is not shorter than the state before the decimation, that state comes back
+///    and the rounds end;
 ///
-/// repeated while knots go, at most [`MAX_JOINT_ROUNDS`] times. Never lengthens the motion.
+/// repeated while knots go, at most [`MAX_JOINT_ROUNDS`] times (plus the rounds after
+/// decimations). Never lengthens the motion.
 pub fn improve_jointly(
     state: &mut KnotState,
     limits: &Limits,
@@ -654,7 +677,10 @@ pub fn improve_jointly(
         converged: true,
         ..Default::default()
     };
-    for _ in 0..MAX_JOINT_ROUNDS {
+    // The state (and its convergence) before the last decimation, until a round shows whether it paid.
+    let mut before_decimation: Option<(KnotState, bool)> = None;
+    let (mut rounds, mut decimations) = (0, 0);
+    loop {
         let n = state.h.len();
         let mut frozen = vec![false; n];
         for (s, &g) in state.guarded.iter().enumerate() {
@@ -693,7 +719,28 @@ pub fn improve_jointly(
                 i += 1;
             }
         }
-        if removed == 0 {
+        match before_decimation.take() {
+            Some((prev, converged)) if state.duration() >= prev.duration() => {
+                // The decimation did not pay: back to the state before it, and stop.
+                out.removed -= prev.big_n() - state.big_n();
+                *state = prev;
+                out.converged = converged;
+                break;
+            }
+            Some(_) => {}
+            None => rounds += 1,
+        }
+        if decimates(opts, contour) && decimations < MAX_DECIMATIONS {
+            let snapshot = (state.clone(), out.converged);
+            let k = decimate_floor_runs(state, limits, opts.eta, evals);
+            if k > 0 {
+                decimations += 1;
+                out.removed += k;
+                before_decimation = Some(snapshot);
+                continue; // solve from the stretch
+            }
+        }
+        if removed == 0 || rounds >= MAX_JOINT_ROUNDS {
             break;
         }
     }
@@ -724,7 +771,7 @@ pub fn sweep_work(state: &KnotState, limits: &Limits, contour: bool) -> usize {
 /// of them by 3.6% median, 16% at most, for 6% more Newton steps in all). Starting from the
 /// uniform stretch takes fewer Newton steps than from a sweep fixpoint (measured). The barrier
 /// keeps every knot (`h_3..h_N`, each `>= eta`), so it cannot go below `(N - 2) eta`: where the
-/// sweep is already there, it is skipped. With `polygon` (given with the exact velocity bound)
+/// sweep is already there, it is skipped, unless [`decimates`] (floor decimation goes below). With `polygon` (given with the exact velocity bound)
 /// the same on the polygon bound from its own start, then the exact polishing sweeps; the
 /// shorter of the two wins.
 pub(crate) fn interior_point(
@@ -865,7 +912,7 @@ fn interior_point_on(
     let (swept, sw, sweep_evals) = swept_run;
     *evals += sweep_evals;
     let sweep_outcome = JointOutcome::from(sw);
-    if swept.duration() <= floor {
+    if swept.duration() <= floor && !decimates(opts, contour) {
         return (swept, sweep_outcome);
     }
     let (ip, ip_out, ip_evals) = ip_run.unwrap_or_else(barrier);
@@ -1388,6 +1435,54 @@ mod jerk_tests {
                 );
                 assert!(b.stats.duration > a.stats.duration);
             }
+        }
+    }
+
+    #[test]
+    fn floor_decimation_breaks_the_floor_feasibly_and_never_lengthens() {
+        use crate::paths;
+        use crate::verify::verify;
+        // Dense points where the sweep and the barrier sit at (N - 2) eta; and sparse ones
+        // where no run is long enough (the plan must be the same with and without).
+        for (pts, d, v, a, jmax, dense) in [
+            (paths::cam_like(3000), 2, 100.0, 1000.0, None, true),
+            (paths::circle(300, 1.0), 2, 10.0, 200.0, None, true),
+            (paths::circle(300, 1.0), 2, 10.0, 200.0, Some(2e4), true),
+            (paths::circle(60, 1.0), 2, 1.0, 2.0, None, false),
+        ] {
+            let base = PlanOptions {
+                jmax: jmax.map(|j| vec![j]),
+                ..Default::default()
+            };
+            let off = PlanOptions {
+                decimate: false,
+                ..base.clone()
+            };
+            let with = plan(&pts, d, &[v], &[a], Norm::Axis, &base).unwrap();
+            let without = plan(&pts, d, &[v], &[a], Norm::Axis, &off).unwrap();
+            let limits =
+                Limits::with_jerk(&[v], &[a], base.jmax.as_deref(), Norm::Axis, d).unwrap();
+            let report = verify(&with.spline, &limits, Some(base.eta));
+            assert!(report.ok, "{:?}", report.problems);
+            let floor = (pts.len() / d + 1) as f64 * base.eta;
+            if dense {
+                assert!(
+                    without.stats.duration >= 0.99 * floor,
+                    "{} {floor}",
+                    without.stats.duration
+                );
+                // Below the floor of the programmed points, where single removals stop.
+                assert!(
+                    with.stats.duration < 0.95 * floor,
+                    "{} vs {} (floor {floor})",
+                    with.stats.duration,
+                    without.stats.duration
+                );
+            } else {
+                assert_eq!(with.stats.duration, without.stats.duration);
+                assert_eq!(with.spline.knots(), without.spline.knots());
+            }
+            assert!(with.stats.duration <= without.stats.duration);
         }
     }
 }

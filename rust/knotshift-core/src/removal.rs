@@ -116,3 +116,175 @@ pub fn try_remove(
     }
     true
 }
+
+/// Runs of consecutive intervals at the floor `eta` shorter than this are left to the single
+/// removals of [`try_remove`] by [`decimate_floor_runs`]. Measured (interior-point method,
+/// benches of the issue-6 note): with runs of at least 2, 4, 8, 16, 32, 64, 128 intervals the
+/// CAM path at 3,000 / 10,000 / 30,000 points ended at 14.11 / 14.24 / 14.42 s (2), 13.81 /
+/// 13.98 / 14.42 s (16), 13.74 / 14.00 / 14.42 s (32), 13.84 / 14.16 / 15.01 s (128); 20,000
+/// random 3-D points 14.37 s up to 16, 14.14 s from 32 on; dense circles, a figure eight and
+/// 5,000 random 6-D points within 0.1% of each other from 2 to 128. Short runs sit where the
+/// floor gives way to the acceleration bound, and halving the points there puts kinks into
+/// the curve that the following barrier solve cannot undo.
+pub const MIN_DECIMATION_RUN: usize = 32;
+
+/// Removes every other knot of each run of at least [`MIN_DECIMATION_RUN`] consecutive
+/// intervals at the floor `eta` at once (`h_i, h_{i+1} <= eta`: `x_{i+1}` goes, the two merge),
+/// then, if a bound broke, stretches time uniformly: every interval by
+/// `r = max(r_v, sqrt(r_a), cbrt(r_j))` (times `1 + 1e-9`), the largest velocity, acceleration
+/// and jerk ratio, since scaling all of `h` by `r` divides `x^(1)` by `r`, `x^(2)` by `r^2` and
+/// `x^(3)` by `r^3` (equations (5), (6)). Returns how many knots went (0: the state is
+/// unchanged).
+///
+/// Where the floor binds on a long run, single removals fail: each leaves one merged interval
+/// among floor intervals, and the acceleration jumps there. Halving a whole run keeps the
+/// spacing even, and the barrier solve after it ([`crate::plan::improve_jointly`]) moves every
+/// interval from the stretch to the new optimum. No contour tolerance applies (the caller
+/// checks): the curve moves with the points. The removals are local, the stretch global, so
+/// the result is feasible but (much) longer until the next solve; the caller keeps it only if
+/// that solve shortens the motion.
+///
+/// Guarantee: on return every velocity, acceleration and jerk bound of `limits` holds (by the
+/// same checks as the planner's), and every interval is at least `eta`.
+pub fn decimate_floor_runs(
+    state: &mut KnotState,
+    limits: &Limits,
+    eta: f64,
+    evals: &mut u64,
+) -> usize {
+    let (d, n) = (state.d, state.big_n());
+    let mut remove = vec![false; n + 1];
+    let mut count = 0;
+    let mut q = 3;
+    while q <= n {
+        if state.h[q] > eta {
+            q += 1;
+            continue;
+        }
+        let start = q;
+        while q <= n && state.h[q] <= eta {
+            q += 1;
+        }
+        if q - start >= MIN_DECIMATION_RUN {
+            // Intervals start..q are at the floor: merge (h_i, h_{i+1}) pairs by removing x_{i+1}.
+            let mut i = start;
+            while i + 1 < q {
+                if removable(state, i + 1) {
+                    remove[i + 1] = true;
+                    count += 1;
+                }
+                i += 2;
+            }
+        }
+    }
+    if count == 0 {
+        return 0;
+    }
+    let mut x = Vec::with_capacity(state.x.len() - count * d);
+    let mut origin = Vec::with_capacity(state.origin.len() - count);
+    for m in (0..=n).filter(|&m| !remove[m]) {
+        x.extend_from_slice(&state.x[m * d..(m + 1) * d]);
+        origin.push(state.origin[m]);
+    }
+    // Removing x_j merges h_{j-1} and h_j; removed indices are never adjacent.
+    let mut h = Vec::with_capacity(state.h.len() - count);
+    let mut guarded = Vec::with_capacity(state.h.len() - count);
+    let mut m = 0;
+    while m < state.h.len() {
+        if remove.get(m + 1) == Some(&true) {
+            h.push(state.h[m] + state.h[m + 1]);
+            guarded.push(state.guarded[m] || state.guarded[m + 1]);
+            m += 2;
+        } else {
+            h.push(state.h[m]);
+            guarded.push(state.guarded[m]);
+            m += 1;
+        }
+    }
+    let nn = origin.len() - 1;
+    let ratios = |x: &[f64], h: &[f64]| {
+        let (rv, ra) = crate::constraints::ratios_between(x, h, d, limits, 1, nn);
+        (rv, ra, jerk_ratio_between(x, h, d, limits, 3, nn))
+    };
+    *evals += 1;
+    let (rv, ra, rj) = ratios(&x, &h);
+    let stretch = rv.max(ra.sqrt()).max(rj.cbrt());
+    if !stretch.is_finite() {
+        return 0;
+    }
+    if stretch > 1.0 {
+        let factor = stretch * (1.0 + 1e-9);
+        for v in &mut h[3..=nn] {
+            *v *= factor;
+        }
+        *evals += 1;
+        let (rv, ra, rj) = ratios(&x, &h);
+        if !(rv <= 1.0 && ra <= 1.0 && rj <= 1.0) {
+            return 0; // rounding: keep the state as it was
+        }
+    }
+    state.x = x;
+    state.origin = origin;
+    state.h = h;
+    state.guarded = guarded;
+    count
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::constraints::{all_ratios, Limits, Norm};
+
+    /// A straight line through `m` points, at uniform intervals `h` (all at the floor if
+    /// `h == eta`).
+    fn line_state(m: usize, h: f64) -> KnotState {
+        let mut x = vec![0.0; 3];
+        x.extend((0..m).map(|k| k as f64 * 1e-3));
+        x.extend([x[x.len() - 1]; 2]);
+        let n = x.len() - 1;
+        let mut hs = vec![0.0; n + 4];
+        for v in &mut hs[3..=n] {
+            *v = h;
+        }
+        let origin = (0..=n).collect();
+        KnotState::new(x, hs, 1, origin)
+    }
+
+    #[test]
+    fn a_long_floor_run_loses_every_other_knot_and_stays_feasible() {
+        let eta = 0.005;
+        let limits = Limits::new(&[0.5], &[50.0], Norm::Axis, 1).unwrap();
+        let mut st = line_state(200, eta);
+        let (rv, ra) = all_ratios(&st.x, &st.h, 1, &limits);
+        assert!(rv <= 1.0 && ra <= 1.0, "{rv} {ra}");
+        let n_before = st.big_n();
+        let mut evals = 0;
+        let k = decimate_floor_runs(&mut st, &limits, eta, &mut evals);
+        assert!(k > 0);
+        assert_eq!(st.big_n(), n_before - k);
+        // One run h_3..=h_N: pairs (h_3, h_4), (h_5, h_6), ... remove x_4, x_6, ... up to the
+        // last removable x_{N-3}.
+        assert_eq!(k, (4..=n_before - 3).step_by(2).count());
+        let (rv, ra) = all_ratios(&st.x, &st.h, 1, &limits);
+        assert!(rv <= 1.0 && ra <= 1.0, "{rv} {ra}");
+        assert!(st.h[3..=st.big_n()].iter().all(|&h| h >= eta));
+        assert_eq!(st.h.len(), st.big_n() + 4);
+        assert_eq!(st.origin.len(), st.big_n() + 1);
+    }
+
+    #[test]
+    fn intervals_above_the_floor_or_short_runs_are_left_alone() {
+        let eta = 0.005;
+        let limits = Limits::new(&[0.5], &[50.0], Norm::Axis, 1).unwrap();
+        let mut evals = 0;
+        let mut above = line_state(200, 2.0 * eta);
+        assert_eq!(decimate_floor_runs(&mut above, &limits, eta, &mut evals), 0);
+        let mut short = line_state(200, 2.0 * eta);
+        for v in &mut short.h[10..10 + MIN_DECIMATION_RUN - 1] {
+            *v = eta;
+        }
+        let before = short.h.clone();
+        assert_eq!(decimate_floor_runs(&mut short, &limits, eta, &mut evals), 0);
+        assert_eq!(short.h, before);
+    }
+}

@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 /// Plans every path in parallel; returns, in input order, each path's `_core.plan` tuple or the
 /// exception its path raised.
 #[pyfunction]
-#[pyo3(signature = (paths, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax = None, exact_velocity = false))]
+#[pyo3(signature = (paths, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax = None, exact_velocity = false, decimate = true))]
 #[allow(clippy::too_many_arguments)]
 fn plan_many(
     py: Python<'_>,
@@ -25,6 +25,7 @@ fn plan_many(
     method: &str,
     jmax: Option<PyReadonlyArray1<'_, f64>>,
     exact_velocity: bool,
+    decimate: bool,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let norm = parse_norm(norm)?;
     let opts = plan_options(
@@ -36,6 +37,7 @@ fn plan_many(
         method,
         jmax.as_ref(),
         exact_velocity,
+        decimate,
     )?;
     let owned: Vec<(Vec<f64>, usize)> = paths.iter().map(matrix).collect();
     let (vmax, amax) = (vector(&vmax), vector(&amax));

@@ -104,6 +104,7 @@ pub(crate) fn plan_options(
     method: &str,
     jmax: Option<&PyReadonlyArray1<'_, f64>>,
     exact_velocity: bool,
+    decimate: bool,
 ) -> PyResult<core::PlanOptions> {
     Ok(core::PlanOptions {
         eta,
@@ -114,6 +115,7 @@ pub(crate) fn plan_options(
         method: parse_method(method)?,
         jmax: jmax.map(vector),
         exact_velocity,
+        decimate,
         ..Default::default()
     })
 }
@@ -214,7 +216,7 @@ pub(crate) type PlanResult<'py> = (PyBSpline, Bound<'py, PyDict>, Vec<usize>, Ve
 
 /// Runs the offline planner. Returns `(spline, stats, removed_points, merged_points)`.
 #[pyfunction]
-#[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, arm = None, jmax = None, exact_velocity = false))]
+#[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, arm = None, jmax = None, exact_velocity = false, decimate = true))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -231,6 +233,7 @@ fn plan<'py>(
     arm: Option<PyRef<'_, kinematics::PyTwoLinkArm>>,
     jmax: Option<PyReadonlyArray1<'_, f64>>,
     exact_velocity: bool,
+    decimate: bool,
 ) -> PyResult<PlanResult<'py>> {
     let norm = parse_norm(norm)?;
     let opts = plan_options(
@@ -242,6 +245,7 @@ fn plan<'py>(
         method,
         jmax.as_ref(),
         exact_velocity,
+        decimate,
     )?;
     let arm = arm.map(|a| a.inner);
     let (pts, d) = matrix(&points);
