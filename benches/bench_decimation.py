@@ -6,7 +6,8 @@ motion cannot be shorter than ``(M + 1) eta`` without removing knots. This print
 both plans' durations, the TOPP-RA (COPP) duration on the cubic spline through the same
 points (grid refined as in ``benches/compare.py``, if ``copp-py`` or ``toppra`` is installed),
 the control points kept, the intervals at ``eta``, the contour error against the programmed
-polyline, and the median planning times of the two, interleaved in this process.
+polyline (planar paths up to 30,000 points), and the median planning times of the two,
+interleaved in this process.
 
 Run from the repository root::
 
@@ -66,6 +67,17 @@ def topp_bound(points: np.ndarray, v: float, a: float) -> float | None:
     return peers.toppra_plan(points, vmax, amax, grid).duration
 
 
+#: Above this many points the contour error is not measured (knotshift.contour.deviation
+#: takes minutes on a 100,000-point polyline).
+CONTOUR_MAX_POINTS = 30_000
+
+
+def contour_error(traj) -> str:
+    if len(traj.points) > CONTOUR_MAX_POINTS or traj.dim != 2:
+        return "-"  # too long, or not a planar path
+    return f"{traj.contour_error():.2g}"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeats", type=int, default=5, help="timed plans of each (median)")
@@ -103,7 +115,7 @@ def main(argv: list[str] | None = None) -> int:
             f"| {'-' if topp is None else f'{topp:.3f} s'} "
             f"| {'-' if topp is None else f'{w.duration / topp:.4f}'} "
             f"| {len(w.control_points):,} | {int(np.sum(h <= ETA * (1 + 1e-9))):,} "
-            f"| {w.contour_error():.2g} | {fmt_time(t_wo)} | {fmt_time(t_w)} "
+            f"| {contour_error(w)} | {fmt_time(t_wo)} | {fmt_time(t_w)} "
             f"| {t_w / t_wo:.2f} |",
             flush=True,
         )

@@ -1131,11 +1131,14 @@ def try_remove(state: State, j: int, limits: Limits, contour: Contour | None) ->
 
 #: removal.rs ``MIN_DECIMATION_RUN``: shorter runs of floor intervals are not decimated.
 MIN_DECIMATION_RUN = 32
+#: removal.rs ``MIN_DECIMATION_SHARE``: the merged intervals' least share of the duration.
+MIN_DECIMATION_SHARE = 0.2
 
 
 def decimate_floor_runs(state: State, limits: Limits, eta: float) -> int:
     """removal.rs ``decimate_floor_runs``: in every run of at least ``MIN_DECIMATION_RUN``
-    consecutive intervals at the floor ``eta``, remove ``x_{i+1}`` (merging ``h_i`` and
+    consecutive intervals at the floor ``eta`` (if the merged intervals take at least
+    ``MIN_DECIMATION_SHARE`` of the duration), remove ``x_{i+1}`` (merging ``h_i`` and
     ``h_{i+1}``) for every other ``i`` from the run's start; then, if a bound broke, scale every
     interval by ``r (1 + 1e-9)``, ``r = max(r_v, sqrt(r_a), cbrt(r_j))`` (velocity, acceleration
     and jerk scale with ``1/r``, ``1/r^2``, ``1/r^3``). Returns the number removed; 0 leaves the
@@ -1156,7 +1159,7 @@ def decimate_floor_runs(state: State, limits: Limits, eta: float) -> int:
                 if removable(state, i + 1):
                     remove[i + 1] = True
                     count += 1
-    if count == 0:
+    if count == 0 or float(2 * count) * eta < MIN_DECIMATION_SHARE * state.duration():
         return 0
     x = [state.x[m] for m in range(n + 1) if not remove[m]]
     origin = [state.origin[m] for m in range(n + 1) if not remove[m]]

@@ -128,8 +128,17 @@ pub fn try_remove(
 /// the curve that the following barrier solve cannot undo.
 pub const MIN_DECIMATION_RUN: usize = 32;
 
+/// [`decimate_floor_runs`] leaves the state alone where the intervals it would merge take less
+/// than this share of the motion's duration: it can gain at most about half of their time,
+/// and each run's two ends cost some (the spacing of the points doubles there). Measured on the
+/// paths of [`MIN_DECIMATION_RUN`]: of 26 decimations, the one undone (a 1,000-point circle,
+/// 6.28 s against 6.75 s after it) took 13% of the motion, the one below that (10%, a dense
+/// zigzag) gained 0.3%; all others took 27% to 100% and gained 1.7% to 50%.
+pub const MIN_DECIMATION_SHARE: f64 = 0.2;
+
 /// Removes every other knot of each run of at least [`MIN_DECIMATION_RUN`] consecutive
-/// intervals at the floor `eta` at once (`h_i, h_{i+1} <= eta`: `x_{i+1}` goes, the two merge),
+/// intervals at the floor `eta` at once (if the merged intervals take at least
+/// [`MIN_DECIMATION_SHARE`] of the duration) (`h_i, h_{i+1} <= eta`: `x_{i+1}` goes, the two merge),
 /// then, if a bound broke, stretches time uniformly: every interval by
 /// `r = max(r_v, sqrt(r_a), cbrt(r_j))` (times `1 + 1e-9`), the largest velocity, acceleration
 /// and jerk ratio, since scaling all of `h` by `r` divides `x^(1)` by `r`, `x^(2)` by `r^2` and
@@ -177,7 +186,8 @@ pub fn decimate_floor_runs(
             }
         }
     }
-    if count == 0 {
+    // Each removal merges two floor intervals.
+    if count == 0 || ((2 * count) as f64 * eta) < MIN_DECIMATION_SHARE * state.duration() {
         return 0;
     }
     let mut x = Vec::with_capacity(state.x.len() - count * d);
