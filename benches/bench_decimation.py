@@ -11,7 +11,10 @@ interleaved in this process.
 
 Run from the repository root::
 
-    PYTHONPATH=python python benches/bench_decimation.py [--repeats R] [--paths a,b]
+    PYTHONPATH=python python benches/bench_decimation.py [--repeats R] [--paths a,b] [--write]
+
+``--write`` (all paths only) puts the table into BENCHMARKS.md between the markers
+``DECIMATION_BEGIN``/``DECIMATION_END``, before the exact velocity section.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from knotshift import examples as ex
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import peers  # noqa: E402
+from bench_online import replace_marked  # noqa: E402
 from compare import choose_grid  # noqa: E402
 
 ETA = 0.005
@@ -82,7 +86,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeats", type=int, default=5, help="timed plans of each (median)")
     parser.add_argument("--paths", help="comma-separated labels (default: all)")
+    parser.add_argument("--write", action="store_true", help="write BENCHMARKS.md's section")
     args = parser.parse_args(argv)
+    if args.write and args.paths:
+        parser.error("--write needs every path (no --paths)")
     labels = list(CASES)
     if args.paths:
         wanted = {p.strip() for p in args.paths.split(",")}
@@ -92,8 +99,9 @@ def main(argv: list[str] | None = None) -> int:
         "| T TOPP-RA | with / TOPP-RA | control points kept | at eta | contour error "
         "| plan without | plan with | time with / without |"
     )
-    print(header)
-    print("|" + " --- |" * header.count(" | ") + " --- |")
+    lines = [header, "|" + " --- |" * header.count(" | ") + " --- |"]
+    for line in lines:
+        print(line)
     for label in labels:
         make, v, a = CASES[label]
         pts = make()
@@ -109,17 +117,45 @@ def main(argv: list[str] | None = None) -> int:
         h = np.diff(w.knots)[3:-3]
         topp = topp_bound(pts, v, a)
         t_w, t_wo = statistics.median(times[True]), statistics.median(times[False])
-        print(
+        line = (
             f"| {label} | {len(pts):,} | {(len(pts) + 1) * ETA:.3f} s | {wo.duration:.3f} s "
             f"| {w.duration:.3f} s | {w.duration / wo.duration:.4f} "
             f"| {'-' if topp is None else f'{topp:.3f} s'} "
             f"| {'-' if topp is None else f'{w.duration / topp:.4f}'} "
             f"| {len(w.control_points):,} | {int(np.sum(h <= ETA * (1 + 1e-9))):,} "
             f"| {contour_error(w)} | {fmt_time(t_wo)} | {fmt_time(t_w)} "
-            f"| {t_w / t_wo:.2f} |",
-            flush=True,
+            f"| {t_w / t_wo:.2f} |"
         )
+        lines.append(line)
+        print(line, flush=True)
+    if args.write:
+        write_section(lines, args.repeats)
     return 0
+
+
+MARKERS = (
+    "<!-- DECIMATION_BEGIN: written by benches/bench_decimation.py --write -->",
+    "<!-- DECIMATION_END -->",
+)
+
+
+def write_section(lines: list[str], repeats: int) -> None:
+    section = (
+        f"{MARKERS[0]}\n## Floor decimation on dense paths\n\n"
+        "`plan`'s default `decimate=True` against `decimate=False` on dense example paths (default "
+        "bounds of `knotshift.examples`), with TOPP-RA's duration on the cubic spline through the "
+        "same points (COPP, grid refined as in the headline) and the floor `(M + 1) eta` of the "
+        "programmed points. Planning times: medians of "
+        f"{repeats} interleaved plans each, in one process (`python benches/bench_decimation.py "
+        "--write`). Contour error: Hausdorff distance to the programmed polyline (planar paths "
+        "up to 30,000 points).\n\n" + "\n".join(lines) + f"\n{MARKERS[1]}\n"
+    )
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "BENCHMARKS.md")
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(replace_marked(text, section, MARKERS, before="<!-- EXACT_VELOCITY_BEGIN"))
+    print("wrote BENCHMARKS.md (floor decimation)")
 
 
 if __name__ == "__main__":

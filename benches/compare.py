@@ -1882,11 +1882,13 @@ def resample_observations(resample: list[ResampleRow], counts: list[CountRow] | 
     cam_c = sorted((c for c in counts or [] if c.path == "cam_like" and c.topp), key=lambda c: c.n)
     if cam_c:
         obs.append(
-            "**cam_like sampled denser meets the eta floor.** The floor (M + 1) eta is "
+            "**cam_like sampled denser meets the eta floor, and floor decimation breaks it.** "
+            "The floor (M + 1) eta of the programmed points is "
             + ", ".join(f"{(c.n + 1) * ETA:.2f}" for c in cam_c)
             + f" s at {', '.join(f'{c.n:,}' for c in cam_c)} points, against TOPP-RA's "
             + ", ".join(f"{c.topp:.2f}" for c in cam_c)
-            + " s; intervals of the interior-point result at eta: "
+            + " s; intervals of the interior-point result at eta (of its intervals, fewer than "
+            "the points where it decimated): "
             + ", ".join(f"{c.at_floor:,} of {c.intervals:,}" for c in cam_c)
             + "."
         )
@@ -1944,12 +1946,13 @@ def observations(
             f"**Dense paths get slower the denser they are sampled.** cam_like, "
             f"{cam.shape[0]:,} points: interior-point {ip.duration:.2f} s, sweep "
             f"{ks.duration:.2f} s, TOPP-RA {bound:.2f} s (interior-point "
-            f"{ip.duration / bound:.2f}x, sweep {ks.duration / bound:.2f}x). Each of the "
-            f"{n_int:,} knot intervals is at least eta = {ETA:g} s, so without removal no "
-            f"solution of (8) is shorter than (M + 1) eta = {cam.diag['eta_floor']:.2f} s, "
-            "whatever the optimiser: one knot per programmed point puts a floor under the "
-            f"motion. The interior-point result has {at_floor:,} of its {n_int:,} intervals at "
-            "eta."
+            f"{ip.duration / bound:.2f}x, sweep {ks.duration / bound:.2f}x). Every knot interval "
+            f"is at least eta = {ETA:g} s, so without removal no solution of (8) is shorter than "
+            f"(M + 1) eta = {cam.diag['eta_floor']:.2f} s, whatever the optimiser: one knot per "
+            "programmed point puts a floor under the motion. The interior-point method's floor "
+            "decimation (plan's decimate=True: every other knot of each long run at eta at "
+            f"once, then a new solve) kept {n_int + 3:,} of the {cam.shape[0] + 4:,} control "
+            f"points; {at_floor:,} of its {n_int:,} intervals sit at eta."
         )
         for path in dict.fromkeys(r.path for r in scale):
             ip_s_, ks_s, nr_s, cp_s = (
@@ -2928,12 +2931,14 @@ def main(argv: list[str] | None = None) -> int:
             print(problem)
         bench_md = os.path.join(REPO, "BENCHMARKS.md")
         text = markdown(results, scale, env, s, elapsed, missing, counts, jerk, resample)
-        # The exact velocity and online planner sections are bench_exact_velocity.py's and
-        # bench_online.py's: keep them as they stand.
+        # The floor decimation, exact velocity and online planner sections are
+        # bench_decimation.py's, bench_exact_velocity.py's and bench_online.py's: keep them as
+        # they stand.
         if os.path.exists(bench_md):
             with open(bench_md, encoding="utf-8") as f:
                 old = f.read()
             for begin, end in (
+                ("<!-- DECIMATION_BEGIN", "<!-- DECIMATION_END -->"),
                 ("<!-- EXACT_VELOCITY_BEGIN", "<!-- EXACT_VELOCITY_END -->"),
                 ("<!-- ONLINE_BEGIN", "<!-- ONLINE_END -->"),
             ):

@@ -203,4 +203,48 @@ proptest! {
         }
         prop_assert!(durations[1] <= durations[0], "{durations:?}");
     }
+
+    /// Floor decimation on dense random walks (steps far below `V eta`, so the intervals sit at
+    /// the floor): the plan holds every bound, is never longer than without decimation, and
+    /// goes below the programmed points' floor `(M + 1) eta` when it decimates.
+    #[test]
+    fn floor_decimation_is_feasible_and_never_longer(
+        dim in 1usize..=3,
+        steps in prop::collection::vec(-1.0f64..1.0, 600..1800),
+        step in 1e-4f64..2e-3,
+        vmax in 0.5f64..4.0,
+        amax in 1.0f64..40.0,
+        jmax in prop::option::of(20.0f64..2000.0),
+        euclidean in any::<bool>(),
+    ) {
+        let m = steps.len() / dim;
+        // A smooth random curve: each axis moves by a low-passed random velocity.
+        let mut pts = vec![0.0; m * dim];
+        let mut vel = vec![0.5; dim];
+        for r in 1..m {
+            for c in 0..dim {
+                vel[c] = 0.95 * vel[c] + 0.05 * steps[r * dim + c];
+                pts[r * dim + c] = pts[(r - 1) * dim + c] + step * vel[c];
+            }
+        }
+        let norm = if euclidean { Norm::Euclidean } else { Norm::Axis };
+        let j = jmax.map(|j| vec![j]);
+        let with = PlanOptions { jmax: j.clone(), ..Default::default() };
+        let without = PlanOptions { decimate: false, ..with.clone() };
+        let (a, b) = match (
+            plan(&pts, dim, &[vmax], &[amax], norm, &with),
+            plan(&pts, dim, &[vmax], &[amax], norm, &without),
+        ) {
+            (Ok(a), Ok(b)) => (a, b),
+            (Err(KnotshiftError::Shape { rule, .. }), _) if rule.contains("identical") => return Ok(()),
+            (a, b) => return Err(TestCaseError::fail(format!("unexpected {:?} {:?}", a.err(), b.err()))),
+        };
+        let limits = Limits::with_jerk(&[vmax], &[amax], j.as_deref(), norm, dim).unwrap();
+        let report = verify(&a.spline, &limits, Some(0.005));
+        prop_assert!(report.ok, "{:?}", report.problems);
+        prop_assert!(a.stats.duration <= b.stats.duration, "{} > {}", a.stats.duration, b.stats.duration);
+        if a.spline.num_control_points() < b.spline.num_control_points() {
+            prop_assert!(a.stats.duration < b.stats.duration);
+        }
+    }
 }
