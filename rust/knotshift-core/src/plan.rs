@@ -677,7 +677,8 @@ pub fn improve_jointly(
         converged: true,
         ..Default::default()
     };
-    // The state (and its convergence) before the last decimation, until a round shows whether it paid.
+    // The state (and its convergence) before the last decimation, until the round after it
+    // shows whether it paid.
     let mut before_decimation: Option<(KnotState, bool)> = None;
     let (mut rounds, mut decimations) = (0, 0);
     loop {
@@ -771,9 +772,9 @@ pub fn sweep_work(state: &KnotState, limits: &Limits, contour: bool) -> usize {
 /// of them by 3.6% median, 16% at most, for 6% more Newton steps in all). Starting from the
 /// uniform stretch takes fewer Newton steps than from a sweep fixpoint (measured). The barrier
 /// keeps every knot (`h_3..h_N`, each `>= eta`), so it cannot go below `(N - 2) eta`: where the
-/// sweep is already there, it is skipped, unless [`decimates`] (floor decimation goes below). With `polygon` (given with the exact velocity bound)
-/// the same on the polygon bound from its own start, then the exact polishing sweeps; the
-/// shorter of the two wins.
+/// sweep is already there, it is skipped, unless [`decimates`] (floor decimation goes below).
+/// With `polygon` (given with the exact velocity bound) the same on the polygon bound from its
+/// own start, then the exact polishing sweeps; the shorter of the two wins.
 pub(crate) fn interior_point(
     uniform: KnotState,
     limits: &Limits,

@@ -137,9 +137,9 @@ pub const MIN_DECIMATION_RUN: usize = 32;
 pub const MIN_DECIMATION_SHARE: f64 = 0.2;
 
 /// Removes every other knot of each run of at least [`MIN_DECIMATION_RUN`] consecutive
-/// intervals at the floor `eta` at once (if the merged intervals take at least
-/// [`MIN_DECIMATION_SHARE`] of the duration) (`h_i, h_{i+1} <= eta`: `x_{i+1}` goes, the two merge),
-/// then, if a bound broke, stretches time uniformly: every interval by
+/// intervals at the floor `eta` at once (`h_i, h_{i+1} <= eta`: `x_{i+1}` goes, the two merge),
+/// if the merged intervals take at least [`MIN_DECIMATION_SHARE`] of the duration; then, if a
+/// bound broke, stretches time uniformly: every interval by
 /// `r = max(r_v, sqrt(r_a), cbrt(r_j))` (times `1 + 1e-9`), the largest velocity, acceleration
 /// and jerk ratio, since scaling all of `h` by `r` divides `x^(1)` by `r`, `x^(2)` by `r^2` and
 /// `x^(3)` by `r^3` (equations (5), (6)). Returns how many knots went (0: the state is
