@@ -72,7 +72,7 @@ def topp_bound(points: np.ndarray, v: float, a: float) -> float | None:
 
 
 #: Above this many points the contour error is not measured (knotshift.contour.deviation
-#: takes minutes on a 100,000-point polyline).
+#: takes about 15 s on a 30,000-point polyline, and grows with it).
 CONTOUR_MAX_POINTS = 30_000
 
 

@@ -2509,7 +2509,7 @@ def method_text(s: Settings) -> list[str]:
         "Resampling: knotshift.resample(points, count) (default corner angle 30 degrees), then "
         "knotshift.plan with its defaults; contour error by benches/peers.py "
         "polyline_hausdorff (sampled, both directions; knotshift.contour.deviation certifies "
-        "the same distance but takes minutes on 10,000 segments).",
+        "the same distance, in about 5 s on 10,000 segments).",
         "Geometry: knotshift, uniform scaling and SLSQP move along the B-spline whose control "
         "points are the programmed points (it does not pass through them); TOPP-RA and COPP "
         "along the interpolating cubic spline; Ruckig along the polyline.",

@@ -817,7 +817,7 @@ def polyline_hausdorff(curve: np.ndarray, poly: np.ndarray, k: int = 8) -> float
     distance of a curve sample from ``poly`` and of a point of ``poly`` (its vertices and three
     points inside every segment) from the curve's polyline. Exact point-to-segment distances
     to the segments at the ``k`` nearest vertices (a k-d tree), so it runs in O(n log n);
-    ``knotshift.contour.deviation`` certifies the same quantity but takes minutes on 10,000
+    ``knotshift.contour.deviation`` certifies the same quantity, in about 5 s on 10,000
     segments."""
     curve = np.asarray(curve, float)
     poly = np.asarray(poly, float)

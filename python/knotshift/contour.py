@@ -339,10 +339,19 @@ class Contour:
         if not np.all(np.isfinite(pts)):
             bad = tuple(int(i) for i in np.argwhere(~np.isfinite(pts))[0])
             raise ShapeError(f"points[{bad[0]}, {bad[1]}] = {pts[bad]!r}: must be finite")
-        c = cls(pts[0])
-        for p in pts[1:]:
-            c = c.line_to(p)
-        return c.line_to(pts[0]) if as_flag(closed, "closed") else c
+        # One pass (as repeated line_to, which would copy and check the elements each time:
+        # quadratic, 8 s of a 3,000-point polyline).
+        start = _point(pts[0], "start")
+        ends = [*(_point(p, "end") for p in pts[1:])]
+        if as_flag(closed, "closed"):
+            ends.append(start)
+        elements: list[Element] = []
+        pos = start
+        for e in ends:
+            if e != pos:
+                elements.append(Line(pos, e))
+                pos = e
+        return cls(start, elements)
 
     @classmethod
     def polygon(cls, corners: Any) -> Contour:
@@ -447,10 +456,22 @@ class Contour:
         flat = np.clip(sv.reshape(-1), 0.0, self.length)
         arr = self._arr()
         k = np.clip(np.searchsorted(arr["s0"], flat, side="right") - 1, 0, len(self._elements) - 1)
+        u = np.minimum(flat - arr["s0"][k], arr["length"][k])
         out = np.empty((flat.size, 2))
-        for e in np.unique(k):
-            m = k == e
-            out[m] = self._elements[e].point(np.minimum(flat[m] - arr["s0"][e], arr["length"][e]))
+        # Lines all at once, with Line.point's arithmetic (a per-element mask was quadratic:
+        # 26 s of a 10,000-segment polyline's contour error); arcs one element at a time.
+        on_arc = arr["is_arc"][k]
+        line = ~on_arc
+        if line.any():
+            kl = k[line]
+            a, b = arr["a"][kl], arr["b"][kl]
+            out[line] = a + (u[line] / arr["length"][kl])[:, None] * (b - a)
+        if on_arc.any():
+            ka = k[on_arc]
+            idx = np.flatnonzero(on_arc)
+            for e in np.unique(ka):
+                m = idx[ka == e]
+                out[m] = self._elements[e].point(u[m])
         return out.reshape(sv.shape + (2,))
 
     def curvature(self, s: Any) -> np.ndarray:
