@@ -290,3 +290,43 @@ def test_contour_error_defaults_to_the_programmed_polyline() -> None:
     assert cart.contour_error() == pytest.approx(cart.contour_error(TRIANGLE), abs=1e-9)
     with pytest.raises(knotshift.ParameterError, match="atol"):
         cart.contour_error(atol=0.0)
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("closed", [False, True])
+def test_polyline_equals_its_line_to_chain(seed, closed):
+    # Contour.polyline builds the elements in one pass; it must be the chain of line_to calls
+    # it replaced (repeated points skipped, the closing segment only if it has length).
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-2.0, 2.0, size=(int(rng.integers(1, 40)), 2))
+    if len(pts) > 3:
+        pts[2] = pts[1]  # a repeated point
+    chain = Contour(pts[0])
+    for p in pts[1:]:
+        chain = chain.line_to(p)
+    if closed:
+        chain = chain.line_to(pts[0])
+    fast = Contour.polyline(pts, closed=closed)
+    assert fast.elements == chain.elements, seed
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_point_matches_each_element_on_mixed_contours(seed):
+    # Contour.point evaluates every line at once and arcs element by element: each result must
+    # be what the element's own point gives at the arc length within it.
+    rng = np.random.default_rng(100 + seed)
+    c = Contour((0.0, 0.0))
+    for _ in range(int(rng.integers(3, 30))):
+        end = np.asarray(c.end) + rng.uniform(-1.0, 1.0, size=2)
+        if rng.uniform() < 0.4:
+            c = c.arc_to(end, radius=float(rng.uniform(1.5, 3.0)), clockwise=bool(rng.integers(2)))
+        else:
+            c = c.line_to(end)
+    s = np.concatenate([rng.uniform(-0.5, c.length + 0.5, size=500), c.breaks])
+    got = c.point(s)
+    breaks = c.breaks
+    for k, sk in enumerate(np.clip(s, 0.0, c.length)):
+        e = min(int(np.searchsorted(breaks, sk, side="right")) - 1, len(c.elements) - 1)
+        el = c.elements[e]
+        want = el.point(np.array([min(sk - breaks[e], el.length)]))[0]
+        assert np.array_equal(got[k], want), (seed, k, sk, got[k], want)
