@@ -648,3 +648,22 @@ def test_progress_bar_on_stderr(
     monkeypatch.setenv("KNOTSHIFT_PROGRESS", "never")
     assert main(argv) == 0
     assert "\r" not in capsys.readouterr().err
+
+
+def test_plan_decimates_dense_points_unless_told_not_to(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # A dense fast circle sits at the eta floor; the default halves its floor runs.
+    src = tmp_path / "dense.csv"
+    pts = examples.circle(300)
+    np.savetxt(src, pts, delimiter=",", fmt="%.17g")
+    argv = ["plan", str(src), "--vmax", "10", "--amax", "200"]
+    ends = {}
+    for flag, extra in ((True, []), (False, ["--no-decimate"])):
+        out = tmp_path / f"out_{flag}.csv"
+        assert main([*argv, *extra, "-o", str(out)]) == 0
+        capsys.readouterr()
+        traj = knotshift.plan(pts, 10.0, 200.0, decimate=flag)
+        ends[flag] = np.loadtxt(out, delimiter=",", skiprows=1)[-1, 0]
+        assert ends[flag] == pytest.approx(traj.duration, rel=1e-12), flag
+    assert ends[True] < 0.8 * ends[False], ends

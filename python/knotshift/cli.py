@@ -835,6 +835,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             method=args.method,
             jmax=jmax,
             exact_velocity=args.exact_velocity,
+            decimate=args.decimate,
         )
         progress.advance()
         n = _write_output(args.output, traj, args.dt, names, arm)
@@ -1085,6 +1086,14 @@ def build_parser() -> argparse.ArgumentParser:
         dest="remove_knots",
         action="store_false",
         help="do not remove knots where an interval reaches eta",
+    )
+    p.add_argument(
+        "--no-decimate",
+        dest="decimate",
+        action="store_false",
+        help="keep to single knot removals: do not halve long runs of intervals at eta on "
+        "dense points (the default does, without --tolerance; the curve moves with the "
+        "dropped points)",
     )
     p.add_argument(
         "--max-sweeps",
