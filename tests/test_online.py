@@ -300,7 +300,7 @@ def test_a_dense_stream_at_the_floor_continues_by_sweeps_as_offline():
     # the barrier cannot remove knots, so (as plan skips its barrier there without floor
     # decimation) the online planner continues by sweeps from the first commit on. The pushes
     # do not decimate floor runs (plan's decimate): against plan without it. (With it, plan
-    # ends at 22.1 s, the stream at about 206 s.)
+    # ends at 22.2 s, the stream at about 206 s.)
     points = ex.cam_like(100_000)
     v, a = ex.DEFAULT_BOUNDS["cam_like"]
     off = knotshift.plan(points, v, a, decimate=False)
