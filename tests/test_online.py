@@ -780,3 +780,30 @@ def test_a_helix_pushed_in_batches_ends_near_offline():
     on.finish()
     check_trajectory(on.committed, p, v, a, label="batches of 20")
     assert on.committed.duration / off.duration < 1.1, on.committed.duration / off.duration
+
+
+@pytest.mark.parametrize("decimate", [True, False])
+def test_all_at_once_equals_offline_with_or_without_decimation(decimate):
+    # A dense fast circle sits at the floor: plan's decimation shortens it. All points in one
+    # push, then finish, is plan's result with the same flag (invariant 4); streamed one point
+    # at a time the pushes do not decimate, and the result is valid either way.
+    points, v, a = ex.circle(300), 10.0, 200.0
+    off = knotshift.plan(points, v, a, decimate=decimate)
+    on = knotshift.OnlinePlanner(v, a, dim=2, decimate=decimate)
+    on.push(points)
+    on.finish()
+    assert on.committed.duration == pytest.approx(off.duration, rel=1e-9)
+    assert np.array_equal(on.committed.control_points, off.control_points)
+    streamed = knotshift.OnlinePlanner(v, a, dim=2, decimate=decimate)
+    for row in points:
+        streamed.push(row)
+    streamed.finish()
+    check_trajectory(streamed.committed, points, v, a, label=f"streamed, decimate={decimate}")
+    if decimate:
+        plain = knotshift.plan(points, v, a, decimate=False)
+        assert off.duration < 0.8 * plain.duration
+
+
+def test_online_decimate_must_be_a_flag():
+    with pytest.raises(knotshift.ParameterError, match=r"decimate = array.*True or False"):
+        knotshift.OnlinePlanner(1.0, 2.0, dim=2, decimate=np.array([True, False]))

@@ -154,6 +154,11 @@ class OnlinePlanner:
         motions within about 1% of the offline :func:`knotshift.plan` (median 1.005 over 120
         measured streams) at about twice the per-push cost of ``"sweep"``, whose motions compare
         with the offline sweep (1.5-5 times longer than the interior-point optimum).
+    decimate : bool, default True
+        As for :func:`knotshift.plan`, where the planner plans offline: a stream whose points
+        all arrive before the first commit is finished by ``plan`` itself, with or without
+        floor decimation. The pushes themselves do not decimate floor runs: on dense points
+        at the floor ``eta`` a streamed motion is that of ``plan(..., decimate=False)``.
 
     Notes
     -----
@@ -235,6 +240,7 @@ class OnlinePlanner:
         max_sweeps: int = 1000,
         keep_history: bool = True,
         method: str = "interior-point",
+        decimate: bool = True,
     ) -> None:
         # A bound far above any machine's axes, so that a mistyped dim is refused by name
         # rather than by a failed allocation.
@@ -259,6 +265,7 @@ class OnlinePlanner:
             None if lead is None else as_real(lead, "lead"),
             self._keep_history,
             as_method(method),
+            as_flag(decimate, "decimate"),
         )
         self._method = as_method(method)
         self._received: list[np.ndarray] = []

@@ -40,7 +40,7 @@ struct PyOnline {
 #[pymethods]
 impl PyOnline {
     #[new]
-    #[pyo3(signature = (dim, vmax, amax, norm, eta, eps, remove_knots, tolerance, max_sweeps, horizon, lead, keep_history, method="interior-point"))]
+    #[pyo3(signature = (dim, vmax, amax, norm, eta, eps, remove_knots, tolerance, max_sweeps, horizon, lead, keep_history, method="interior-point", decimate=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         dim: usize,
@@ -56,6 +56,7 @@ impl PyOnline {
         lead: Option<f64>,
         keep_history: bool,
         method: &str,
+        decimate: bool,
     ) -> PyResult<Self> {
         let norm = parse_norm(norm)?;
         let method: core::Method = method.parse().map_err(to_py)?;
@@ -69,6 +70,7 @@ impl PyOnline {
             method,
             jmax: None,
             exact_velocity: false,
+            decimate,
             ..Default::default()
         };
         plan.validate().map_err(to_py)?;
