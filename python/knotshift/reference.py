@@ -2402,12 +2402,12 @@ def improve_jointly(
     3. with ``remove_knots``, a removal pass over every interval at the floor ``eta``;
     4. with ``decimate``, ``remove_knots`` and no contour: :func:`decimate_floor_runs`, then the
        next round from its stretch; if that round ends no shorter than the state before the
-       decimation, that state comes back and the rounds end;
+       decimation, that state comes back and the rounds go on from it without decimation;
 
     repeated while knots go, at most ``MAX_JOINT_ROUNDS`` times (rounds after a decimation do
     not count). Barrier evaluations count as constraint evaluations (``state.evals``)."""
     out = JointOutcome()
-    before = None  # (x, h, origin, guarded, converged) before the last decimation
+    before = None  # (x, h, origin, guarded, converged, removed) before the last decimation
     rounds = decimations = 0
     decimating = decimate and remove_knots and contour is None
     while True:
@@ -2440,20 +2440,22 @@ def improve_jointly(
                     out.removed += 1
                 i += 1
         if before is not None:
-            x, h, origin, guarded, was_converged = before
+            x, h, origin, guarded, was_converged, was_removed = before
             before = None
             if state.duration() >= _seq_sum(h):
-                # The decimation did not pay: back to the state before it, and stop.
+                # The decimation did not pay: back to the state before it, and on from there as
+                # without decimation (the same state, round count and removals).
                 out.removed -= (len(x) - 1) - state.big_n
                 state.x, state.h, state.origin, state.guarded = x, h, origin, guarded
                 out.converged = was_converged
-                break
+                removed = was_removed
+                decimating = False
         else:
             rounds += 1
         if decimating and decimations < MAX_DECIMATIONS:
             snapshot = (
                 list(state.x), list(state.h), list(state.origin), list(state.guarded),
-                out.converged,
+                out.converged, removed,
             )  # fmt: skip
             k = decimate_floor_runs(state, limits, eta)
             if k > 0:
@@ -2518,12 +2520,14 @@ def _interior_point(
     contour: Contour | None,
     max_sweeps: int,
     decimate: bool = True,
-) -> tuple[State, int, int, int, bool, int]:
+) -> tuple[State, int, int, int, bool, int, Any]:
     """plan.rs ``interior_point_on``: the sweeps on a copy, the barrier rounds
     (:func:`improve_jointly`) from the uniform stretch and, where the sweeps' result is shorter,
     from that result too; the shortest wins. Returns the state, Newton steps, sweeps, removed
     knots, convergence and constraint evaluations (``state.evals`` after the polishing sweeps'
-    own counting, as Rust's one counter)."""
+    own counting, as Rust's one counter), and plan.rs ``FloorSweep``: where the sweeps reached
+    the floor and decimation ran the barrier anyway, a copy of the sweeps' result with their
+    (sweeps, removed, converged), else ``None``."""
     copy = State(list(state.x), list(state.h), list(state.origin), list(state.guarded))
     swept = sweep_to_fixpoint(copy, limits, eta, eps, remove_knots, contour, max_sweeps)
     # The barrier keeps every knot (h_3..h_N, each >= eta), so it cannot go below
@@ -2531,8 +2535,13 @@ def _interior_point(
     # floor decimations can go below.
     floor = float(state.big_n - 2) * eta
     decimating = decimate and remove_knots and contour is None
-    if copy.duration() <= floor and not decimating:
-        return (copy, 0, *swept, state.evals + copy.evals)
+    at_floor = copy.duration() <= floor
+    if at_floor and not decimating:
+        return (copy, 0, *swept, state.evals + copy.evals, None)
+    floor_sweep = None
+    if at_floor:
+        floor_copy = State(list(copy.x), list(copy.h), list(copy.origin), list(copy.guarded))
+        floor_sweep = (floor_copy, *swept)
     ip = improve_jointly(state, limits, eta, eps, remove_knots, contour, max_sweeps, decimate)
     newton_steps = ip.newton_steps
     sweeps, removed_total, converged = ip.sweeps, ip.removed, ip.converged
@@ -2551,7 +2560,7 @@ def _interior_point(
             sweeps += ip2.sweeps
             removed_total += ip2.removed
             converged = converged and ip2.converged
-    return state, newton_steps, sweeps, removed_total, converged, evals
+    return state, newton_steps, sweeps, removed_total, converged, evals, floor_sweep
 
 
 def plan(
@@ -2659,7 +2668,7 @@ def plan(
                 state = pst
                 sweeps, removed_total, converged = swept
     else:
-        state, newton_steps, sweeps, removed_total, converged, evals = _interior_point(
+        state, newton_steps, sweeps, removed_total, converged, evals, _ = _interior_point(
             state, limits, *args, decimate=bool(decimate)
         )
         if poly_start is not None:
@@ -2669,7 +2678,9 @@ def plan(
             # then exact ones). The shortest wins (plan.rs interior_point).
             start, poly = poly_start
             sw = State(list(start.x), list(start.h), list(start.origin), list(start.guarded))
-            pst, pn, ps, pr, pc, pe = _interior_point(start, poly, *args, decimate=bool(decimate))
+            pst, pn, ps, pr, pc, pe, floor_sweep = _interior_point(
+                start, poly, *args, decimate=bool(decimate)
+            )
             before = pst.evals
             polish = sweep_to_fixpoint(
                 pst, limits, eta, eps, remove_knots, contour, max_sweeps, bracket="illinois"
@@ -2681,6 +2692,17 @@ def plan(
             if pst.duration() < state.duration():
                 state = pst
                 sweeps, removed_total, converged = ps + polish[0], pr + polish[1], pc and polish[2]
+            if floor_sweep is not None:
+                # The polygon candidate as without decimation (plan.rs FloorSweep), polished.
+                fst, fs, fr, fc = floor_sweep
+                fpolish = sweep_to_fixpoint(
+                    fst, limits, eta, eps, remove_knots, contour, max_sweeps, bracket="illinois"
+                )
+                evals += fst.evals
+                if fst.duration() < state.duration():
+                    state = fst
+                    sweeps, removed_total = fs + fpolish[0], fr + fpolish[1]
+                    converged = fc and fpolish[2]
             if sw.duration() < state.duration():
                 state = sw
                 sweeps, removed_total, converged = swept

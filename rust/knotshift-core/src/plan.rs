@@ -662,7 +662,7 @@ pub fn decimates(opts: &PlanOptions, contour: Option<&Contour>) -> bool {
 /// 4. where [`decimates`], [`crate::removal::decimate_floor_runs`]: long runs at the floor lose
 ///    every other knot and time stretches until feasible; the next round solves from there, and
 ///    if its result is not shorter than the state before the decimation, that state comes back
-///    and the rounds end;
+///    and the rounds go on from it without decimation (as they would have without it);
 ///
 /// repeated while knots go, at most [`MAX_JOINT_ROUNDS`] times (plus the rounds after
 /// decimations). Never lengthens the motion.
@@ -677,10 +677,11 @@ pub fn improve_jointly(
         converged: true,
         ..Default::default()
     };
-    // The state (and its convergence) before the last decimation, until the round after it
-    // shows whether it paid.
-    let mut before_decimation: Option<(KnotState, bool)> = None;
+    // The state before the last decimation, its convergence and the knots its round removed,
+    // until the round after it shows whether it paid.
+    let mut before_decimation: Option<(KnotState, bool, usize)> = None;
     let (mut rounds, mut decimations) = (0, 0);
+    let mut decimating = decimates(opts, contour);
     loop {
         let n = state.h.len();
         let mut frozen = vec![false; n];
@@ -721,18 +722,20 @@ pub fn improve_jointly(
             }
         }
         match before_decimation.take() {
-            Some((prev, converged)) if state.duration() >= prev.duration() => {
-                // The decimation did not pay: back to the state before it, and stop.
+            Some((prev, converged, prev_removed)) if state.duration() >= prev.duration() => {
+                // The decimation did not pay: back to the state before it, and on from there
+                // as without decimation (the same state, round count and removals).
                 out.removed -= prev.big_n() - state.big_n();
                 *state = prev;
                 out.converged = converged;
-                break;
+                removed = prev_removed;
+                decimating = false;
             }
             Some(_) => {}
             None => rounds += 1,
         }
-        if decimates(opts, contour) && decimations < MAX_DECIMATIONS {
-            let snapshot = (state.clone(), out.converged);
+        if decimating && decimations < MAX_DECIMATIONS {
+            let snapshot = (state.clone(), out.converged, removed);
             let k = decimate_floor_runs(state, limits, opts.eta, evals);
             if k > 0 {
                 decimations += 1;
@@ -784,7 +787,7 @@ pub(crate) fn interior_point(
     polygon: Option<PolygonStart>,
 ) -> (KnotState, JointOutcome) {
     let parallel = sweep_work(&uniform, limits, contour.is_some()) >= PARALLEL_SWEEP_WORK;
-    let (state, out) = interior_point_on(uniform, limits, opts, contour, evals, parallel);
+    let (state, out, _) = interior_point_on(uniform, limits, opts, contour, evals, parallel);
     let Some(PolygonStart {
         state: start,
         limits: poly,
@@ -802,7 +805,7 @@ pub(crate) fn interior_point(
     // without removal the exact barrier alone was longer once, by 5e-6; a 22-point walk with
     // removal 3.6% longer).
     let mut sweep_state = start.clone();
-    let (mut poly_state, poly_out) =
+    let (mut poly_state, poly_out, poly_floor) =
         interior_point_on(start, &poly, opts, contour, evals, parallel);
     let polish_opts = PlanOptions {
         bracket: Bracket::Illinois,
@@ -820,6 +823,17 @@ pub(crate) fn interior_point(
     );
     if poly_state.duration() < best.0.duration() {
         best = (poly_state, poly_out.with_sweeps(&polish, newton_steps));
+    }
+    if let Some((mut floor_state, floor_out)) = poly_floor {
+        // The polygon candidate as without decimation (FloorSweep), polished the same way.
+        let floor_polish =
+            sweep_to_fixpoint(&mut floor_state, 3, 3, limits, &polish_opts, contour, evals);
+        if floor_state.duration() < best.0.duration() {
+            best = (
+                floor_state,
+                floor_out.with_sweeps(&floor_polish, newton_steps),
+            );
+        }
     }
     if sweep_state.duration() < best.0.duration() {
         best = (
@@ -879,6 +893,13 @@ fn polygon_start(
     })
 }
 
+/// Where the sweep reached the floor `(N - 2) eta` and floor decimation ran the barrier
+/// anyway: the sweep's result and outcome, which [`interior_point_on`] returns without
+/// decimation. With the exact velocity bound, [`interior_point`] polishes it too: a shorter
+/// state on the polygon bound is not always shorter after the exact polishing sweeps (a
+/// stress run: 3 of 3,916 random dense plans ended up to 6e-8 longer than without decimation).
+type FloorSweep = Option<(KnotState, JointOutcome)>;
+
 /// [`interior_point`], the sweep's copy and the first barrier run on two threads if `parallel`
 /// (the result is the same either way).
 fn interior_point_on(
@@ -888,7 +909,7 @@ fn interior_point_on(
     contour: Option<&Contour>,
     evals: &mut u64,
     parallel: bool,
-) -> (KnotState, JointOutcome) {
+) -> (KnotState, JointOutcome, FloorSweep) {
     let floor = (uniform.big_n() - 2) as f64 * opts.eta;
     let sweep_copy = |mut swept: KnotState| {
         let mut e = 0;
@@ -913,19 +934,22 @@ fn interior_point_on(
     let (swept, sw, sweep_evals) = swept_run;
     *evals += sweep_evals;
     let sweep_outcome = JointOutcome::from(sw);
-    if swept.duration() <= floor && !decimates(opts, contour) {
-        return (swept, sweep_outcome);
+    let at_floor = swept.duration() <= floor;
+    if at_floor && !decimates(opts, contour) {
+        return (swept, sweep_outcome, None);
     }
+    // Without decimation the result would be the sweep's here (see FloorSweep).
+    let floor_sweep = at_floor.then(|| (swept.clone(), sweep_outcome));
     let (ip, ip_out, ip_evals) = ip_run.unwrap_or_else(barrier);
     *evals += ip_evals;
     if ip.duration() <= swept.duration() {
-        return (ip, ip_out);
+        return (ip, ip_out, floor_sweep);
     }
     let mut again = swept.clone();
     let again_out = improve_jointly(&mut again, limits, opts, contour, evals);
     let newton_steps = ip_out.newton_steps + again_out.newton_steps;
     if again.duration() < swept.duration() {
-        (again, again_out.with_sweeps(&sw, newton_steps))
+        (again, again_out.with_sweeps(&sw, newton_steps), floor_sweep)
     } else {
         (
             swept,
@@ -933,6 +957,7 @@ fn interior_point_on(
                 newton_steps,
                 ..sweep_outcome
             },
+            floor_sweep,
         )
     }
 }
@@ -1379,7 +1404,7 @@ mod parallel_tests {
                 .into_iter()
                 .map(|parallel| {
                     let mut evals = 0;
-                    let (state, out) = interior_point_on(
+                    let (state, out, _) = interior_point_on(
                         uniform.clone(),
                         &limits,
                         &opts,
