@@ -190,15 +190,20 @@ def test_plan_options_passed_through(tmp_path: Path, capsys: pytest.CaptureFixtu
         assert "NOT converged" in err
 
 
+def _write_points(path: Path, pts: np.ndarray) -> Path:
+    """``pts`` as a header-less CSV at ``path``, to full precision."""
+    np.savetxt(path, pts, delimiter=",", fmt="%.17g")
+    return path
+
+
 def test_plan_jerk_and_exact_velocity_passed_through(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     # Sparse points, where the exact velocity bound shortens the motion and the polygon bound
     # is exceeded; the written samples hold the bounds (velocity and acceleration by the
     # file's columns, the jerk by the trajectory the CLI planned).
-    src = tmp_path / "circle.csv"
     pts = examples.circle(12)
-    np.savetxt(src, pts, delimiter=",", fmt="%.17g")
+    src = _write_points(tmp_path / "circle.csv", pts)
     out = tmp_path / "out.csv"
     argv = ["plan", str(src), "--vmax", "0.5", "--amax", "20", "--jmax", "200", "150"]
     assert main([*argv, "--exact-velocity", "-o", str(out)]) == 0
@@ -654,9 +659,8 @@ def test_plan_decimates_dense_points_unless_told_not_to(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     # A dense fast circle sits at the eta floor; the default halves its floor runs.
-    src = tmp_path / "dense.csv"
     pts = examples.circle(300)
-    np.savetxt(src, pts, delimiter=",", fmt="%.17g")
+    src = _write_points(tmp_path / "dense.csv", pts)
     argv = ["plan", str(src), "--vmax", "10", "--amax", "200"]
     ends = {}
     for flag, extra in ((True, []), (False, ["--no-decimate"])):
