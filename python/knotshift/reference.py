@@ -2382,6 +2382,12 @@ def polygon_start(
     return State(list(x), h, list(origin)), limits
 
 
+def decimates(decimate: bool, remove_knots: bool, contour: Contour | None) -> bool:
+    """plan.rs ``decimates``: floor decimation runs with the option, knot removal and no
+    contour tolerance (it does not check the contour)."""
+    return bool(decimate) and remove_knots and contour is None
+
+
 def improve_jointly(
     state: State,
     limits: Limits,
@@ -2409,7 +2415,7 @@ def improve_jointly(
     out = JointOutcome()
     before = None  # (x, h, origin, guarded, converged, removed) before the last decimation
     rounds = decimations = 0
-    decimating = decimate and remove_knots and contour is None
+    decimating = decimates(decimate, remove_knots, contour)
     while True:
         n = len(state.h)
         frozen = [False] * n
@@ -2534,7 +2540,7 @@ def _interior_point(
     # (N - 2) eta; where the sweeps (with their removals) are already there, skip it, unless
     # floor decimations can go below.
     floor = float(state.big_n - 2) * eta
-    decimating = decimate and remove_knots and contour is None
+    decimating = decimates(decimate, remove_knots, contour)
     at_floor = copy.duration() <= floor
     if at_floor and not decimating:
         return (copy, 0, *swept, state.evals + copy.evals, None)
