@@ -295,32 +295,31 @@ def test_a_tiny_segment_after_a_stop_keeps_every_interval_at_least_eta(method):
         check_trajectory(prov, pts[: i + 1], v, a, label=f"{method} after {i}")
 
 
-def test_a_dense_stream_at_the_floor_continues_by_sweeps_as_offline():
+def test_a_dense_stream_at_the_floor_continues_by_sweeps_as_offline_without_decimation():
     # 100,000 CAM points: every interval at eta, where only knot removal shortens the motion;
-    # the barrier cannot remove knots, so (as plan skips its barrier there without floor
-    # decimation) the online planner continues by sweeps from the first commit on. The pushes
-    # do not decimate floor runs (plan's decimate): against plan without it. (With it, plan
-    # ends at 22.2 s, the stream at about 206 s.)
+    # the barrier cannot remove knots, so without floor decimation (as plan skips its barrier
+    # there) the online planner continues by sweeps from the first commit on; against plan
+    # without decimation. (With it, the pushes thin the stream: tests/test_online_thinning.py.)
     points = ex.cam_like(100_000)
     v, a = ex.DEFAULT_BOUNDS["cam_like"]
     off = knotshift.plan(points, v, a, decimate=False)
-    on = knotshift.OnlinePlanner(v, a, dim=2, keep_history=False)
+    on = knotshift.OnlinePlanner(v, a, dim=2, keep_history=False, decimate=False)
     end = streamed_end(on, points)
     assert on.stats["at_floor"] and on.stats["knots_removed"] > 10_000
     assert end / off.duration <= 1.02, end / off.duration
 
 
-def test_a_stream_that_reaches_the_floor_later_switches_to_sweeps_there():
+def test_a_stream_that_reaches_the_floor_later_switches_to_sweeps_there_without_decimation():
     # The first points of this CAM stream are not at the floor (the first commit keeps the
-    # barrier); later ones are, where knot removal shortens the motion. The commit batches
-    # check for that (FLOOR_CHECK_BATCHES) and continue by sweeps: without the check the
-    # 40,000-point stream ended 12% above the offline plan, with it 1.4% below. Against plan
-    # without floor decimation, which the pushes do not do (with it plan ends at 1.71 s, the
-    # stream at 9.14 s).
+    # barrier); later ones are, where knot removal shortens the motion. Without floor
+    # decimation the commit batches check for that (FLOOR_CHECK_BATCHES) and continue by
+    # sweeps: without the check the 40,000-point stream ended 12% above the offline plan, with
+    # it 1.4% below; against plan without decimation. (With it, the pushes thin the stream
+    # instead: tests/test_online_thinning.py.)
     points = ex.cam_like(40_000)[:3000]
     v, a = ex.DEFAULT_BOUNDS["cam_like"]
     off = knotshift.plan(points, v, a, decimate=False)
-    on = knotshift.OnlinePlanner(v, a, dim=2)
+    on = knotshift.OnlinePlanner(v, a, dim=2, decimate=False)
     segments_before_switch = None
     for row in points:
         on.push(row)

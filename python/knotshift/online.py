@@ -157,8 +157,10 @@ class OnlinePlanner:
     decimate : bool, default True
         As for :func:`knotshift.plan`, where the planner plans offline: a stream whose points
         all arrive before the first commit is finished by ``plan`` itself, with or without
-        floor decimation. The pushes themselves do not decimate floor runs: on dense points
-        at the floor ``eta`` a streamed motion is that of ``plan(..., decimate=False)``.
+        floor decimation. With ``method="interior-point"``, knot removal and no
+        ``tolerance``, the pushes also *thin* a stream whose points are dense against the floor
+        ``eta`` (see Notes); ``False`` turns that off (such streams then continue by sweeps, as
+        ``plan(..., decimate=False)`` does).
 
     Notes
     -----
@@ -199,6 +201,25 @@ class OnlinePlanner:
     commit batch and the 24 intervals after it are first solved jointly by 8 barrier steps,
     then the sweep pushes their bounds to equality again (as :func:`knotshift.plan` polishes
     its sweep's result).
+
+    Thinning (``decimate=True``, the default, with knot removal and no ``tolerance``): where
+    the points are dense against the reaction time, every interval sits at the floor ``eta``
+    and the speed is the points' spacing over ``eta``; only fewer points make the motion
+    faster (offline, floor decimation halves such runs between barrier rounds). Online, at
+    each commit batch, where at least half the free intervals before the last 27 are within
+    1% of ``eta``, the planner keeps only every :math:`m`-th point of what is still to come:
+    a new point takes the place of the plan's last one (a continuation of the point before
+    it) while it comes at most :math:`m` points after that one and within :math:`3\,\eta` of
+    travel at the speed bound (:math:`\max_i |\Delta x_i| / V_i`), so no sparse point is ever
+    dropped. :math:`m` grows to :math:`\lfloor m g \rfloor` (at least :math:`m + 1`), where
+    :math:`g = \min(1 / r_v, 1 / \sqrt{r_a})` (the median over those intervals of the
+    speed-up the bounds leave, at most 8) is at least 1.25, and halves where no interval
+    there is at the floor and their median is above :math:`2.5\,\eta`; it is reconsidered
+    once those intervals all came after its last change. The plan still stops at the last
+    point received. Such streams do not switch to sweeps. As with offline decimation and
+    knot removal without a tolerance, the curve moves with the dropped points (give a
+    ``tolerance`` for contour work). ``stats["thinned"]`` counts the points that took the
+    place of the last one.
 
     ``method="sweep"``: the plan is continued through the old end point, the intervals next to
     the old stop and the new ones start over at the running uniform stretch (as the offline
@@ -312,7 +333,8 @@ class OnlinePlanner:
         interior-point planner continues by sweeps because its intervals sit at the floor
         ``eta``, where only knot removal shortens the motion) and ``switched_to_sweeps``
         (``True`` once an interior-point planner with knot removal continues by sweeps because
-        a sweep-mode trial of its pushes ended sooner)."""
+        a sweep-mode trial of its pushes ended sooner), and ``thinned`` (points that took the
+        place of the plan's last point: the thinning of dense streams, see the class notes)."""
         return dict(self._inner.stats())
 
     def _timed(self, fn, *args):

@@ -236,6 +236,33 @@ pub const JOINT_POLISH_WINDOW: usize = 24;
 /// against 130-190 us.
 pub const JOINT_POLISH_STEPS: usize = 8;
 
+/// Interior-point mode with floor decimation ([`crate::plan::decimates`]): the thinning of the
+/// stream is reconsidered on the (at most) this many free intervals before the tail block (see
+/// [`OnlinePlanner::adjust_thinning`]). Measured on cam_like streams against the free part
+/// before the tail block (the part next to the committed part first): 1,500 of 100,000 points
+/// 0.982 -> 0.982 of the offline duration, 5,000 of them 0.916 -> 0.899, all 100,000 0.630 ->
+/// 0.623 (the nearer the tail, the sooner a change shows there).
+pub const THIN_REGION: usize = 16;
+/// ... and on at least this many.
+pub const THIN_MIN_REGION: usize = 4;
+/// An interval counts as at the floor below this many `eta` (the tracked barrier iterate keeps
+/// every interval a little above it).
+pub const THIN_FLOOR: f64 = 1.01;
+/// The thinning's stride grows by at most this factor at once, and only where it would let
+/// the motion run at least [`THIN_MIN_GAIN`] times faster. Measured on cam_like streams
+/// (online / offline duration): with at most 8, 1,500 of 100,000 points 2.47 and 5,000 of
+/// them 1.36 (the stride took three changes to reach the density, each waiting for the
+/// window to fill); with at most 32, 1.08 and 1.01; 64, 0.98 and 0.92 (no change above).
+pub const THIN_MAX_STEP: f64 = 64.0;
+/// See [`THIN_MAX_STEP`].
+pub const THIN_MIN_GAIN: f64 = 1.25;
+/// The thinning never drops a point farther than this many `eta` of travel at the speed bound
+/// from the point before it: only where the points are dense against the reaction time.
+pub const THIN_MAX: f64 = 3.0;
+/// The thinning's spacing halves where the intervals before the tail block are above this many
+/// `eta` (none at the floor).
+pub const THIN_RELAX: f64 = 2.5;
+
 /// Options of the online planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OnlineOptions {
@@ -340,6 +367,9 @@ pub struct OnlineStats {
     /// Interior-point mode with knot removal: a sweep-mode trial did better, and the planner
     /// continues by sweeps (see `OnlinePlanner::shadow_trial`).
     pub switched_to_sweeps: bool,
+    /// Interior-point mode with floor decimation: points that took the place of the plan's
+    /// last point (see `OnlinePlanner::adjust_thinning`).
+    pub thinned: usize,
 }
 
 /// The online look-ahead planner (see the module docs). Not shareable across threads while in
@@ -421,6 +451,13 @@ pub struct OnlinePlanner {
     /// [`CONTOUR_INDEX_POINTS`] (changed in tests that compare the search with and without
     /// the index).
     contour_index_points: usize,
+    /// Interior-point mode with floor decimation: a new point takes the place of the plan's
+    /// last one where it comes at most this many points after the point before that (and
+    /// within [`THIN_MAX`] `eta` of travel); 1: no thinning (see
+    /// [`OnlinePlanner::adjust_thinning`]).
+    thin: usize,
+    /// Global control point index from which the present `thin` applies.
+    thin_from: usize,
 }
 
 /// A sweep-mode trial: a copy of the planner (history dropped) switched to sweep mode when the
@@ -510,6 +547,8 @@ impl OnlinePlanner {
             whole_position: 0,
             after_cold: 0,
             contour_index_points: CONTOUR_INDEX_POINTS,
+            thin: 1,
+            thin_from: 0,
         };
         if planner.opts.plan.method == Method::InteriorPoint && planner.opts.plan.remove_knots {
             let mut shadow = planner.clone();
@@ -727,7 +766,9 @@ impl OnlinePlanner {
             // `push` splits a batch into its points.
             let k = fresh.len() / d;
             debug_assert_eq!(k, 1);
-            self.extend_ip(old_len, k)?;
+            if !(self.thins_out(&fresh) && self.extend_ip(old_len, k, true)?) {
+                self.extend_ip(old_len, k, false)?;
+            }
             // A push due for the whole-window step (if it commits nothing), one of the steps
             // after the cold solve or a step before the tail block leaves out the older block's
             // step: the window's block, or the block before the tail, covers it (the push costs
@@ -817,7 +858,12 @@ impl OnlinePlanner {
                 return Ok(Vec::new());
             }
             self.batches += 1;
-            let check = self.batches >= self.floor_check_at;
+            let decimating = self.decimating();
+            if decimating {
+                self.adjust_thinning();
+            }
+            // With the thinning, the floor is left by fewer points (not by sweeps).
+            let check = !decimating && self.batches >= self.floor_check_at;
             let switched = check && self.reconsider_sweeps(&mut evals);
             if check && !switched {
                 self.floor_check_at = self.batches + self.floor_check_gap;
@@ -1089,7 +1135,32 @@ impl OnlinePlanner {
             self.state = Some(old);
         }
         let ip_duration = self.state.as_ref().expect("a plan exists").duration();
-        if swept.duration() < ip_duration * (1.0 - SWEEP_SWITCH) {
+        // With floor decimation, a plan at the floor is left by thinning the points still to
+        // come (see `adjust_thinning`), not by sweeps: the window itself is planned as offline,
+        // floor decimation included, and kept unless the sweep's plan is still shorter by
+        // SWEEP_SWITCH. (Taken also where the sweep alone would switch, random points in a box
+        // ended at a median of 10.5 times the offline duration against 1.09, jagged walks had
+        // 21 of 80 more than 2% over it against 9: the sweep mode's own trials do better there.)
+        let sweeps_win = swept.duration() < ip_duration * (1.0 - SWEEP_SWITCH);
+        let mut thinning = false;
+        // (Near the floor: the first plan of a batch that starts at the floor sits at the
+        // barrier's start slack above it.)
+        if self.decimating() && self.at_floor(THIN_FLOOR * (1.0 + START_SLACK)) {
+            // The stride from the window as it is (its points at the floor), then the window.
+            self.adjust_thinning();
+            self.cold_decimated(evals)?;
+            let now = self.state.as_ref().expect("a plan exists").duration();
+            if now <= swept.duration() * (1.0 + SWEEP_SWITCH) {
+                thinning = true;
+                if self.thin > 1 {
+                    self.thin_from =
+                        self.state.as_ref().expect("a plan exists").big_n() + self.base;
+                }
+            } else {
+                self.thin = 1;
+            }
+        }
+        if sweeps_win && !thinning {
             self.record(out);
             self.state = Some(swept);
             self.stats.at_floor = true;
@@ -1123,6 +1194,38 @@ impl OnlinePlanner {
                 self.joint_polish_allowed = real.joint_polish_allowed;
                 self.continue_by_sweeps();
             }
+        }
+        Ok(())
+    }
+
+    /// Interior-point mode with floor decimation, in the cold solve of a window at the floor
+    /// (nothing committed): the offline plan of the window ([`crate::plan()`]'s interior-point
+    /// method, floor decimation included), stretched by `1 + START_SLACK` (strictly inside
+    /// every bound: velocity ratios divide by the factor, acceleration ratios by its square)
+    /// and centred at the tracked weight, replaces the plan if it ends sooner. (Measured on
+    /// cam_like streams, online / offline duration without it and with it: 800 of 40,000
+    /// points 1.401 -> 1.000, 1,500 of them 0.964 -> 0.687, 5,000 of 100,000 0.878 -> 0.798,
+    /// all 100,000 0.621 -> 0.620.)
+    fn cold_decimated(&mut self, evals: &mut u64) -> Result<()> {
+        let st = self.uniform_state(false)?;
+        let (mut best, out) = interior_point(st, &self.limits, &self.opts.plan, None, evals, None);
+        self.stats.newton_steps += out.newton_steps;
+        let n = best.big_n();
+        for v in &mut best.h[3..=n] {
+            *v *= 1.0 + START_SLACK;
+        }
+        let now = self.state.as_ref().expect("a plan exists").duration();
+        if best.duration().partial_cmp(&now) != Some(std::cmp::Ordering::Less) {
+            return Ok(());
+        }
+        self.stats.sweeps += out.sweeps;
+        self.stats.knots_removed += out.removed;
+        let old = self.state.replace(best).expect("a plan exists");
+        let all = crate::optimize::MAX_CENTRING;
+        self.track(all, all, evals);
+        if self.state.as_ref().expect("a plan exists").duration() >= now {
+            self.state = Some(old);
+            return Ok(());
         }
         Ok(())
     }
@@ -1415,25 +1518,34 @@ impl OnlinePlanner {
     /// the accelerations it enters vanish), so doubling the appended intervals makes them strictly
     /// feasible unless the old ones were on their bound. Else stop-and-go, with the appended
     /// intervals stretched by `1 + START_SLACK` (its new constraints scale with them alone).
-    fn extend_ip(&mut self, old_len: usize, k: usize) -> Result<()> {
+    ///
+    /// With `replace` (the thinning, [`OnlinePlanner::thins_out`]), the new point takes the
+    /// place of the last one: that point's control point and its last interval go, as if the
+    /// plan had stopped at the point before it. Only as a continuation that is not slow: where
+    /// it would stop and go, the plan is left as it was and `Ok(false)` returned (the caller
+    /// then appends the point). Otherwise returns `Ok(true)`.
+    fn extend_ip(&mut self, old_len: usize, k: usize, replace: bool) -> Result<bool> {
         const STRICT: f64 = 1.0 - 1e-9;
         let d = self.dim;
         let eta = self.opts.plan.eta;
         let first_free = self.first_free_local();
         let st = self.state.as_mut().expect("a plan exists");
-        let n = st.big_n();
+        let n = st.big_n() - usize::from(replace);
         if self.next_piece < n + self.base {
-            // In place: the last point's two extra copies give way to the new points (restored
-            // below if no candidate holds).
+            // In place: the last point's two extra copies (and with `replace` the point) give
+            // way to the new points (restored below if no candidate holds).
             let saved_x = st.x[(n - 1) * d..].to_vec();
-            let saved_origin = [st.origin[n - 1], st.origin[n]];
+            let saved_origin = st.origin[n - 1..].to_vec();
+            let saved_h = st.h[n + 1..].to_vec();
+            // With `replace`, the plan as it was, for a continuation that is slow.
+            let original = replace.then(|| st.clone());
             let restore = |st: &mut KnotState| {
                 st.x.truncate((n - 1) * d);
                 st.x.extend_from_slice(&saved_x);
                 st.origin.truncate(n - 1);
-                st.origin.extend(saved_origin);
+                st.origin.extend_from_slice(&saved_origin);
                 st.h.truncate(n + 1);
-                st.h.extend([0.0; 3]);
+                st.h.extend_from_slice(&saved_h);
             };
             st.x.truncate((n - 1) * d);
             st.origin.truncate(n - 1);
@@ -1448,7 +1560,13 @@ impl OnlinePlanner {
             }
             let n_new = n + k;
             // From the interval before the stop's (the last ones are long: they stop).
-            let seed = st.h[n.saturating_sub(3).max(3)].max(eta);
+            // With `replace`, the new last interval starts as the stop's last one (the new point
+            // takes the old one's place in the stop).
+            let seed = if replace {
+                saved_h[0].max(eta)
+            } else {
+                st.h[n.saturating_sub(3).max(3)].max(eta)
+            };
             st.h.truncate(n + 1);
             st.h.extend(std::iter::repeat_n(1.0, k));
             st.h.extend([0.0; 3]);
@@ -1489,6 +1607,30 @@ impl OnlinePlanner {
                 s *= 2.0;
             }
             st.h[n + 1..=n_new].fill(seed);
+            if replace {
+                // The new point lies a little farther than the one it replaces: the stop's last
+                // `w` intervals grown by 2% steps (a doubling costs far more than it needs).
+                for w in 1..=3usize {
+                    let zs = (n_new + 1 - w).max(first_free).max(3);
+                    let base = st.h[zs..=n_new].to_vec();
+                    let mut c = 1.0f64;
+                    for _ in 0..64 {
+                        for (v, b) in st.h[zs..=n_new].iter_mut().zip(&base) {
+                            *v = b * c;
+                        }
+                        let added = (c - 1.0) * base.iter().sum::<f64>();
+                        if best.as_ref().is_some_and(|(b, _, _)| added >= *b) {
+                            break;
+                        }
+                        if strict(&st.x, &st.h, zs.saturating_sub(2)) {
+                            best = Some((added, zs, st.h[zs..=n_new].to_vec()));
+                            break;
+                        }
+                        c *= 1.02;
+                    }
+                    st.h[zs..=n_new].copy_from_slice(&base);
+                }
+            }
             if best
                 .as_ref()
                 .is_none_or(|(added, _, _)| *added > seed * k as f64)
@@ -1547,19 +1689,145 @@ impl OnlinePlanner {
                 st.guarded.extend(std::iter::repeat_n(false, k + 3));
                 if let Some((stop, stop_added, before)) = stop {
                     if st.duration() - before > 2.0 * stop_added {
+                        if let Some(original) = original {
+                            *st = original;
+                            return Ok(false);
+                        }
                         *st = stop;
                         self.stats.stop_and_go += 1;
-                        return Ok(());
+                        return Ok(true);
                     }
                 }
                 self.stats.continuations += 1;
-                return Ok(());
+                self.stats.thinned += usize::from(replace);
+                return Ok(true);
             }
             // No candidate: the old plan back, for stop-and-go.
             restore(st);
+            if replace {
+                return Ok(false);
+            }
+        } else if replace {
+            return Ok(false);
         }
         self.stats.stop_and_go += 1;
-        Self::stop_and_go_ip(st, &self.points, old_len, k, &self.limits, eta)
+        Self::stop_and_go_ip(st, &self.points, old_len, k, &self.limits, eta).map(|()| true)
+    }
+
+    /// Whether at least half the free intervals are below `floor` times `eta`.
+    fn at_floor(&self, floor: f64) -> bool {
+        let eta = self.opts.plan.eta;
+        let st = self.state.as_ref().expect("a plan exists");
+        let first = self.first_free_local().max(3);
+        let n = st.big_n();
+        if first > n {
+            return false;
+        }
+        let near = st.h[first..=n].iter().filter(|&&h| h < floor * eta).count();
+        2 * near >= n + 1 - first
+    }
+
+    /// Interior-point mode: whether the pushes thin a stream whose points are dense against the
+    /// floor (the plan's [`crate::plan::decimates`]: the option, knot removal, no tolerance).
+    fn decimating(&self) -> bool {
+        self.opts.plan.method == Method::InteriorPoint
+            && crate::plan::decimates(&self.opts.plan, None)
+            && self.opts.plan.tolerance.is_none()
+    }
+
+    /// Whether the new point `fresh` takes the place of the plan's last point (see
+    /// [`OnlinePlanner::adjust_thinning`]): it lies within the thinning's travel time of the
+    /// point before the last, and the last is well inside the free part.
+    fn thins_out(&mut self, fresh: &[f64]) -> bool {
+        if self.thin <= 1 || !self.decimating() {
+            return false;
+        }
+        let Some(st) = self.state.as_ref() else {
+            return false;
+        };
+        let (d, n) = (self.dim, st.big_n());
+        // The last point is x_{N-2} (tripled); the one before it x_{N-3}, not the tripled start.
+        if n < 7 || self.next_piece + 8 > n + self.base {
+            return false;
+        }
+        // `fresh` is the last point received.
+        if self.points.len() / d - 1 - st.origin[n - 3] > self.thin {
+            return false;
+        }
+        let before = &st.x[(n - 3) * d..(n - 2) * d];
+        for ((w, f), b) in self.work[..d].iter_mut().zip(fresh).zip(before) {
+            *w = f - b;
+        }
+        // `3 |dx| / V` over 3: the travel time at the speed bound.
+        let tau = self.limits.velocity_ratio(&self.work[..d]) / 3.0;
+        tau <= THIN_MAX * self.opts.plan.eta
+    }
+
+    /// Interior-point mode with floor decimation, at a commit batch: the thinning of the points
+    /// still to come.
+    ///
+    /// At the floor (dense points, intervals at the reaction time `eta`) the speed is the
+    /// points' spacing over `eta`: only fewer points make the motion faster, and the barrier
+    /// cannot remove them (offline, [`crate::removal::decimate_floor_runs`] halves such runs
+    /// between barrier rounds). Online, where at least half the free intervals before the
+    /// tail block are within [`THIN_FLOOR`] of `eta`, the travel time below which a new point
+    /// takes the place of the last one ([`OnlinePlanner::thins_out`]) becomes their median
+    /// spacing's (in travel time at the speed bound) times the speed-up the bounds leave them,
+    /// `min(1 / r_v, 1 / sqrt(r_a))` (median over those constraints, at most
+    /// [`THIN_MAX_STEP`], at most [`THIN_MAX`] `eta`; not where it is below
+    /// [`THIN_MIN_GAIN`]). Where none are at the floor and their median is above
+    /// [`THIN_RELAX`] `eta`, it halves. It is reconsidered once the intervals it looks at all
+    /// came after its last change.
+    fn adjust_thinning(&mut self) {
+        let eta = self.opts.plan.eta;
+        let d = self.dim;
+        let st = self.state.as_ref().expect("a plan exists");
+        let first = self.first_free_local().max(3);
+        let n = st.big_n();
+        if n < first + 3 + 2 * THIN_MIN_REGION {
+            return;
+        }
+        // Before the stop: the tail block's intervals, or the last half of a short free part.
+        let hi = n - 3 - TRACK_WINDOW.min((n - 3 - first) / 2);
+        let first = first.max(hi.saturating_sub(THIN_REGION));
+        if first + THIN_MIN_REGION > hi || first + self.base < self.thin_from {
+            return;
+        }
+        let region = &st.h[first..=hi];
+        let near = region.iter().filter(|&&h| h < THIN_FLOOR * eta).count();
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        if 2 * near >= region.len() {
+            let mut gains = Vec::with_capacity(region.len());
+            let (mut prev, mut cur, mut acc) = (vec![0.0; d], vec![0.0; d], vec![0.0; d]);
+            crate::constraints::first_derivative_point(&st.x, &st.h, d, first - 1, &mut prev);
+            for k in first..=hi {
+                crate::constraints::first_derivative_point(&st.x, &st.h, d, k, &mut cur);
+                crate::constraints::second_derivative_point(&prev, &cur, &st.h, k, &mut acc);
+                let rv = self.limits.velocity_ratio(&cur);
+                let ra = self.limits.acceleration_ratio(&acc);
+                std::mem::swap(&mut prev, &mut cur);
+                let g = (1.0 / rv).min(1.0 / ra.sqrt());
+                gains.push(if g.is_nan() {
+                    THIN_MAX_STEP
+                } else {
+                    g.min(THIN_MAX_STEP)
+                });
+            }
+            let gain = median(&mut gains);
+            if gain >= THIN_MIN_GAIN {
+                self.thin = ((self.thin as f64 * gain) as usize).max(self.thin + 1);
+                self.thin_from = n + self.base;
+            }
+        } else if near == 0 && self.thin > 1 {
+            let mut hs = region.to_vec();
+            if median(&mut hs) > THIN_RELAX * eta {
+                self.thin /= 2;
+                self.thin_from = n + self.base;
+            }
+        }
     }
 
     /// Interior-point mode's stop-and-go: [`OnlinePlanner::stop_and_go`], the new intervals
@@ -2778,15 +3046,119 @@ mod tests {
         }
     }
 
+    /// A cam_like stream (vmax 100, amax 1000, eta 0.005) pushed point by point with the
+    /// options `o`: the final motion, the planner, and the offline plan's duration.
+    fn cam_stream(m: usize, take: usize, decimate: bool) -> (BSpline, OnlinePlanner, f64) {
+        let pts = &paths::cam_like(m)[..2 * take];
+        let limits = Limits::new(&[100.0], &[1000.0], Norm::Axis, 2).unwrap();
+        let plan_opts = PlanOptions {
+            decimate,
+            ..Default::default()
+        };
+        let off = plan(pts, 2, &[100.0], &[1000.0], Norm::Axis, &plan_opts).unwrap();
+        let o = OnlineOptions {
+            plan: plan_opts,
+            ..opts(default_horizon(&limits, 0.005))
+        };
+        let mut on = OnlinePlanner::new(2, &[100.0], &[1000.0], Norm::Axis, o).unwrap();
+        for row in pts.chunks(2) {
+            on.push(row).unwrap();
+        }
+        on.finish().unwrap();
+        let c = on.committed().unwrap().unwrap();
+        assert!(
+            feasible(&c, &limits),
+            "cam_like({m})[..{take}], decimate {decimate}"
+        );
+        (c, on, off.stats.duration)
+    }
+
+    #[test]
+    fn a_dense_stream_at_the_floor_is_thinned_to_about_the_offline_duration() {
+        // Measured when written (online / offline): 0.992 at 3,000 points, 0.687 at the first
+        // 1,500 of 40,000 (offline decimation halves runs and stalls where the speed ramps);
+        // before the thinning, 1.14 and about 3 (the pushes continued by sweeps at the floor).
+        for (m, take) in [(3000, 3000), (40_000, 1500)] {
+            let (c, on, off) = cam_stream(m, take, true);
+            let stats = on.stats();
+            assert!(stats.thinned > take / 3, "{m}: {stats:?}");
+            assert!(!stats.at_floor, "{m}: {stats:?}");
+            let ratio = c.domain().1 / off;
+            assert!(
+                ratio <= 1.02,
+                "cam_like({m})[..{take}]: online / offline {ratio}"
+            );
+            // Thinned points are gone from the motion: fewer control points than points.
+            assert!(c.num_control_points() < take, "{}", c.num_control_points());
+        }
+    }
+
+    #[test]
+    fn without_decimation_nothing_is_thinned() {
+        let (_, on, _) = cam_stream(40_000, 1500, false);
+        assert_eq!(on.stats().thinned, 0);
+        assert!(on.stats().at_floor, "{:?}", on.stats());
+    }
+
+    #[test]
+    fn thinning_keeps_points_farther_than_its_travel_bound() {
+        // A dense line (points 0.2 eta of travel apart at the speed bound 1) that jumps by 5
+        // (5,000 eta of travel) every 1,000 points: both ends of every jump stay control points.
+        let eta = 0.001;
+        let mut pts = Vec::new();
+        let mut ends = Vec::new();
+        for leg in 0..4 {
+            let y = 5.0 * leg as f64;
+            for k in 0..1000 {
+                pts.extend([k as f64 * 2e-4, y]);
+            }
+            ends.push([0.0, y]);
+            ends.push([999.0 * 2e-4, y]);
+        }
+        let limits = Limits::new(&[1.0], &[50.0], Norm::Axis, 2).unwrap();
+        let o = OnlineOptions {
+            plan: PlanOptions {
+                eta,
+                ..Default::default()
+            },
+            ..opts(default_horizon(&limits, eta))
+        };
+        let mut on = OnlinePlanner::new(2, &[1.0], &[50.0], Norm::Axis, o).unwrap();
+        for row in pts.chunks(2) {
+            on.push(row).unwrap();
+        }
+        on.finish().unwrap();
+        let c = on.committed().unwrap().unwrap();
+        assert!(feasible(&c, &limits));
+        assert!(on.stats().thinned > 200, "{:?}", on.stats());
+        let cps = c.control_points();
+        for e in ends {
+            assert!(
+                cps.chunks(2)
+                    .any(|p| (p[0] - e[0]).abs() < 1e-12 && (p[1] - e[1]).abs() < 1e-12),
+                "{e:?} was dropped"
+            );
+        }
+        // Within a leg no two kept points lie more than THIN_MAX eta of travel apart.
+        for w in cps.chunks(2).collect::<Vec<_>>().windows(2) {
+            let (dx, dy) = ((w[1][0] - w[0][0]).abs(), (w[1][1] - w[0][1]).abs());
+            if dy < 1e-9 {
+                assert!(dx <= THIN_MAX * eta * (1.0 + 1e-9), "{dx}");
+            }
+        }
+    }
+
     #[test]
     fn floor_checks_that_do_not_switch_space_out() {
         let dim = 6;
         let pts = paths::random_smooth(4000, dim, 0);
         let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, dim).unwrap();
-        let o = OnlineOptions {
+        // Without floor decimation (with it, the floor is left by thinning, not checked).
+        let mut o = OnlineOptions {
             keep_history: false,
             ..opts(default_horizon(&limits, 0.005))
         };
+        o.plan.decimate = false;
         let mut on = OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, o).unwrap();
         let mut swept_checks = 0;
         for row in pts.chunks(dim) {

@@ -2,6 +2,7 @@
 //! random inputs. A failing case is printed by proptest with its seed and shrunk input.
 
 use knotshift_core::constraints::all_ratios;
+use knotshift_core::lookahead::{default_horizon_and_lead, OnlineOptions, OnlinePlanner};
 use knotshift_core::verify::verify;
 use knotshift_core::{
     plan, BSpline, KnotshiftError, Limits, Method, Norm, OutOfDomain, PlanOptions,
@@ -245,6 +246,53 @@ proptest! {
         prop_assert!(a.stats.duration <= b.stats.duration, "{} > {}", a.stats.duration, b.stats.duration);
         if a.spline.num_control_points() < b.spline.num_control_points() {
             prop_assert!(a.stats.duration < b.stats.duration);
+        }
+    }
+
+    /// The online planner's thinning on dense random walks pushed in random chunks: the
+    /// committed motion holds every bound (the exact check), rests at both ends at the first
+    /// and last points.
+    #[test]
+    fn thinned_streams_are_feasible(
+        dim in 1usize..=3,
+        steps in prop::collection::vec(-1.0f64..1.0, 600..1800),
+        step in 1e-4f64..2e-3,
+        vmax in 0.5f64..4.0,
+        amax in 5.0f64..40.0,
+        chunks in prop::collection::vec(1usize..30, 1..200),
+        euclidean in any::<bool>(),
+    ) {
+        let m = steps.len() / dim;
+        let mut pts = vec![0.0; m * dim];
+        let mut vel = vec![0.5; dim];
+        for r in 1..m {
+            for c in 0..dim {
+                vel[c] = 0.95 * vel[c] + 0.05 * steps[r * dim + c];
+                pts[r * dim + c] = pts[(r - 1) * dim + c] + step * vel[c];
+            }
+        }
+        let norm = if euclidean { Norm::Euclidean } else { Norm::Axis };
+        let limits = Limits::new(&[vmax], &[amax], norm, dim).unwrap();
+        let plan_opts = PlanOptions::default();
+        let (horizon, lead) = default_horizon_and_lead(&limits, plan_opts.eta).unwrap();
+        let o = OnlineOptions { plan: plan_opts, horizon, lead, keep_history: true };
+        let mut on = OnlinePlanner::new(dim, &[vmax], &[amax], norm, o).unwrap();
+        let (mut i, mut c) = (0, 0);
+        while i < m {
+            let k = chunks[c % chunks.len()].min(m - i);
+            on.push(&pts[i * dim..(i + k) * dim]).unwrap();
+            i += k;
+            c += 1;
+        }
+        on.finish().unwrap();
+        let spline = on.committed().unwrap().unwrap();
+        let report = verify(&spline, &limits, Some(0.005));
+        prop_assert!(report.ok, "{:?} {:?}", report.problems, on.stats());
+        let (t0, t1) = spline.domain();
+        let ends = spline.evaluate(&[t0, t1], 0, OutOfDomain::Error).unwrap();
+        for c in 0..dim {
+            prop_assert!((ends[c] - pts[c]).abs() <= 1e-9);
+            prop_assert!((ends[dim + c] - pts[(m - 1) * dim + c]).abs() <= 1e-9);
         }
     }
 }

@@ -186,6 +186,7 @@ impl PyOnline {
         d.set_item("tracking_skipped", s.tracking_skipped)?;
         d.set_item("at_floor", s.at_floor)?;
         d.set_item("switched_to_sweeps", s.switched_to_sweeps)?;
+        d.set_item("thinned", s.thinned)?;
         Ok(d)
     }
 }
