@@ -17,7 +17,10 @@ Suites (seeded, the same streams every run):
   tolerance takes out nearly every point);
 - ``box-tol``: the same with a tolerance of 1% of the box;
 - ``smooth``: 300 random smooth paths of 20-500 points in 2-7 axes, random per-axis bounds and
-  ``eta``, no removal.
+  ``eta``, no removal;
+- ``floor``: 40 smooth random walks of 200-6,000 points in 1-3 axes whose steps are far below
+  ``V eta`` (the intervals sit at the floor ``eta``; default options, so the pushes thin the
+  stream and ``plan`` decimates floor runs).
 
 Prints the median, 90th percentile, largest ratio and how many are above 1.02 per suite
 (``--verbose``: every stream above 1.02). Run: ``python benches/bench_online_hard.py [--suite
@@ -85,6 +88,21 @@ def smooth(seed: int):
     return pts, v, a, {"eta": eta, "remove_knots": False}
 
 
+def floor(seed: int):
+    rng = np.random.default_rng(9000 + seed)
+    d = int(rng.integers(1, 4))
+    m = int(rng.integers(600, 6000)) // d
+    step, v, a = rng.uniform(1e-4, 2e-3), rng.uniform(0.5, 4.0), rng.uniform(5.0, 40.0)
+    # Each axis moves by a low-passed random velocity (the property test's dense walks).
+    vel = np.full(d, 0.5)
+    pts = np.zeros((m, d))
+    kicks = rng.uniform(-1.0, 1.0, (m, d))
+    for r in range(1, m):
+        vel = 0.95 * vel + 0.05 * kicks[r]
+        pts[r] = pts[r - 1] + step * vel
+    return pts, v, a, {}
+
+
 SUITES = {
     "walks": (walk, 80),
     "walks-tol": (walk_tol, 20),
@@ -93,6 +111,7 @@ SUITES = {
     "box": (box, 60),
     "box-tol": (lambda s: box(s, True), 60),
     "smooth": (smooth, 300),
+    "floor": (floor, 40),
 }
 
 
@@ -119,6 +138,7 @@ def run(names: list[str], verbose: bool = False) -> None:
             rows.append(r)
             if verbose and r > 1.02:
                 flags = [k for k in ("switched_to_sweeps", "at_floor") if stats[k]]
+                flags += [f"thinned {stats['thinned']}"] if stats["thinned"] else []
                 print(f"  {name} seed {seed}: {r:.4f} {' '.join(flags)}")
         r = np.array(rows)
         print(

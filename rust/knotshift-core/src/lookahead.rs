@@ -958,6 +958,15 @@ impl OnlinePlanner {
         if self.rounds < self.trial_at || self.opts.plan.method != Method::InteriorPoint {
             return;
         }
+        // A stream the thinning works on is not tried in sweep mode: over its 64 pushes the
+        // copy's sweeps remove knots at the floor and end sooner, but continued by sweeps such
+        // streams ended later (dense smooth walks, `bench_online_hard.py --suite floor`: 31 of
+        // 40 more than 2% over offline, median 1.233, against 13 and 0.957 with this; without
+        // the thinning, 39 and 1.442).
+        if self.decimating() && (self.thin > 1 || self.at_floor(THIN_FLOOR)) {
+            self.trial_at = self.rounds + self.trial_gap;
+            return;
+        }
         let history = (
             std::mem::take(&mut self.history_x),
             std::mem::take(&mut self.history_h),
