@@ -119,6 +119,47 @@ def dense(n: int) -> None:
               f"{on.committed.duration / off.duration:.4f}")  # fmt: skip
 
 
+FLOOR_STREAMS = [(3_000, 3_000), (10_000, 10_000), (30_000, 30_000), (100_000, 100_000),
+                 (40_000, 1_500), (40_000, 3_000), (100_000, 5_000)]  # fmt: skip
+
+
+def floor_streams(streams: list[tuple[int, int]]) -> None:
+    """Dense CAM streams at the floor: online (thinning) and offline (floor decimation)."""
+    print()
+    print("dense CAM streams at the floor eta (cam_like(M)[:m], default options and horizon),")
+    print("one point per push: plan (floor decimation) and the online planner (thinning), and")
+    print("without either (decimate=False: the pushes continue by sweeps at the floor)")
+    v, a = ex.DEFAULT_BOUNDS["cam_like"]
+    print(f"{'stream':26s} {'plan [s]':>9s} {'online':>9s} {'on/plan':>8s} {'thinned':>8s} "
+          f"{'push med/p99 [us]':>18s} | {'plan nd':>9s} {'online nd':>9s} {'nd/nd':>7s} "
+          f"{'nd/plan':>7s}")  # fmt: skip
+    for total, take in streams:
+        pts = ex.cam_like(total)[:take]
+        row = []
+        for decimate in (True, False):
+            off = knotshift.plan(pts, v, a, decimate=decimate)
+            on = knotshift.OnlinePlanner(v, a, dim=2, keep_history=False, decimate=decimate)
+            lat = np.empty(len(pts))
+            end = 0.0
+            for k, p in enumerate(pts):
+                t0 = time.perf_counter()
+                segs = on.push(p)
+                lat[k] = time.perf_counter() - t0
+                if segs:
+                    end = segs[-1].t_end
+            for seg in on.finish():
+                end = seg.t_end
+            row.append((off.duration, end, on.stats["thinned"], lat * 1e6))
+        (p1, o1, th, lat), (p0, o0, _, _) = row
+        name = f"cam_like({total})[:{take}]"
+        print(f"{name:26s} {p1:9.3f} {o1:9.3f} {o1 / p1:8.3f} {th:8d} "
+              f"{np.median(lat):8.1f} /{np.percentile(lat, 99):8.1f} | {p0:9.3f} {o0:9.3f} "
+              f"{o0 / p0:7.3f} {o0 / p1:7.3f}")  # fmt: skip
+    print("nd: decimate=False. on/plan < 1: the streamed motion is shorter than plan's (its")
+    print("floor decimation halves runs and stalls where the speed ramps; the thinning keeps")
+    print("every m-th point at the stride the floor-bound intervals call for).")
+
+
 def memory(n: int) -> None:
     print()
     print(f"memory of a {n}-point stream (keep_history=False, cam_like path)")
@@ -202,6 +243,7 @@ def main() -> None:
             + ([] if args.quick else ["zigzag"])
         )
         dense(500 if args.quick else 2000)
+        floor_streams(FLOOR_STREAMS[:2] if args.quick else FLOOR_STREAMS)
         memory(20_000 if args.quick else 100_000)
         if not args.quick:
             print()

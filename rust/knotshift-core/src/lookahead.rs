@@ -263,6 +263,11 @@ pub const THIN_MAX: f64 = 3.0;
 /// `eta` (none at the floor).
 pub const THIN_RELAX: f64 = 2.5;
 
+/// Thinning: 2% growth steps of the stop's last intervals tried per width after a point took
+/// the last one's place (see [`OnlinePlanner::extend_ip`]; 64 gave the same motions on the CAM
+/// streams, at 10% more constraint checks).
+const REPLACE_STEPS: usize = 16;
+
 /// Options of the online planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OnlineOptions {
@@ -1618,12 +1623,19 @@ impl OnlinePlanner {
             st.h[n + 1..=n_new].fill(seed);
             if replace {
                 // The new point lies a little farther than the one it replaces: the stop's last
-                // `w` intervals grown by 2% steps (a doubling costs far more than it needs).
+                // `w` intervals grown by 2% steps (a doubling costs far more than it needs; on
+                // the CAM streams, online / offline 1.13 -> 1.00 at 10,000 points and 1.65 -> 0.98
+                // at 30,000 with them).
                 for w in 1..=3usize {
                     let zs = (n_new + 1 - w).max(first_free).max(3);
                     let base = st.h[zs..=n_new].to_vec();
-                    let mut c = 1.0f64;
-                    for _ in 0..64 {
+                    // From the factor the end's ratios ask for (scaling the intervals a
+                    // constraint reads by c divides a velocity ratio by c, an acceleration
+                    // ratio by c^2), then in 2% steps.
+                    let (rv, ra) =
+                        ratios_between(&st.x, &st.h, d, limits, zs.saturating_sub(2).max(1), n_new);
+                    let mut c = rv.max(ra.sqrt()).max(1.0);
+                    for _ in 0..REPLACE_STEPS {
                         for (v, b) in st.h[zs..=n_new].iter_mut().zip(&base) {
                             *v = b * c;
                         }
