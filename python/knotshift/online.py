@@ -206,16 +206,18 @@ class OnlinePlanner:
     the points are dense against the reaction time, every interval sits at the floor ``eta``
     and the speed is the points' spacing over ``eta``; only fewer points make the motion
     faster (offline, floor decimation halves such runs between barrier rounds). Online, at
-    each commit batch, where at least half the free intervals before the last 27 are within
-    1% of ``eta``, the planner keeps only every :math:`m`-th point of what is still to come:
+    each commit batch, where at least half of the (at most 16) free intervals before the last
+    27 are within 1% of ``eta``, the planner keeps only every :math:`m`-th point of what is
+    still to come:
     a new point takes the place of the plan's last one (a continuation of the point before
     it) while it comes at most :math:`m` points after that one and within :math:`3\,\eta` of
     travel at the speed bound (:math:`\max_i |\Delta x_i| / V_i`), so no sparse point is ever
     dropped. :math:`m` grows to :math:`\lfloor m g \rfloor` (at least :math:`m + 1`), where
     :math:`g = \min(1 / r_v, 1 / \sqrt{r_a})` (the median over those intervals of the
-    speed-up the bounds leave, at most 8) is at least 1.25, and halves where no interval
+    speed-up the bounds leave, at most 64) is at least 1, and halves where no interval
     there is at the floor and their median is above :math:`2.5\,\eta`; it is reconsidered
-    once those intervals all came after its last change. The plan still stops at the last
+    once those intervals all came after its last change. A first commit's window at the
+    floor is planned as offline (floor decimation included). The plan still stops at the last
     point received. Such streams do not switch to sweeps. As with offline decimation and
     knot removal without a tolerance, the curve moves with the dropped points (give a
     ``tolerance`` for contour work). ``stats["thinned"]`` counts the points that took the

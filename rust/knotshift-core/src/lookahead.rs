@@ -255,7 +255,10 @@ pub const THIN_FLOOR: f64 = 1.01;
 /// window to fill); with at most 32, 1.08 and 1.01; 64, 0.98 and 0.92 (no change above).
 pub const THIN_MAX_STEP: f64 = 64.0;
 /// See [`THIN_MAX_STEP`].
-pub const THIN_MIN_GAIN: f64 = 1.25;
+/// (At least 1: at the floor the stride grows by one even where the ratios promise less than
+/// 1.25; measured against 1.25: dense smooth walks 13 -> 12 of 40 more than 2% over offline,
+/// CAM streams unchanged or up to 0.3% shorter.)
+pub const THIN_MIN_GAIN: f64 = 1.0;
 /// The thinning never drops a point farther than this many `eta` of travel at the speed bound
 /// from the point before it: only where the points are dense against the reaction time.
 pub const THIN_MAX: f64 = 3.0;
@@ -966,8 +969,8 @@ impl OnlinePlanner {
         // A stream the thinning works on is not tried in sweep mode: over its 64 pushes the
         // copy's sweeps remove knots at the floor and end sooner, but continued by sweeps such
         // streams ended later (dense smooth walks, `bench_online_hard.py --suite floor`: 31 of
-        // 40 more than 2% over offline, median 1.233, against 13 and 0.957 with this; without
-        // the thinning, 39 and 1.442).
+        // 40 more than 2% over offline, median 1.233, against 13 and 0.957 with this (12 since
+        // THIN_MIN_GAIN = 1); without the thinning, 39 and 1.442).
         if self.decimating() && (self.thin > 1 || self.at_floor(THIN_FLOOR)) {
             self.trial_at = self.rounds + self.trial_gap;
             return;
@@ -1790,12 +1793,12 @@ impl OnlinePlanner {
     /// At the floor (dense points, intervals at the reaction time `eta`) the speed is the
     /// points' spacing over `eta`: only fewer points make the motion faster, and the barrier
     /// cannot remove them (offline, [`crate::removal::decimate_floor_runs`] halves such runs
-    /// between barrier rounds). Online, where at least half the free intervals before the
-    /// tail block are within [`THIN_FLOOR`] of `eta`, the travel time below which a new point
-    /// takes the place of the last one ([`OnlinePlanner::thins_out`]) becomes their median
-    /// spacing's (in travel time at the speed bound) times the speed-up the bounds leave them,
-    /// `min(1 / r_v, 1 / sqrt(r_a))` (median over those constraints, at most
-    /// [`THIN_MAX_STEP`], at most [`THIN_MAX`] `eta`; not where it is below
+    /// between barrier rounds). Online, where at least half of the (at most [`THIN_REGION`])
+    /// free intervals before the tail block are within [`THIN_FLOOR`] of `eta`, the stride
+    /// `thin` within which a new point takes the place of the last one
+    /// ([`OnlinePlanner::thins_out`]) becomes `floor(thin g)`, at least `thin + 1`, where `g`
+    /// is the speed-up the bounds leave those intervals, `min(1 / r_v, 1 / sqrt(r_a))` (median
+    /// over their constraints, at most [`THIN_MAX_STEP`]; not where it is below
     /// [`THIN_MIN_GAIN`]). Where none are at the floor and their median is above
     /// [`THIN_RELAX`] `eta`, it halves. It is reconsidered once the intervals it looks at all
     /// came after its last change.
