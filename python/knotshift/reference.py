@@ -1135,17 +1135,45 @@ MIN_DECIMATION_RUN = 32
 MIN_DECIMATION_SHARE = 0.2
 
 
+#: removal.rs ``MAX_DECIMATION_STRIDE``.
+MAX_DECIMATION_STRIDE = 64
+
+
+def run_stride(state: State, limits: Limits, lo: int, hi: int) -> int:
+    """removal.rs ``run_stride``: the median over the constraints ``k = lo..hi`` of a floor run
+    of ``min(1 / r_v, 1 / sqrt(r_a))`` (control polygon), truncated, clamped to ``2..=64``."""
+    top = float(MAX_DECIMATION_STRIDE)
+    prev = first_derivative_point(state.x, state.h, lo - 1)
+    gains = []
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for k in range(lo, hi + 1):
+            cur = first_derivative_point(state.x, state.h, k)
+            acc = second_derivative_point(prev, cur, state.h, k)
+            rv = norm_ratio(cur, limits.vlim, limits.norm)
+            ra = norm_ratio(acc, limits.alim, limits.norm)
+            inv_v = 1.0 / rv if rv != 0.0 else math.inf
+            root = math.sqrt(ra) if ra >= 0.0 else math.nan
+            inv_a = 1.0 / root if root != 0.0 else math.inf
+            g = _fmin(inv_v, inv_a)
+            gains.append(top if g != g else _fmin(g, top))
+            prev = cur
+    gains.sort()
+    g = gains[len(gains) // 2]
+    return min(max(int(g), 2), MAX_DECIMATION_STRIDE)
+
+
 def decimate_floor_runs(state: State, limits: Limits, eta: float) -> int:
     """removal.rs ``decimate_floor_runs``: in every run of at least ``MIN_DECIMATION_RUN``
     consecutive intervals at the floor ``eta`` (if the merged intervals take at least
-    ``MIN_DECIMATION_SHARE`` of the duration), remove ``x_{i+1}`` (merging ``h_i`` and
-    ``h_{i+1}``) for every other ``i`` from the run's start; then, if a bound broke, scale every
-    interval by ``r (1 + 1e-9)``, ``r = max(r_v, sqrt(r_a), cbrt(r_j))`` (velocity, acceleration
-    and jerk scale with ``1/r``, ``1/r^2``, ``1/r^3``). Returns the number removed; 0 leaves the
-    state unchanged. No contour check (the caller decimates only without a tolerance)."""
+    ``MIN_DECIMATION_SHARE`` of the duration), merge each group of ``s`` intervals from the
+    run's start (``s = run_stride``, at most the run's length; ``x_{i+1}..x_{i+s-1}`` go); then,
+    if a bound broke, scale every interval by ``r (1 + 1e-9)``, ``r = max(r_v, sqrt(r_a),
+    cbrt(r_j))`` (velocity, acceleration and jerk scale with ``1/r``, ``1/r^2``, ``1/r^3``).
+    Returns the number removed; 0 leaves the state unchanged. No contour check (the caller
+    decimates only without a tolerance)."""
     n = state.big_n
     remove = [False] * (n + 1)
-    count = 0
+    count = merged = 0
     q = 3
     while q <= n:
         if state.h[q] > eta:
@@ -1155,11 +1183,18 @@ def decimate_floor_runs(state: State, limits: Limits, eta: float) -> int:
         while q <= n and state.h[q] <= eta:
             q += 1
         if q - start >= MIN_DECIMATION_RUN:
-            for i in range(start, q - 1, 2):
-                if removable(state, i + 1):
-                    remove[i + 1] = True
-                    count += 1
-    if count == 0 or float(2 * count) * eta < MIN_DECIMATION_SHARE * state.duration():
+            stride = min(run_stride(state, limits, start, q - 1), q - start)
+            i = start
+            while i + stride <= q:
+                before = count
+                for j in range(i + 1, i + stride):
+                    if removable(state, j):
+                        remove[j] = True
+                        count += 1
+                if count > before:
+                    merged += count - before + 1
+                i += stride
+    if count == 0 or float(merged) * eta < MIN_DECIMATION_SHARE * state.duration():
         return 0
     x = [state.x[m] for m in range(n + 1) if not remove[m]]
     origin = [state.origin[m] for m in range(n + 1) if not remove[m]]
@@ -1167,14 +1202,14 @@ def decimate_floor_runs(state: State, limits: Limits, eta: float) -> int:
     guarded: list[bool] = []
     m = 0
     while m < len(state.h):
-        if m + 1 < len(remove) and remove[m + 1]:
-            h.append(state.h[m] + state.h[m + 1])
-            guarded.append(state.guarded[m] or state.guarded[m + 1])
-            m += 2
-        else:
-            h.append(state.h[m])
-            guarded.append(state.guarded[m])
+        total, g = state.h[m], state.guarded[m]
+        m += 1
+        while m < len(remove) and remove[m]:
+            total += state.h[m]
+            g = g or state.guarded[m]
             m += 1
+        h.append(total)
+        guarded.append(g)
     nn = len(x) - 1
     state.evals += 1
     rv, ra = ratios_between(x, h, limits, 1, nn)

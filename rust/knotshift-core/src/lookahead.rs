@@ -1219,14 +1219,29 @@ impl OnlinePlanner {
     /// (nothing committed): the offline plan of the window ([`crate::plan()`]'s interior-point
     /// method, floor decimation included), stretched by `1 + START_SLACK` (strictly inside
     /// every bound: velocity ratios divide by the factor, acceleration ratios by its square)
-    /// and centred at the tracked weight, replaces the plan if it ends sooner. (Measured on
-    /// cam_like streams, online / offline duration without it and with it: 800 of 40,000
-    /// points 1.401 -> 1.000, 1,500 of them 0.964 -> 0.687, 5,000 of 100,000 0.878 -> 0.798,
-    /// all 100,000 0.621 -> 0.620.)
+    /// and centred at the tracked weight, replaces the plan if it ends sooner; where the
+    /// thinning already has a stride (read from the window as it was), the same of the window's
+    /// points thinned at it ([`OnlinePlanner::thinned_window`]) too, the shorter kept. (Measured
+    /// on cam_like streams, online / offline duration without the offline plan and with it: 800
+    /// of 40,000 points 1.401 -> 1.000, 1,500 of them 0.964 -> 0.687, 5,000 of 100,000 0.878
+    /// -> 0.798, all 100,000 0.621 -> 0.620, before the offline decimation's strides. Since,
+    /// the thinned window: 1,500 of 40,000 0.965 -> 0.925, 5,000 of 100,000 1.113 -> 1.064,
+    /// 100,000 0.924 -> 0.922; dense smooth walks 12 -> 10 of 40 more than 2% over offline.)
     fn cold_decimated(&mut self, evals: &mut u64) -> Result<()> {
         let st = self.uniform_state(false)?;
-        let (mut best, out) = interior_point(st, &self.limits, &self.opts.plan, None, evals, None);
+        let (mut best, mut out) =
+            interior_point(st, &self.limits, &self.opts.plan, None, evals, None);
         self.stats.newton_steps += out.newton_steps;
+        let mut dropped = 0;
+        if self.thin > 1 {
+            // The window's own points thinned at the stride too (nothing is committed yet).
+            let (thinned, gone) = self.thinned_window()?;
+            let (b, o) = interior_point(thinned, &self.limits, &self.opts.plan, None, evals, None);
+            self.stats.newton_steps += o.newton_steps;
+            if b.duration() < best.duration() {
+                (best, out, dropped) = (b, o, gone);
+            }
+        }
         let n = best.big_n();
         for v in &mut best.h[3..=n] {
             *v *= 1.0 + START_SLACK;
@@ -1237,14 +1252,52 @@ impl OnlinePlanner {
         }
         self.stats.sweeps += out.sweeps;
         self.stats.knots_removed += out.removed;
+        self.stats.thinned += dropped;
         let old = self.state.replace(best).expect("a plan exists");
         let all = crate::optimize::MAX_CENTRING;
         self.track(all, all, evals);
         if self.state.as_ref().expect("a plan exists").duration() >= now {
             self.state = Some(old);
+            self.stats.thinned -= dropped;
             return Ok(());
         }
         Ok(())
+    }
+
+    /// The uniform stretch of the points received thinned as the pushes thin them
+    /// ([`OnlinePlanner::thins_out`] at stride `thin`): a point takes the place of the one
+    /// before while it comes at most `thin` points after the last kept one and within
+    /// [`THIN_MAX`] `eta` of travel of it; the first and the last point are kept. Origins refer
+    /// to the points received. Also returns how many points it dropped.
+    fn thinned_window(&self) -> Result<(KnotState, usize)> {
+        let (d, eta) = (self.dim, self.opts.plan.eta);
+        let total = self.points.len() / d;
+        let row = |i: usize| &self.points[i * d..(i + 1) * d];
+        let mut keep = vec![0usize];
+        let mut diff = vec![0.0; d];
+        let mut pending = 1;
+        for j in 2..total {
+            let k = *keep.last().expect("the first point is kept");
+            for ((w, a), b) in diff.iter_mut().zip(row(j)).zip(row(k)) {
+                *w = a - b;
+            }
+            let tau = self.limits.velocity_ratio(&diff) / 3.0;
+            if !(j - k <= self.thin && tau <= THIN_MAX * eta) {
+                keep.push(pending);
+            }
+            pending = j;
+        }
+        if total > 1 {
+            keep.push(pending.min(total - 1));
+        }
+        let mut sub = Vec::with_capacity(keep.len() * d);
+        for &i in &keep {
+            sub.extend_from_slice(row(i));
+        }
+        let (x, origin) = tripled_control_points(&sub, d);
+        let origin = origin.into_iter().map(|o| keep[o]).collect();
+        let h = initial_intervals(&x, d, &self.limits, eta)?;
+        Ok((KnotState::new(x, h, d, origin), total - keep.len()))
     }
 
     /// Interior-point mode, at a commit batch: whether to continue by sweeps from here (see

@@ -136,17 +136,52 @@ pub const MIN_DECIMATION_RUN: usize = 32;
 /// zigzag) gained 0.3%; all others took 27% to 100% and gained 1.7% to 50%.
 pub const MIN_DECIMATION_SHARE: f64 = 0.2;
 
-/// Removes every other knot of each run of at least [`MIN_DECIMATION_RUN`] consecutive
-/// intervals at the floor `eta` at once (`h_i, h_{i+1} <= eta`: `x_{i+1}` goes, the two merge),
-/// if the merged intervals take at least [`MIN_DECIMATION_SHARE`] of the duration; then, if a
-/// bound broke, stretches time uniformly: every interval by
+/// The stride of a floor run's decimation ([`decimate_floor_runs`]): the median over its
+/// constraints `k = lo..=hi` of the speed-up the bounds leave at the floor, `min(1 / r_v,
+/// 1 / sqrt(r_a))` (control polygon; velocity ratios divide by the factor by which the
+/// spacing grows at unchanged intervals, acceleration ratios by its square), truncated, at
+/// least 2 (halving), at most [`MAX_DECIMATION_STRIDE`].
+fn run_stride(state: &KnotState, limits: &Limits, lo: usize, hi: usize) -> usize {
+    let d = state.d;
+    let (mut prev, mut cur, mut acc) = (vec![0.0; d], vec![0.0; d], vec![0.0; d]);
+    first_derivative_point(&state.x, &state.h, d, lo - 1, &mut prev);
+    let mut gains = Vec::with_capacity(hi + 1 - lo);
+    for k in lo..=hi {
+        first_derivative_point(&state.x, &state.h, d, k, &mut cur);
+        second_derivative_point(&prev, &cur, &state.h, k, &mut acc);
+        let g =
+            (1.0 / limits.velocity_ratio(&cur)).min(1.0 / limits.acceleration_ratio(&acc).sqrt());
+        let top = MAX_DECIMATION_STRIDE as f64;
+        gains.push(if g.is_nan() { top } else { g.min(top) });
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    gains.sort_by(f64::total_cmp);
+    (gains[gains.len() / 2] as usize).clamp(2, MAX_DECIMATION_STRIDE)
+}
+
+/// The largest stride of [`decimate_floor_runs`].
+pub const MAX_DECIMATION_STRIDE: usize = 64;
+
+/// Thins each run of at least [`MIN_DECIMATION_RUN`] consecutive intervals at the floor `eta`
+/// at once: with the run's stride `s` ([`run_stride`], 2 to [`MAX_DECIMATION_STRIDE`]), each
+/// group of `s` intervals `h_i..h_{i+s-1}` from the run's start merges into one (`x_{i+1}..
+/// x_{i+s-1}` go), if the merged intervals take at least [`MIN_DECIMATION_SHARE`] of the
+/// duration; then, if a bound broke, stretches time uniformly: every interval by
 /// `r = max(r_v, sqrt(r_a), cbrt(r_j))` (times `1 + 1e-9`), the largest velocity, acceleration
 /// and jerk ratio, since scaling all of `h` by `r` divides `x^(1)` by `r`, `x^(2)` by `r^2` and
 /// `x^(3)` by `r^3` (equations (5), (6)). Returns how many knots went (0: the state is
 /// unchanged).
 ///
+/// The stride: at the floor the speed is the spacing over `eta`, so `s` times the spacing at
+/// the same intervals runs `s` times faster, which the bounds allow up to `min(1 / r_v,
+/// 1 / sqrt(r_a))`. Halving instead (`s = 2` every round) took one round per doubling, and the
+/// kept points' spacing doubled in steps where the speed ramps, each a dip (measured,
+/// halving / stride: CAM path 100,000 points 22.17 / 14.83 s, 30,000 14.42 / 14.09 s, a
+/// circle of 20,000 7.16 / 6.74 s, a zigzag of 8,000 10.80 / 9.42 s, planned in 0.49 of the
+/// time at 100,000 points).
+///
 /// Where the floor binds on a long run, single removals fail: each leaves one merged interval
-/// among floor intervals, and the acceleration jumps there. Halving a whole run keeps the
+/// among floor intervals, and the acceleration jumps there. Thinning a whole run keeps the
 /// spacing even, and the barrier solve after it ([`crate::plan::improve_jointly`]) moves every
 /// interval from the stretch to the new optimum. No contour tolerance applies (the caller
 /// checks): the curve moves with the points. The removals are local, the stretch global, so
@@ -163,7 +198,7 @@ pub fn decimate_floor_runs(
 ) -> usize {
     let (d, n) = (state.d, state.big_n());
     let mut remove = vec![false; n + 1];
-    let mut count = 0;
+    let (mut count, mut merged) = (0, 0);
     let mut q = 3;
     while q <= n {
         if state.h[q] > eta {
@@ -175,19 +210,27 @@ pub fn decimate_floor_runs(
             q += 1;
         }
         if q - start >= MIN_DECIMATION_RUN {
-            // Intervals start..q are at the floor: merge (h_i, h_{i+1}) pairs by removing x_{i+1}.
+            // Intervals start..q are at the floor: merge each group of `stride` of them
+            // (h_i..h_{i+stride-1}) by removing x_{i+1}..x_{i+stride-1}.
+            let stride = run_stride(state, limits, start, q - 1).min(q - start);
             let mut i = start;
-            while i + 1 < q {
-                if removable(state, i + 1) {
-                    remove[i + 1] = true;
-                    count += 1;
+            while i + stride <= q {
+                let before = count;
+                for (j, r) in remove.iter_mut().enumerate().take(i + stride).skip(i + 1) {
+                    if removable(state, j) {
+                        *r = true;
+                        count += 1;
+                    }
                 }
-                i += 2;
+                if count > before {
+                    merged += count - before + 1;
+                }
+                i += stride;
             }
         }
     }
-    // Each removal merges two floor intervals.
-    if count == 0 || ((2 * count) as f64 * eta) < MIN_DECIMATION_SHARE * state.duration() {
+    // `merged` floor intervals merge.
+    if count == 0 || (merged as f64 * eta) < MIN_DECIMATION_SHARE * state.duration() {
         return 0;
     }
     let mut x = Vec::with_capacity(state.x.len() - count * d);
@@ -196,20 +239,20 @@ pub fn decimate_floor_runs(
         x.extend_from_slice(&state.x[m * d..(m + 1) * d]);
         origin.push(state.origin[m]);
     }
-    // Removing x_j merges h_{j-1} and h_j; removed indices are never adjacent.
+    // Removing x_j merges h_{j-1} and h_j (consecutive removals merge all their intervals).
     let mut h = Vec::with_capacity(state.h.len() - count);
     let mut guarded = Vec::with_capacity(state.h.len() - count);
     let mut m = 0;
     while m < state.h.len() {
-        if remove.get(m + 1) == Some(&true) {
-            h.push(state.h[m] + state.h[m + 1]);
-            guarded.push(state.guarded[m] || state.guarded[m + 1]);
-            m += 2;
-        } else {
-            h.push(state.h[m]);
-            guarded.push(state.guarded[m]);
+        let (mut sum, mut g) = (state.h[m], state.guarded[m]);
+        m += 1;
+        while remove.get(m) == Some(&true) {
+            sum += state.h[m];
+            g |= state.guarded[m];
             m += 1;
         }
+        h.push(sum);
+        guarded.push(g);
     }
     let nn = origin.len() - 1;
     let ratios = |x: &[f64], h: &[f64]| {
@@ -278,6 +321,33 @@ mod tests {
         let (rv, ra) = all_ratios(&st.x, &st.h, 1, &limits);
         assert!(rv <= 1.0 && ra <= 1.0, "{rv} {ra}");
         assert!(st.h[3..=st.big_n()].iter().all(|&h| h >= eta));
+        assert_eq!(st.h.len(), st.big_n() + 4);
+        assert_eq!(st.origin.len(), st.big_n() + 1);
+    }
+
+    #[test]
+    fn a_floor_run_far_below_the_speed_bound_is_thinned_by_its_stride() {
+        // Speed at the floor 1e-3 / eta = 0.2 against V = 2: the bounds leave a speed-up of 10
+        // (9.99... by rounding, truncated to 9), so each group of 9 intervals merges (8 knots of
+        // 9 go), not every other one.
+        let eta = 0.005;
+        let limits = Limits::new(&[2.0], &[50.0], Norm::Axis, 1).unwrap();
+        let mut st = line_state(400, eta);
+        let n_before = st.big_n();
+        assert!((9..=10).contains(&run_stride(&st, &limits, 3, n_before)));
+        let mut evals = 0;
+        let k = decimate_floor_runs(&mut st, &limits, eta, &mut evals);
+        assert!(k > 8 * n_before / 10, "{k} of {n_before}");
+        assert_eq!(st.big_n(), n_before - k);
+        let (rv, ra) = all_ratios(&st.x, &st.h, 1, &limits);
+        assert!(rv <= 1.0 && ra <= 1.0, "{rv} {ra}");
+        assert!(st.h[3..=st.big_n()].iter().all(|&h| h >= eta));
+        // The merged intervals are groups of 9 floor intervals (before any stretch).
+        let merged = st.h[3..=st.big_n()]
+            .iter()
+            .filter(|&&h| h > 5.0 * eta)
+            .count();
+        assert!(merged >= n_before / 10 - 2, "{merged}");
         assert_eq!(st.h.len(), st.big_n() + 4);
         assert_eq!(st.origin.len(), st.big_n() + 1);
     }
