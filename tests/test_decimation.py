@@ -152,3 +152,32 @@ def test_a_bad_flag_is_a_parameter_error():
         knotshift.plan(points, v, a, decimate=np.array([True, False]))
     with pytest.raises(knotshift.ParameterError, match=r"decimate = array.*True or False"):
         knotshift.plan_many([points], v, a, decimate=np.array([True, False]))
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [{}, {"jmax": 1e5}, {"norm": "euclidean"}],
+    ids=["plain", "jerk", "euclidean"],
+)
+@pytest.mark.parametrize("m, v, a", [(200, 40.0, 800.0), (300, 30.0, 600.0)])
+def test_strided_decimation_matches_the_reference(m, v, a, kw, monkeypatch):
+    # Fast circles: at the floor the bounds leave a speed-up of 4-6, so runs are thinned by
+    # that stride (not halved); core and reference take the same strides and remove the same
+    # points.
+    strides = []
+    spec_stride = ref.run_stride
+
+    def recorded(*args):
+        s = spec_stride(*args)
+        strides.append(s)
+        return s
+
+    monkeypatch.setattr(ref, "run_stride", recorded)
+    points = ex.circle(m)
+    core = knotshift.plan(points, v, a, **kw)
+    spec = ref.plan(points, v, a, **kw)
+    assert max(strides) > 2, strides
+    assert core.duration == pytest.approx(spec.duration, rel=1e-7, abs=0)
+    assert list(core.removed_points) == list(spec.removed_points)
+    assert core.stats.newton_steps == spec.stats["newton_steps"]
+    check_trajectory(core, points, v, a, kw.get("norm", "axis"), label=f"{m} {kw}")
