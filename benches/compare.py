@@ -1950,7 +1950,7 @@ def observations(
             f"is at least eta = {ETA:g} s, so without removal no solution of (8) is shorter than "
             f"(M + 1) eta = {cam.diag['eta_floor']:.2f} s, whatever the optimiser: one knot per "
             "programmed point puts a floor under the motion. The interior-point method's floor "
-            "decimation (plan's decimate=True: every other knot of each long run at eta at "
+            "decimation (plan's decimate=True: each long run at eta thinned by its stride at "
             f"once, then a new solve) kept {n_int + 3:,} of the {cam.shape[0] + 4:,} control "
             f"points; {at_floor:,} of its {n_int:,} intervals sit at eta."
         )

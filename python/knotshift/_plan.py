@@ -105,15 +105,18 @@ def plan(
         With ``method="interior-point"``, ``remove_knots`` and no ``tolerance``: where the
         programmed points are so dense that long runs of knot intervals sit at the floor
         ``eta`` (the motion is then bounded by ``(N + 1) eta``, not by the velocity or
-        acceleration bounds), remove every other knot of each run of at least 32 floor
-        intervals at once, stretch time uniformly until every bound holds, and solve problem
-        (8) again from there; repeated while it shortens the motion, undone where it does not.
-        Single removals cannot do this: each leaves one long interval among floor intervals,
-        where the acceleration jumps. On 10,000 CAM points (``examples.cam_like``) the motion
-        goes from 50.04 s to 14.00 s (TOPP-RA's on the same points: 13.46 s), on 20,000 points
-        of a circle from 100.04 s to 7.16 s. The curve moves with the points it drops (no
+        acceleration bounds), thin each run of at least 32 floor intervals at once by its
+        stride :math:`s` (groups of :math:`s` intervals merge; :math:`s` the median over the
+        run of :math:`\min(1 / r_v, 1 / \sqrt{r_a})`, the speed-up the bounds leave, 2 to
+        64), stretch time uniformly until every bound holds, and solve problem (8) again from
+        there; repeated while it shortens the motion, undone where it does not. Single
+        removals cannot do this: each leaves one long interval among floor intervals, where
+        the acceleration jumps. On 10,000 CAM points (``examples.cam_like``) the motion goes
+        from 50.04 s to 13.72 s, on 100,000 from 206.6 s to 14.83 s, on 20,000 points of a
+        circle from 100.04 s to 6.74 s (BENCHMARKS.md, "Floor decimation on dense paths",
+        has TOPP-RA's on the same points). The curve moves with the points it drops (no
         contour tolerance applies: give ``tolerance`` to bound that). ``False`` keeps to
-        single removals, as the online planner's pushes do.
+        single removals (and turns the online planner's thinning off).
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
     arm : TwoLinkArm, optional

@@ -659,8 +659,9 @@ pub fn decimates(opts: &PlanOptions, contour: Option<&Contour>) -> bool {
 ///    equality (`eps`) and may remove knots;
 /// 3. with `remove_knots`, a removal pass over every interval at the floor `eta` (the barrier
 ///    optimum often has a bound active there too, where the sweep would not try removal);
-/// 4. where [`decimates`], [`crate::removal::decimate_floor_runs`]: long runs at the floor lose
-///    every other knot and time stretches until feasible; the next round solves from there, and
+/// 4. where [`decimates`], [`crate::removal::decimate_floor_runs`]: long runs at the floor are
+///    thinned by their stride (groups of 2 to 64 intervals merge, as far as the bounds leave
+///    room) and time stretches until feasible; the next round solves from there, and
 ///    if its result is not shorter than the state before the decimation, that state comes back
 ///    and the rounds go on from it without decimation (as they would have without it);
 ///
