@@ -155,9 +155,9 @@ def floor_streams(streams: list[tuple[int, int]]) -> None:
         print(f"{name:26s} {p1:9.3f} {o1:9.3f} {o1 / p1:8.3f} {th:8d} "
               f"{np.median(lat):8.1f} /{np.percentile(lat, 99):8.1f} | {p0:9.3f} {o0:9.3f} "
               f"{o0 / p0:7.3f} {o0 / p1:7.3f}")  # fmt: skip
-    print("nd: decimate=False. on/plan < 1: the streamed motion is shorter than plan's (its")
-    print("floor decimation halves runs and stalls where the speed ramps; the thinning keeps")
-    print("every m-th point at the stride the floor-bound intervals call for).")
+    print("nd: decimate=False. on/plan < 1: the streamed motion is shorter than plan's (plan")
+    print("thins each floor run by one stride; the stream's stride follows the intervals before")
+    print("its tail block). Above 1: short streams that end while the stride still grows.")
 
 
 def memory(n: int) -> None:

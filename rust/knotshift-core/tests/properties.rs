@@ -26,6 +26,21 @@ fn intervals(knots: &[f64]) -> Vec<f64> {
     knots.windows(2).map(|w| w[1] - w[0]).collect()
 }
 
+/// A smooth random curve of `steps.len() / dim` points in `R^dim`: each axis moves by a
+/// low-passed random velocity (`steps` in `-1..1`), `step` per point.
+fn dense_walk(steps: &[f64], dim: usize, step: f64) -> Vec<f64> {
+    let m = steps.len() / dim;
+    let mut pts = vec![0.0; m * dim];
+    let mut vel = vec![0.5; dim];
+    for r in 1..m {
+        for c in 0..dim {
+            vel[c] = 0.95 * vel[c] + 0.05 * steps[r * dim + c];
+            pts[r * dim + c] = pts[(r - 1) * dim + c] + step * vel[c];
+        }
+    }
+    pts
+}
+
 proptest! {
     // 128 cases each; PROPTEST_CASES=N for a longer local run.
     #![proptest_config(ProptestConfig::with_cases(
@@ -218,16 +233,7 @@ proptest! {
         jmax in prop::option::of(20.0f64..2000.0),
         euclidean in any::<bool>(),
     ) {
-        let m = steps.len() / dim;
-        // A smooth random curve: each axis moves by a low-passed random velocity.
-        let mut pts = vec![0.0; m * dim];
-        let mut vel = vec![0.5; dim];
-        for r in 1..m {
-            for c in 0..dim {
-                vel[c] = 0.95 * vel[c] + 0.05 * steps[r * dim + c];
-                pts[r * dim + c] = pts[(r - 1) * dim + c] + step * vel[c];
-            }
-        }
+        let pts = dense_walk(&steps, dim, step);
         let norm = if euclidean { Norm::Euclidean } else { Norm::Axis };
         let j = jmax.map(|j| vec![j]);
         let with = PlanOptions { jmax: j.clone(), ..Default::default() };
@@ -262,15 +268,8 @@ proptest! {
         chunks in prop::collection::vec(1usize..30, 1..200),
         euclidean in any::<bool>(),
     ) {
-        let m = steps.len() / dim;
-        let mut pts = vec![0.0; m * dim];
-        let mut vel = vec![0.5; dim];
-        for r in 1..m {
-            for c in 0..dim {
-                vel[c] = 0.95 * vel[c] + 0.05 * steps[r * dim + c];
-                pts[r * dim + c] = pts[(r - 1) * dim + c] + step * vel[c];
-            }
-        }
+        let pts = dense_walk(&steps, dim, step);
+        let m = pts.len() / dim;
         let norm = if euclidean { Norm::Euclidean } else { Norm::Axis };
         let limits = Limits::new(&[vmax], &[amax], norm, dim).unwrap();
         let plan_opts = PlanOptions::default();
