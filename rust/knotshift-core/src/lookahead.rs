@@ -1813,8 +1813,9 @@ impl OnlinePlanner {
     }
 
     /// Whether the new point `fresh` takes the place of the plan's last point (see
-    /// [`OnlinePlanner::adjust_thinning`]): it lies within the thinning's travel time of the
-    /// point before the last, and the last is well inside the free part.
+    /// [`OnlinePlanner::adjust_thinning`]): it comes at most `thin` points after the point
+    /// before the last and within [`THIN_MAX`] `eta` of travel at the speed bound of it, and
+    /// the last point is well inside the free part.
     fn thins_out(&mut self, fresh: &[f64]) -> bool {
         if self.thin <= 1 || !self.decimating() {
             return false;
@@ -1845,8 +1846,8 @@ impl OnlinePlanner {
     ///
     /// At the floor (dense points, intervals at the reaction time `eta`) the speed is the
     /// points' spacing over `eta`: only fewer points make the motion faster, and the barrier
-    /// cannot remove them (offline, [`crate::removal::decimate_floor_runs`] halves such runs
-    /// between barrier rounds). Online, where at least half of the (at most [`THIN_REGION`])
+    /// cannot remove them (offline, [`crate::removal::decimate_floor_runs`] thins such runs by
+    /// a stride between barrier rounds). Online, where at least half of the (at most [`THIN_REGION`])
     /// free intervals before the tail block are within [`THIN_FLOOR`] of `eta`, the stride
     /// `thin` within which a new point takes the place of the last one
     /// ([`OnlinePlanner::thins_out`]) becomes `floor(thin g)`, at least `thin + 1`, where `g`
@@ -3123,8 +3124,9 @@ mod tests {
         }
     }
 
-    /// A cam_like stream (vmax 100, amax 1000, eta 0.005) pushed point by point with the
-    /// options `o`: the final motion, the planner, and the offline plan's duration.
+    /// The first `take` points of cam_like(m) (vmax 100, amax 1000, eta 0.005) pushed point by
+    /// point, with or without floor decimation: the final motion (checked feasible), the
+    /// planner, and the offline plan's duration with the same option.
     fn cam_stream(m: usize, take: usize, decimate: bool) -> (BSpline, OnlinePlanner, f64) {
         let pts = &paths::cam_like(m)[..2 * take];
         let limits = Limits::new(&[100.0], &[1000.0], Norm::Axis, 2).unwrap();
