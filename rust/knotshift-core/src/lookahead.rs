@@ -271,6 +271,15 @@ pub const THIN_RELAX: f64 = 2.5;
 /// streams, at 10% more constraint checks).
 const REPLACE_STEPS: usize = 16;
 
+/// Thinning: doublings of the new last interval tried after a point took the last one's place
+/// (instead of [`STRICT_DOUBLINGS`]). Where three do not hold, a fourth or later one that does
+/// adds so much time that the zone candidates run as well (eight of them, up to 48 steps
+/// each), where the growth steps above find a continuation that adds less: measured on
+/// random_smooth(10000, 6) (a floor-bound stream, thinned), the Rust push median 25.8 ->
+/// 19.0-20.9 us with every measured motion unchanged (the CAM streams, the floor, walks and
+/// box suites); with 2, cam_like 3,000 points ended at 1.069 of offline instead of 0.983.
+const REPLACE_DOUBLINGS: usize = 3;
+
 /// Options of the online planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OnlineOptions {
@@ -1668,7 +1677,12 @@ impl OnlinePlanner {
             // zone's intervals)`.
             let mut best: Option<(f64, usize, Vec<f64>)> = None;
             let mut s = seed;
-            for _ in 0..STRICT_DOUBLINGS {
+            let doublings = if replace {
+                REPLACE_DOUBLINGS
+            } else {
+                STRICT_DOUBLINGS
+            };
+            for _ in 0..doublings {
                 st.h[n + 1..=n_new].fill(s);
                 if strict(&st.x, &st.h, n - 1) {
                     best = Some(((s - seed) * k as f64, n + 1, st.h[n + 1..=n_new].to_vec()));
