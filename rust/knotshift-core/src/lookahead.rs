@@ -35,7 +35,7 @@ use crate::plan::{
     initial_intervals, interior_point, rounding_margin, sweep_to_fixpoint, tripled_control_points,
     Method, PlanOptions, MAX_ROUNDING_MARGIN, SWEEP_REACH,
 };
-use crate::removal::{removable, try_remove};
+use crate::removal::{floor_speedup, removable, try_remove};
 use crate::shift::{knot_after, knots_after, relax_interval, Bracket, KnotState, Relaxed};
 
 /// Drain the window once this many entries left of it are no longer needed.
@@ -1287,11 +1287,9 @@ impl OnlinePlanner {
         let mut pending = 1;
         for j in 2..total {
             let k = *keep.last().expect("the first point is kept");
-            for ((w, a), b) in diff.iter_mut().zip(row(j)).zip(row(k)) {
-                *w = a - b;
-            }
-            let tau = self.limits.velocity_ratio(&diff) / 3.0;
-            if !(j - k <= self.thin && tau <= THIN_MAX * eta) {
+            if !(j - k <= self.thin
+                && within_travel(&self.limits, THIN_MAX * eta, row(k), row(j), &mut diff))
+            {
                 keep.push(pending);
             }
             pending = j;
@@ -1847,12 +1845,13 @@ impl OnlinePlanner {
             return false;
         }
         let before = &st.x[(n - 3) * d..(n - 2) * d];
-        for ((w, f), b) in self.work[..d].iter_mut().zip(fresh).zip(before) {
-            *w = f - b;
-        }
-        // `3 |dx| / V` over 3: the travel time at the speed bound.
-        let tau = self.limits.velocity_ratio(&self.work[..d]) / 3.0;
-        tau <= THIN_MAX * self.opts.plan.eta
+        within_travel(
+            &self.limits,
+            THIN_MAX * self.opts.plan.eta,
+            before,
+            fresh,
+            &mut self.work[..d],
+        )
     }
 
     /// Interior-point mode with floor decimation, at a commit batch: the thinning of the points
@@ -1872,7 +1871,6 @@ impl OnlinePlanner {
     /// came after its last change.
     fn adjust_thinning(&mut self) {
         let eta = self.opts.plan.eta;
-        let d = self.dim;
         let st = self.state.as_ref().expect("a plan exists");
         let first = self.first_free_local().max(3);
         let n = st.big_n();
@@ -1887,35 +1885,16 @@ impl OnlinePlanner {
         }
         let region = &st.h[first..=hi];
         let near = region.iter().filter(|&&h| h < THIN_FLOOR * eta).count();
-        let median = |v: &mut Vec<f64>| {
-            v.sort_by(f64::total_cmp);
-            v[v.len() / 2]
-        };
         if 2 * near >= region.len() {
-            let mut gains = Vec::with_capacity(region.len());
-            let (mut prev, mut cur, mut acc) = (vec![0.0; d], vec![0.0; d], vec![0.0; d]);
-            crate::constraints::first_derivative_point(&st.x, &st.h, d, first - 1, &mut prev);
-            for k in first..=hi {
-                crate::constraints::first_derivative_point(&st.x, &st.h, d, k, &mut cur);
-                crate::constraints::second_derivative_point(&prev, &cur, &st.h, k, &mut acc);
-                let rv = self.limits.velocity_ratio(&cur);
-                let ra = self.limits.acceleration_ratio(&acc);
-                std::mem::swap(&mut prev, &mut cur);
-                let g = (1.0 / rv).min(1.0 / ra.sqrt());
-                gains.push(if g.is_nan() {
-                    THIN_MAX_STEP
-                } else {
-                    g.min(THIN_MAX_STEP)
-                });
-            }
-            let gain = median(&mut gains);
+            let gain = floor_speedup(st, &self.limits, first, hi, THIN_MAX_STEP);
             if gain >= THIN_MIN_GAIN {
                 self.thin = ((self.thin as f64 * gain) as usize).max(self.thin + 1);
                 self.thin_from = n + self.base;
             }
         } else if near == 0 && self.thin > 1 {
             let mut hs = region.to_vec();
-            if median(&mut hs) > THIN_RELAX * eta {
+            hs.sort_by(f64::total_cmp);
+            if hs[hs.len() / 2] > THIN_RELAX * eta {
                 self.thin /= 2;
                 self.thin_from = n + self.base;
             }
@@ -2690,6 +2669,17 @@ fn relax_range(
         i += 1;
     }
     removed
+}
+
+/// Whether `to` lies within `most` seconds of travel of `from` at the speed bound
+/// (`max_i |dx_i| / V_i`, or `|dx| / V`): the thinning's rule for the points it may drop.
+/// `work` holds `d` entries.
+fn within_travel(limits: &Limits, most: f64, from: &[f64], to: &[f64], work: &mut [f64]) -> bool {
+    for ((w, a), b) in work.iter_mut().zip(to).zip(from) {
+        *w = a - b;
+    }
+    // `3 |dx| / V` over 3.
+    limits.velocity_ratio(work) / 3.0 <= most
 }
 
 fn constraints_hold(x: &[f64], h: &[f64], d: usize, limits: &Limits, lo: usize, hi: usize) -> bool {

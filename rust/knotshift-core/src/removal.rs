@@ -136,12 +136,18 @@ pub const MIN_DECIMATION_RUN: usize = 32;
 /// zigzag) gained 0.3%; all others took 27% to 100% and gained 1.7% to 50%.
 pub const MIN_DECIMATION_SHARE: f64 = 0.2;
 
-/// The stride of a floor run's decimation ([`decimate_floor_runs`]): the median over its
-/// constraints `k = lo..=hi` of the speed-up the bounds leave at the floor, `min(1 / r_v,
-/// 1 / sqrt(r_a))` (control polygon; velocity ratios divide by the factor by which the
-/// spacing grows at unchanged intervals, acceleration ratios by its square), truncated, at
-/// least 2 (halving), at most [`MAX_DECIMATION_STRIDE`].
-fn run_stride(state: &KnotState, limits: &Limits, lo: usize, hi: usize) -> usize {
+/// The speed-up the bounds leave a stretch at the floor: the median over its constraints
+/// `k = lo..=hi` of `min(1 / r_v, 1 / sqrt(r_a))` (control polygon; at unchanged intervals,
+/// velocity ratios divide by the factor by which the spacing grows, acceleration ratios by its
+/// square), each at most `cap` (also where it is NaN). Shared by the floor decimation's stride
+/// ([`run_stride`]) and the online planner's thinning.
+pub(crate) fn floor_speedup(
+    state: &KnotState,
+    limits: &Limits,
+    lo: usize,
+    hi: usize,
+    cap: f64,
+) -> f64 {
     let d = state.d;
     let (mut prev, mut cur, mut acc) = (vec![0.0; d], vec![0.0; d], vec![0.0; d]);
     first_derivative_point(&state.x, &state.h, d, lo - 1, &mut prev);
@@ -151,12 +157,18 @@ fn run_stride(state: &KnotState, limits: &Limits, lo: usize, hi: usize) -> usize
         second_derivative_point(&prev, &cur, &state.h, k, &mut acc);
         let g =
             (1.0 / limits.velocity_ratio(&cur)).min(1.0 / limits.acceleration_ratio(&acc).sqrt());
-        let top = MAX_DECIMATION_STRIDE as f64;
-        gains.push(if g.is_nan() { top } else { g.min(top) });
+        gains.push(if g.is_nan() { cap } else { g.min(cap) });
         std::mem::swap(&mut prev, &mut cur);
     }
     gains.sort_by(f64::total_cmp);
-    (gains[gains.len() / 2] as usize).clamp(2, MAX_DECIMATION_STRIDE)
+    gains[gains.len() / 2]
+}
+
+/// The stride of a floor run's decimation ([`decimate_floor_runs`]): its
+/// [`floor_speedup`] truncated, at least 2 (halving), at most [`MAX_DECIMATION_STRIDE`].
+fn run_stride(state: &KnotState, limits: &Limits, lo: usize, hi: usize) -> usize {
+    let top = MAX_DECIMATION_STRIDE as f64;
+    (floor_speedup(state, limits, lo, hi, top) as usize).clamp(2, MAX_DECIMATION_STRIDE)
 }
 
 /// The largest stride of [`decimate_floor_runs`].
