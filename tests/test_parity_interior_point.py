@@ -13,8 +13,9 @@ rounding. To measure how far that goes, the reference was run with three reorder
 arithmetic (a dense LAPACK Cholesky; the derivatives and value by divisions and one logarithm
 per product; both) on all cases below and compared with the core:
 
-- durations differed by at most 5.8e-9 relative (seed 28; the barrier stops at a gap of 1e-8 T,
-  then the polishing sweeps push the bounds to equality);
+- durations differed by at most 5.8e-9 relative (seed 28; the barrier then stopped at a gap of
+  1e-8 T, now 1e-6 T, then the polishing sweeps push the bounds to equality; with the reference
+  in Rust's order the two are bit for bit equal at both gaps, Newton step counts included);
 - knots differed by at most 1.9e-7 T. With the previous barrier (tau x30, no tangent step) the
   same experiment gave up to 3.0e-5 T at unchanged durations (seed 51: intervals 18 and 19
   traded 9e-5 s with their sum fixed, neither constraint binding on the split): the optimum is
@@ -24,7 +25,7 @@ per product; both) on all cases below and compared with the core:
   always equal; Newton step counts differed in at most 2 of 85 cases (3 of 80, by up to 11
   steps, with the previous barrier).
 
-So durations are held to DURATION_RTOL (17x the worst measured, 10x the barrier's gap), knots
+So durations are held to DURATION_RTOL (17x the worst measured), knots
 loosely to KNOT_TOL (30x the worst seen on the flat set), removals and the fallback exactly,
 and Newton step counts over all cases (at most 10 % of the cases differing, the total to
 5 %): they reveal a reference whose schedule drifted from Rust's, which durations and knots,

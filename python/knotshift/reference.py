@@ -1254,8 +1254,9 @@ CENTRED = 1e-3
 ARMIJO = 1e-4
 #: Halvings of the line search's step before it gives up.
 MAX_BACKTRACKS = 60
-#: Stop when the barrier's gap ``m / tau`` is below this fraction of the duration.
-BARRIER_GAP = 1e-8
+#: Stop when the barrier's gap ``m / tau`` is below this fraction of the duration (optimize.rs
+#: ``BARRIER_GAP``).
+BARRIER_GAP = 1e-6
 #: Cap on the Newton steps of one barrier solve.
 MAX_NEWTON = 500
 #: Half-bandwidth of the barrier's Hessian: every constraint touches at most four consecutive

@@ -179,10 +179,18 @@ pub struct BarrierOptions {
     pub max_tau: f64,
 }
 
+/// The barrier's gap target by default: stop when `m / tau <= BARRIER_GAP T` (`T` the duration),
+/// which bounds how far the barrier's result is from the optimum of problem (8); the polishing
+/// sweeps then push the bounds to equality. At 1e-6 rather than 1e-8 the last centring is left
+/// out: measured on the 87 interior-point parity cases, 7.4% fewer Newton steps (3,286 ->
+/// 3,044) for durations longer by 2.6e-8 relative (median; at most 1.8e-7, a Euclidean
+/// zig-zag); on benches/compare.py's 1,000-point circle 53 -> 46 steps.
+pub const BARRIER_GAP: f64 = 1e-6;
+
 impl Default for BarrierOptions {
     fn default() -> Self {
         BarrierOptions {
-            gap: 1e-8,
+            gap: BARRIER_GAP,
             max_newton: 500,
             start_slack: START_SLACK,
             max_tau: f64::INFINITY,
