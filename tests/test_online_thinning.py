@@ -33,13 +33,14 @@ def stream_one_by_one(planner, points):
 
 @pytest.mark.parametrize(
     "total, take",
-    [(3_000, 3_000), (10_000, 10_000), (30_000, 30_000), (40_000, 3_000)],
+    [(3_000, 3_000), (10_000, 10_000), (30_000, 30_000), (40_000, 3_000), (100_000, 5_000)],
 )
 def test_a_dense_cam_stream_is_thinned_and_ends_near_offline(total, take):
     # Measured before the thinning (the pushes then continued by sweeps at the floor, as plan
-    # without decimation): online / offline 1.14, 3.58, 9.35 and 5.36. (Not within 2%: the
-    # first 5,000 of 100,000 points, 1.064 of plan's duration, whose floor decimation takes
-    # strides of 42-59 from the start, where the stream's stride is still growing.)
+    # without decimation): online / offline 1.14, 3.58, 9.35 and 5.36. The first 5,000 of
+    # 100,000 points: 1.064 while the pushes right after the cold solve appended their dense
+    # points next to its thinned ones (the motion all but stopped there), 0.984 since they
+    # replace the last point as the later ones do.
     points = ex.cam_like(total)[:take]
     off = knotshift.plan(points, CAM_V, CAM_A)
     on = knotshift.OnlinePlanner(CAM_V, CAM_A, dim=2)

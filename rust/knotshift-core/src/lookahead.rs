@@ -279,6 +279,16 @@ const REPLACE_STEPS: usize = 16;
 /// 19.0-20.9 us with every measured motion unchanged (the CAM streams, the floor, walks and
 /// box suites); with 2, cam_like 3,000 points ended at 1.069 of offline instead of 0.983.
 const REPLACE_DOUBLINGS: usize = 3;
+/// A new point replaces the last one ([`OnlinePlanner::thins_out`]) only where `N + base >=
+/// next_piece + REPLACE_MIN_FREE`: the replaced point `x_{N-2}` and the intervals the
+/// replacement changes (from the stop's, `h_{N-2}` on, and never before the first free one)
+/// are free, with two to spare. It was 8, which held the thinning off for the few pushes after
+/// a cold solve that had thinned its window to a handful of points: those pushes appended
+/// their dense points next to the sparse ones, and the motion all but stopped there (the first
+/// 5,000 points of cam_like(100,000): online / offline 1.064 -> 0.984; the first 1,500 and
+/// 3,000 of cam_like(40,000): 0.925 -> 0.872 and 1.015 -> 0.984; the floor suite of
+/// benches/bench_online_hard.py: 10 -> 8 of 40 streams more than 2% over, max 1.61 -> 1.48).
+const REPLACE_MIN_FREE: usize = 4;
 
 /// Options of the online planner.
 #[derive(Debug, Clone, PartialEq)]
@@ -1837,7 +1847,7 @@ impl OnlinePlanner {
         };
         let (d, n) = (self.dim, st.big_n());
         // The last point is x_{N-2} (tripled); the one before it x_{N-3}, not the tripled start.
-        if n < 7 || self.next_piece + 8 > n + self.base {
+        if n < 7 || self.next_piece + REPLACE_MIN_FREE > n + self.base {
             return false;
         }
         // `fresh` is the last point received.
@@ -3161,7 +3171,9 @@ mod tests {
         // Measured when written (online / offline): 0.992 at 3,000 points, 0.687 at the first
         // 1,500 of 40,000 (offline decimation halves runs and stalls where the speed ramps);
         // before the thinning, 1.14 and about 3 (the pushes continued by sweeps at the floor).
-        for (m, take) in [(3000, 3000), (40_000, 1500)] {
+        // The first 5,000 of 100,000 points: 1.064 while the few pushes after the cold solve
+        // were not thinned (REPLACE_MIN_FREE 8), 0.984 now.
+        for (m, take) in [(3000, 3000), (40_000, 1500), (100_000, 5000)] {
             let (c, on, off) = cam_stream(m, take, true);
             let stats = on.stats();
             assert!(stats.thinned > take / 3, "{m}: {stats:?}");
