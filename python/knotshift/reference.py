@@ -1248,8 +1248,11 @@ INITIAL_GAP = 0.1
 STALLED_GAP = 1e-6
 #: Most Newton steps of one centring.
 MAX_CENTRING = 30
-#: A centring stops when the Newton decrement ``g^T H^-1 g`` is below this.
+#: The last centring (the weight that meets the gap target) stops when the Newton decrement
+#: ``g^T H^-1 g`` is below this.
 CENTRED = 1e-3
+#: The centrings before it stop when the decrement is below this (optimize.rs CENTRED_PATH).
+CENTRED_PATH = 1.0
 #: Armijo constant of the line search.
 ARMIJO = 1e-4
 #: Halvings of the line search's step before it gives up.
@@ -2204,8 +2207,10 @@ def optimize_intervals(
     m / (INITIAL_GAP T0)``. Centring: up to ``MAX_CENTRING`` Newton steps (band Cholesky,
     regularised by :func:`newton_direction`), each with an Armijo backtracking line search
     (halving, at most ``MAX_BACKTRACKS``) that differences the barrier value exactly (``tau
-    alpha sum dir + (v - value)``); it stops at a decrement ``-g^T dir < CENTRED``, a
-    non-descent direction, or a stalled line search (``alpha < 1e-12``). Then stop if ``m / tau
+    alpha sum dir + (v - value)``); it stops at a decrement ``-g^T dir < CENTRED`` (at the
+    weight that meets the gap target, judged from the duration as the centring starts;
+    ``CENTRED_PATH`` before it), a non-descent direction, or a stalled line search (``alpha <
+    1e-12``). Then stop if ``m / tau
     <= gap T``, or after a stall (converged if ``m / tau <= STALLED_GAP T``), else ``tau *=
     TAU_GROWTH``; the first Newton step after that is ``TAU_GROWTH`` times the central path's
     tangent in ``1 / tau``, so its line search starts at ``alpha = 1 / TAU_GROWTH``. The
@@ -2248,6 +2253,9 @@ def optimize_intervals(
     # The iterate after each centring, newest last: the fallbacks of the exact check.
     centres: list[list[float]] = []
     while not done:
+        # CENTRED at the weight that meets the gap target (judged from the duration as the
+        # centring starts), CENTRED_PATH before it.
+        centred = CENTRED if m / tau <= gap * _seq_sum(h) else CENTRED_PATH
         for _ in range(MAX_CENTRING):
             if out.newton_steps >= max_newton:
                 done = True
@@ -2287,7 +2295,7 @@ def optimize_intervals(
                 # No representable progress (the value is rounded at this weight).
                 stalled = True
                 break
-            if -slope < CENTRED:
+            if -slope < centred:
                 break
         if done:
             break

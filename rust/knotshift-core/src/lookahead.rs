@@ -29,7 +29,7 @@ use crate::constraints::{ratios_below, ratios_between, Limits, Norm};
 use crate::contour::{segment_spheres, segment_twins, Contour, Polyline};
 use crate::error::{check_finite_matrix, KnotshiftError, Result};
 use crate::optimize::{
-    optimize_intervals, track_intervals, BarrierOptions, TrackWork, START_SLACK,
+    optimize_intervals, track_intervals, BarrierOptions, TrackWork, CENTRED, START_SLACK,
 };
 use crate::plan::{
     initial_intervals, interior_point, rounding_margin, sweep_to_fixpoint, tripled_control_points,
@@ -1057,6 +1057,7 @@ impl OnlinePlanner {
             .collect();
         let bo = BarrierOptions {
             max_newton: JOINT_POLISH_STEPS,
+            centred_path: CENTRED,
             ..Default::default()
         };
         let out = optimize_intervals(&mut local, &self.limits, eta, &frozen, &bo);
@@ -1582,6 +1583,7 @@ impl OnlinePlanner {
         let bo = BarrierOptions {
             gap: 0.0,
             max_tau: self.tracked_weight(&st.h[3..=n]),
+            centred_path: CENTRED,
             ..Default::default()
         };
         let frozen = vec![false; st.h.len()];
@@ -2139,6 +2141,7 @@ impl OnlinePlanner {
             }
             let bo = BarrierOptions {
                 start_slack: 0.0,
+                centred_path: CENTRED,
                 ..Default::default()
             };
             let out = optimize_intervals(st, &self.limits, eta, &frozen, &bo);

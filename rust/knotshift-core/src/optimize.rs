@@ -23,7 +23,8 @@
 //! factor exists; a backtracking (Armijo) line search keeps every iterate strictly feasible.
 //! `tau` grows a hundredfold after each centring (the first step after it along the central
 //! path's tangent in `1 / tau`) until the barrier's gap `m / tau` (`m` terms) is below
-//! `gap * T`.
+//! `gap * T`; the centrings before that last one stop at a looser Newton decrement
+//! ([`CENTRED_PATH`]) than it ([`CENTRED`]).
 //!
 //! Guarantee of [`optimize_intervals`]: the state's intervals change only if the new ones pass
 //! the same exact check as the sweep's ([`crate::constraints::all_ratios`]` <= 1`, every
@@ -50,8 +51,21 @@ pub const INITIAL_GAP: f64 = 0.1;
 pub const STALLED_GAP: f64 = 1e-6;
 /// Most Newton steps of one centring.
 pub const MAX_CENTRING: usize = 30;
-/// A centring stops when the Newton decrement `g^T H^-1 g` is below this.
+/// The last centring (the weight at which the gap target is met, or `max_tau`) stops when the
+/// Newton decrement `g^T H^-1 g` is below this.
 pub const CENTRED: f64 = 1e-3;
+/// The centrings before it stop when the decrement is below this: the next weight's steps
+/// start far from its centre anyway (the weight grows a hundredfold), and the last centring
+/// and the polishing sweeps decide the result. Against stopping all at [`CENTRED`], on the 87
+/// interior-point parity cases: 3,044 -> 2,598 Newton steps (-15%), durations equal to 1e-10
+/// relative but one (seed 28, 8.7e-6 longer: the problem is not convex); on benches/compare.py's
+/// paths 38 -> 31 steps (triangle), 46 -> 40 (1,000-point circle), 43 -> 39 (1,000 points in
+/// 6-D), durations equal to 1e-9. Looser was measured worse: 2 gave seed 28 2.8e-4 longer,
+/// 5 and 10 the zig-zag 1e-4 and 2.6e-4 longer. The online planner's own barrier runs (its
+/// first plan, joint polish and finish) keep [`CENTRED`] throughout
+/// ([`BarrierOptions::centred_path`]): a stream with knot removal follows the iterate far
+/// (a jagged walk, tests/test_online.py seed 16, ended at 95.7 s instead of 64.0 s with it).
+pub const CENTRED_PATH: f64 = 1.0;
 /// Armijo constant of the line search.
 const ARMIJO: f64 = 1e-4;
 /// [`track_intervals`]: the proximal weight `rho` of its steps, which solve
@@ -177,6 +191,9 @@ pub struct BarrierOptions {
     /// Stop after the centring at the first weight `tau >= max_tau` (the weight grows to it at
     /// most): the online planner's start, centred at the weight it keeps tracking.
     pub max_tau: f64,
+    /// The Newton decrement at which the centrings before the last one stop
+    /// ([`CENTRED_PATH`]; the online planner's barrier runs keep [`CENTRED`] for all).
+    pub centred_path: f64,
 }
 
 /// The barrier's gap target by default: stop when `m / tau <= BARRIER_GAP T` (`T` the duration),
@@ -194,6 +211,7 @@ impl Default for BarrierOptions {
             max_newton: 500,
             start_slack: START_SLACK,
             max_tau: f64::INFINITY,
+            centred_path: CENTRED_PATH,
         }
     }
 }
@@ -1528,7 +1546,15 @@ pub fn optimize_intervals(
         let mut centres: Vec<Vec<f64>> = Vec::new();
         'outer: loop {
             // Centring: Newton steps on phi_tau until the decrement is small (or, inexactly, after
-            // MAX_CENTRING steps: a nearly flat direction can make Newton's progress linear).
+            // MAX_CENTRING steps: a nearly flat direction can make Newton's progress linear);
+            // small is CENTRED at the weight that meets the gap target (judged from the
+            // duration as the centring starts) or the largest one, CENTRED_PATH before it.
+            let last_weight = m / tau <= opts.gap * h.iter().sum::<f64>() || tau >= opts.max_tau;
+            let centred = if last_weight {
+                CENTRED
+            } else {
+                opts.centred_path
+            };
             for _ in 0..MAX_CENTRING {
                 if out.newton_steps >= opts.max_newton {
                     break 'outer;
@@ -1574,7 +1600,7 @@ pub fn optimize_intervals(
                     stalled = true;
                     break;
                 }
-                if -slope < CENTRED {
+                if -slope < centred {
                     break;
                 }
             }
