@@ -60,6 +60,21 @@ def test_a_dense_cam_stream_is_thinned_and_ends_near_offline(total, take):
             assert np.max(np.abs(seg(t, nu) - final(t, nu))) <= 1e-7 * scale
 
 
+@pytest.mark.parametrize("n, d, seed, limit", [(5_000, 6, 1, 1.02), (10_000, 6, 0, 1.08)])
+def test_a_dense_stream_whose_stop_outlasts_the_tail_block_stays_thinned(n, d, seed, limit):
+    # V / A = 0.5 s to stop, far more than the tail block's 24 intervals of eta: the stride was
+    # read on the provisional stop's ramp (off the floor) and halved back to 1. Measured: 1.252
+    # and 2.788 of the offline duration before (THIN_RAMP), 0.988 and 1.065 with it.
+    points = ex.random_smooth(n, d, seed)
+    off = knotshift.plan(points, 1.0, 2.0)
+    on = knotshift.OnlinePlanner(1.0, 2.0, dim=d)
+    stream_one_by_one(on, points)
+    final = on.committed
+    check_trajectory(final, points, 1.0, 2.0, label=f"random_smooth({n}, {d}, {seed})")
+    assert on.stats["thinned"] > n // 3, on.stats
+    assert final.duration / off.duration <= limit, final.duration / off.duration
+
+
 def test_every_push_of_a_thinned_stream_keeps_the_invariants():
     # One C2 rest-to-rest motion through the points received (ending at the last one) within
     # the bounds after every push, committed segments unchanged, while the stream is thinned.

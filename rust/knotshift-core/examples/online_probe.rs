@@ -38,11 +38,16 @@ fn main() {
             );
         }
     }
+    // The streamed motion's end: the last segment `finish` commits.
+    let end = on.finish().unwrap().last().map_or(0.0, |sg| sg.t_end);
+    println!("streamed duration {end:.4} s");
     times.sort_by(f64::total_cmp);
     let m = times.len();
     println!(
-        "median {:.1} us p99 {:.1} us",
+        "median {:.1} us p99 {:.1} us thinned {} points {}",
         times[m / 2],
-        times[m * 99 / 100]
+        times[m * 99 / 100],
+        on.stats().thinned,
+        on.stats().points
     );
 }

@@ -279,6 +279,18 @@ const REPLACE_STEPS: usize = 16;
 /// 19.0-20.9 us with every measured motion unchanged (the CAM streams, the floor, walks and
 /// box suites); with 2, cam_like 3,000 points ended at 1.069 of offline instead of 0.983.
 const REPLACE_DOUBLINGS: usize = 3;
+/// [`OnlinePlanner::adjust_thinning`] reads the free intervals before the provisional stop's
+/// ramp: the last intervals up to `THIN_RAMP` times the time to stop from the speed bound,
+/// `max_i V_i / A_i` (at least the tail block's [`TRACK_WINDOW`]). Reading just before the
+/// tail block, as it did, it read the ramp itself where stopping takes longer than the tail
+/// block (slow accelerations), found it off the floor and halved the stride back to 1: the
+/// dense random_smooth(10,000, 6) stream (V 1, A 2) ended at 47.05 s against 16.87 s offline,
+/// 17.97 s with this; five more dense random streams of 3,000-20,000 points in 2-6 axes went
+/// 1.25 -> 0.99, 1.26 -> 1.18, 2.04 -> 1.03, 1.18 -> 1.12 and 1.033 -> 1.009 of offline, one
+/// 1.010 -> 1.037 (`2.5` made one 1.03 -> 1.52). The CAM streams (their stop fits the tail
+/// block) and the other hard suites are unchanged; the floor suite p90 1.101 -> 1.069.
+pub const THIN_RAMP: f64 = 1.5;
+
 /// A new point replaces the last one ([`OnlinePlanner::thins_out`]) only where `N + base >=
 /// next_piece + REPLACE_MIN_FREE`: the replaced point `x_{N-2}` and the intervals the
 /// replacement changes (from the stop's, `h_{N-2}` on, and never before the first free one)
@@ -323,11 +335,16 @@ pub struct OnlineOptions {
 /// than a bang-bang one (the acceleration ramps); measured on the example paths, shorter
 /// horizons cost 5-30% of duration, longer ones gain nothing (benches/bench_online.py).
 pub fn default_horizon(limits: &Limits, eta: f64) -> f64 {
+    (4.0 * stop_time(limits)).max(10.0 * eta)
+}
+
+/// The time to stop from the speed bound at the acceleration bound, `max_i V_i / A_i`.
+fn stop_time(limits: &Limits) -> f64 {
     let mut worst = 0.0f64;
     for (v, a) in limits.vlim.iter().zip(&limits.alim) {
         worst = worst.max((3.0 * v) / (6.0 * a));
     }
-    (4.0 * worst).max(10.0 * eta)
+    worst
 }
 
 /// [`default_horizon`] and the default lead `10 eta`, or an error naming `eta` where they are
@@ -1873,7 +1890,8 @@ impl OnlinePlanner {
     /// points' spacing over `eta`: only fewer points make the motion faster, and the barrier
     /// cannot remove them (offline, [`crate::removal::decimate_floor_runs`] thins such runs by
     /// a stride between barrier rounds). Online, where at least half of the (at most [`THIN_REGION`])
-    /// free intervals before the tail block are within [`THIN_FLOOR`] of `eta`, the stride
+    /// free intervals before the tail block and the stop's ramp ([`THIN_RAMP`]) are within
+    /// [`THIN_FLOOR`] of `eta`, the stride
     /// `thin` within which a new point takes the place of the last one
     /// ([`OnlinePlanner::thins_out`]) becomes `floor(thin g)`, at least `thin + 1`, where `g`
     /// is the speed-up the bounds leave those intervals, `min(1 / r_v, 1 / sqrt(r_a))` (median
@@ -1889,8 +1907,18 @@ impl OnlinePlanner {
         if n < first + 3 + 2 * THIN_MIN_REGION {
             return;
         }
-        // Before the stop: the tail block's intervals, or the last half of a short free part.
-        let hi = n - 3 - TRACK_WINDOW.min((n - 3 - first) / 2);
+        // Before the stop: the tail block's intervals and the provisional stop's ramp (the
+        // last intervals up to THIN_RAMP times the time to stop from the speed bound), or the
+        // last half of a short free part.
+        let ramp = THIN_RAMP * stop_time(&self.limits);
+        let max_back = (n - 3 - first) / 2;
+        let mut back = 0;
+        let mut t: f64 = st.h[n - 2..=n].iter().sum();
+        while back < max_back && (back < TRACK_WINDOW || t < ramp) {
+            back += 1;
+            t += st.h[n - 2 - back];
+        }
+        let hi = n - 3 - back;
         let first = first.max(hi.saturating_sub(THIN_REGION));
         if first + THIN_MIN_REGION > hi || first + self.base < self.thin_from {
             return;
@@ -3189,6 +3217,27 @@ mod tests {
             // Thinned points are gone from the motion: fewer control points than points.
             assert!(c.num_control_points() < take, "{}", c.num_control_points());
         }
+    }
+
+    #[test]
+    fn a_dense_stream_whose_stop_outlasts_the_tail_block_stays_thinned() {
+        // V / A = 0.5 s of stopping against the tail block's 24 intervals of eta = 5 ms: the
+        // stride was read on the stop's ramp and halved back to 1 (1.252 of offline, nothing
+        // thinned); 0.988 with THIN_RAMP.
+        let pts = paths::random_smooth(5000, 6, 1);
+        let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, 6).unwrap();
+        let off = plan(&pts, 6, &[1.0], &[2.0], Norm::Axis, &PlanOptions::default()).unwrap();
+        let o = opts(default_horizon(&limits, 0.005));
+        let mut on = OnlinePlanner::new(6, &[1.0], &[2.0], Norm::Axis, o).unwrap();
+        for row in pts.chunks(6) {
+            on.push(row).unwrap();
+        }
+        on.finish().unwrap();
+        let c = on.committed().unwrap().unwrap();
+        assert!(feasible(&c, &limits));
+        assert!(on.stats().thinned > 1000, "{:?}", on.stats());
+        let ratio = c.domain().1 / off.stats.duration;
+        assert!(ratio <= 1.02, "online / offline {ratio}");
     }
 
     #[test]
