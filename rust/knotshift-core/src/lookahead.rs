@@ -1643,8 +1643,17 @@ impl OnlinePlanner {
             let saved_x = st.x[(n - 1) * d..].to_vec();
             let saved_origin = st.origin[n - 1..].to_vec();
             let saved_h = st.h[n + 1..].to_vec();
-            // With `replace`, the plan as it was, for a continuation that is slow.
-            let original = replace.then(|| st.clone());
+            // With `replace`, what else a continuation changes, to restore the plan as it was
+            // where it is slow (rather than a clone of the window per replacement): the
+            // guarded flags from `n + 1` and the old intervals a zone may stretch (from 16
+            // before the stop at most, never before the first free one).
+            let saved_guarded = st.guarded[n + 1..].to_vec();
+            let zone_lo = n.saturating_sub(16).max(first_free).max(3).min(n + 1);
+            let saved_zone = if replace {
+                st.h[zone_lo..=n].to_vec()
+            } else {
+                Vec::new()
+            };
             let restore = |st: &mut KnotState| {
                 st.x.truncate((n - 1) * d);
                 st.x.extend_from_slice(&saved_x);
@@ -1807,8 +1816,11 @@ impl OnlinePlanner {
                 st.guarded.extend(std::iter::repeat_n(false, k + 3));
                 if let Some((stop, stop_added, before)) = stop {
                     if st.duration() - before > 2.0 * stop_added {
-                        if let Some(original) = original {
-                            *st = original;
+                        if replace {
+                            restore(st);
+                            st.h[zone_lo..=n].copy_from_slice(&saved_zone);
+                            st.guarded.truncate(n + 1);
+                            st.guarded.extend_from_slice(&saved_guarded);
                             return Ok(false);
                         }
                         *st = stop;
