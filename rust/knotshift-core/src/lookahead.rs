@@ -3186,25 +3186,38 @@ mod tests {
     /// planner, and the offline plan's duration with the same option.
     fn cam_stream(m: usize, take: usize, decimate: bool) -> (BSpline, OnlinePlanner, f64) {
         let pts = &paths::cam_like(m)[..2 * take];
-        let limits = Limits::new(&[100.0], &[1000.0], Norm::Axis, 2).unwrap();
+        stream_point_by_point(pts, 2, (100.0, 1000.0), decimate)
+    }
+
+    /// `pts` (`d` per row) pushed one point at a time with the default options (per-axis bounds
+    /// `v`, `a`) and finished: the committed motion (checked feasible), the planner and the
+    /// offline plan's duration.
+    fn stream_point_by_point(
+        pts: &[f64],
+        d: usize,
+        (v, a): (f64, f64),
+        decimate: bool,
+    ) -> (BSpline, OnlinePlanner, f64) {
+        let limits = Limits::new(&[v], &[a], Norm::Axis, d).unwrap();
         let plan_opts = PlanOptions {
             decimate,
             ..Default::default()
         };
-        let off = plan(pts, 2, &[100.0], &[1000.0], Norm::Axis, &plan_opts).unwrap();
+        let off = plan(pts, d, &[v], &[a], Norm::Axis, &plan_opts).unwrap();
         let o = OnlineOptions {
             plan: plan_opts,
             ..opts(default_horizon(&limits, 0.005))
         };
-        let mut on = OnlinePlanner::new(2, &[100.0], &[1000.0], Norm::Axis, o).unwrap();
-        for row in pts.chunks(2) {
+        let mut on = OnlinePlanner::new(d, &[v], &[a], Norm::Axis, o).unwrap();
+        for row in pts.chunks(d) {
             on.push(row).unwrap();
         }
         on.finish().unwrap();
         let c = on.committed().unwrap().unwrap();
         assert!(
             feasible(&c, &limits),
-            "cam_like({m})[..{take}], decimate {decimate}"
+            "{} points, decimate {decimate}",
+            pts.len() / d
         );
         (c, on, off.stats.duration)
     }
@@ -3237,18 +3250,9 @@ mod tests {
         // stride was read on the stop's ramp and halved back to 1 (1.252 of offline, nothing
         // thinned); 0.988 with THIN_RAMP.
         let pts = paths::random_smooth(5000, 6, 1);
-        let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, 6).unwrap();
-        let off = plan(&pts, 6, &[1.0], &[2.0], Norm::Axis, &PlanOptions::default()).unwrap();
-        let o = opts(default_horizon(&limits, 0.005));
-        let mut on = OnlinePlanner::new(6, &[1.0], &[2.0], Norm::Axis, o).unwrap();
-        for row in pts.chunks(6) {
-            on.push(row).unwrap();
-        }
-        on.finish().unwrap();
-        let c = on.committed().unwrap().unwrap();
-        assert!(feasible(&c, &limits));
+        let (c, on, off) = stream_point_by_point(&pts, 6, (1.0, 2.0), true);
         assert!(on.stats().thinned > 1000, "{:?}", on.stats());
-        let ratio = c.domain().1 / off.stats.duration;
+        let ratio = c.domain().1 / off;
         assert!(ratio <= 1.02, "online / offline {ratio}");
     }
 
