@@ -1647,12 +1647,11 @@ impl OnlinePlanner {
             // where it is slow (rather than a clone of the window per replacement): the
             // guarded flags from `n + 1` and the old intervals a zone may stretch (from 16
             // before the stop at most, never before the first free one).
-            let saved_guarded = st.guarded[n + 1..].to_vec();
             let zone_lo = n.saturating_sub(16).max(first_free).max(3).min(n + 1);
-            let saved_zone = if replace {
-                st.h[zone_lo..=n].to_vec()
+            let (saved_guarded, saved_zone) = if replace {
+                (st.guarded[n + 1..].to_vec(), st.h[zone_lo..=n].to_vec())
             } else {
-                Vec::new()
+                (Vec::new(), Vec::new())
             };
             let restore = |st: &mut KnotState| {
                 st.x.truncate((n - 1) * d);
