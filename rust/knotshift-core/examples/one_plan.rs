@@ -1,5 +1,5 @@
 //! Probe: `REPS` interior-point plans of one path (`CASE` = circle (1,000 points), rand
-//! (random_smooth(1000, 6, 0)), tri (the Fig. 2 triangle), circle60; `JM=1` adds the jerk bound
+//! (random_smooth(1000, 6, 0)), tri (the Fig. 2 triangle, `M` points, default 30), circle60, tri4 (the triangle's 4 corners), line3 (3 points), rand200; `JM=1` adds the jerk bound
 //! J = 8 / V of benches/compare.py), for callgrind's instruction counts and interleaved A/B
 //! timings of two builds (`cargo run --release --example one_plan`).
 use knotshift_core::{paths, plan, Method, Norm, PlanOptions};
@@ -8,11 +8,17 @@ fn main() {
     let (pts, d) = match case.as_str() {
         "circle" => (paths::circle(1000, 1.0), 2),
         "rand" => (paths::random_smooth(1000, 6, 0), 6),
-        "tri" => (paths::triangle(30), 2),
+        "tri" => (
+            paths::triangle(std::env::var("M").map_or(30, |m| m.parse().unwrap())),
+            2,
+        ),
         "circle60" => (paths::circle(60, 1.0), 2),
+        "tri4" => (paths::triangle(4), 2),
+        "line3" => (paths::triangle(5)[..6].to_vec(), 2),
+        "rand200" => (paths::random_smooth(200, 6, 0), 6),
         _ => panic!(),
     };
-    let v = if case == "tri" { 0.5 } else { 1.0 };
+    let v = if case.starts_with("tri") { 0.5 } else { 1.0 };
     let jm = std::env::var("JM").ok().map(|_| vec![8.0 / v]);
     let o = PlanOptions {
         method: Method::InteriorPoint,

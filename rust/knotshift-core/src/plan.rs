@@ -753,19 +753,34 @@ pub fn improve_jointly(
 }
 
 /// [`interior_point`] runs the sweep's copy and the barrier from the uniform stretch on two
-/// threads (rayon) where the sweep's work estimate [`sweep_work`] is at least this. Handing work
-/// to the pool from outside costs tens of microseconds (waking its threads), so below it the two
-/// run in sequence. Measured (medians, benches/compare.py's paths, 2 cores): the 60-point
-/// circle without a jerk bound (work 248) took 15% longer in parallel, the same circle with one
-/// (992) 14% less, the 200-point 6-D paths (1,616) 13% less, the 1,000-point paths 9-15% less
-/// (18% with a jerk bound).
-pub const PARALLEL_SWEEP_WORK: usize = 800;
+/// threads where the sweep's work estimate [`sweep_work`] is at least this and rayon's pool has
+/// more than one thread: the calling thread runs the barrier while the sweep is handed to one
+/// pool thread (`rayon::in_place_scope`: one thread is woken, and the caller does not wait for
+/// it to start). Waking a sleeping pool thread takes tens of microseconds, so parallel pays
+/// only where the sweep takes about 50 us or more. Measured from Python (`knotshift.plan`,
+/// medians of 5 interleaved processes of 1,000 plans each, 2 cores), in sequence -> in
+/// parallel, with the work each has: the 8-point triangle (44) 37 -> 50 us, the 30-point
+/// triangle (132) 117 -> 128 us, the 40-point circle (172) 136 -> 142 us; the 50-point
+/// triangle (212) 182 -> 161 us, the 60-point circle (252) 185 -> 165 us, random_smooth(30, 6)
+/// (264) 197 -> 157 us, random_smooth(60, 6) (504) 407 -> 304 us; with a jerk bound the
+/// 12-point triangle (120) 95 -> 120 us and the 30-point one (264) 307 -> 282 us. Against
+/// `rayon::join` (used before, from work 800 on; it wakes two pool threads and blocks the
+/// caller): the 60-point circle with a jerk bound (504) 463 -> 357 us.
+pub const PARALLEL_SWEEP_WORK: usize = 200;
 
-/// A relative measure of one sweep's cost: intervals times `d + 2`, four times that with a jerk
-/// bound, the exact velocity bound or a contour tolerance (each makes every check dearer).
+/// A relative measure of one sweep's cost: intervals times `d + 2`, twice that with a jerk
+/// bound, four times with the exact velocity bound or a contour tolerance (each makes every
+/// check dearer; a jerk-bounded sweep took 1.3-2 times as long as the same sweep without, per
+/// interval, on the triangle and the circle).
 pub fn sweep_work(state: &KnotState, limits: &Limits, contour: bool) -> usize {
-    let dear = limits.jlim.is_some() || limits.exact_velocity || contour;
-    state.big_n() * (state.d + 2) * if dear { 4 } else { 1 }
+    let factor = if limits.exact_velocity || contour {
+        4
+    } else if limits.jlim.is_some() {
+        2
+    } else {
+        1
+    };
+    state.big_n() * (state.d + 2) * factor
 }
 
 /// [`Method::InteriorPoint`] from the uniform stretch `uniform`: the paper's sweep on a copy,
@@ -787,7 +802,8 @@ pub(crate) fn interior_point(
     evals: &mut u64,
     polygon: Option<PolygonStart>,
 ) -> (KnotState, JointOutcome) {
-    let parallel = sweep_work(&uniform, limits, contour.is_some()) >= PARALLEL_SWEEP_WORK;
+    let parallel = sweep_work(&uniform, limits, contour.is_some()) >= PARALLEL_SWEEP_WORK
+        && rayon::current_num_threads() > 1;
     let (state, out, _) = interior_point_on(uniform, limits, opts, contour, evals, parallel);
     let Some(PolygonStart {
         state: start,
@@ -922,13 +938,18 @@ fn interior_point_on(
         let out = improve_jointly(&mut ip, limits, opts, contour, &mut e);
         (ip, out, e)
     };
-    // The two are independent: in parallel the sweep runs on a second thread (the result, the
-    // statistics included, is the same as in sequence). `ip_run`: the barrier's run, or (`Err`)
+    // The two are independent: in parallel the sweep runs on a pool thread while this one runs
+    // the barrier (the result, the statistics included, is the same as in sequence). `ip_run`: the barrier's run, or (`Err`)
     // the stretch it will start from if it is needed.
     let (swept_run, ip_run) = if parallel {
         let copy = uniform.clone();
-        let (a, b) = rayon::join(|| sweep_copy(copy), || barrier(uniform));
-        (a, Ok(b))
+        let mut a = None;
+        let b = rayon::in_place_scope(|s| {
+            s.spawn(|_| a = Some(sweep_copy(copy)));
+            barrier(uniform)
+        });
+        // The scope returns after every job it spawned (and passes on a panic of one).
+        (a.expect("in_place_scope ran its job"), Ok(b))
     } else {
         (sweep_copy(uniform.clone()), Err(uniform))
     };
@@ -1363,6 +1384,8 @@ mod parallel_tests {
     fn parallel_and_sequential_interior_point_agree() {
         for (pts, d, norm, jmax, tolerance) in [
             (paths::random_smooth(300, 3, 5), 3, Norm::Axis, None, None),
+            // Just above PARALLEL_SWEEP_WORK (53 intervals in 2-D).
+            (paths::triangle(50), 2, Norm::Axis, None, None),
             (
                 paths::circle(200, 1.0),
                 2,
