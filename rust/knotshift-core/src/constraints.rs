@@ -659,6 +659,22 @@ pub fn touched_ratio(
     // First-derivative points k = lo1..=hi1 (one more on each side than touched, for x^(2)).
     let lo1 = if i >= 4 { i - 3 } else { 1 };
     let hi1 = (i + 1).min(big_n);
+    if limits.norm == Norm::Axis {
+        return touched_ratio_axis(x, h, (d, big_n), (lo1, hi1), i, limits, work);
+    }
+    touched_ratio_points(x, h, (d, big_n), (lo1, hi1), i, limits, work)
+}
+
+/// [`touched_ratio`] through the derivative points of (5), (6) and [`norm_ratio`] (any norm).
+fn touched_ratio_points(
+    x: &[f64],
+    h: &[f64],
+    (d, big_n): (usize, usize),
+    (lo1, hi1): (usize, usize),
+    i: usize,
+    limits: &Limits,
+    work: &mut [f64],
+) -> f64 {
     let (x1s, acc) = work.split_at_mut(5 * d);
     for k in lo1..=hi1 {
         let r = k - lo1;
@@ -686,6 +702,111 @@ pub fn touched_ratio(
         m = m.max(limits.acceleration_ratio(&acc[..d]));
     }
     m
+}
+
+/// [`touched_ratio`] per axis, in one pass over `k = lo1..=hi1`: each first-derivative point
+/// is formed once, its velocity ratio taken, and the acceleration point from it and the one
+/// before; the same operations on the same values as the general form (so the same result, bit
+/// for bit: a maximum does not depend on the order), without its per-point slices and calls.
+/// `work` needs `2 d` entries.
+#[inline]
+fn touched_ratio_axis(
+    x: &[f64],
+    h: &[f64],
+    (d, big_n): (usize, usize),
+    (lo1, hi1): (usize, usize),
+    i: usize,
+    limits: &Limits,
+    work: &mut [f64],
+) -> f64 {
+    let (vlim, alim) = (&limits.vlim[..d], &limits.alim[..d]);
+    let (vlo, vhi) = (if i >= 3 { i - 2 } else { 1 }, i.min(big_n));
+    let velocity = !limits.exact_velocity;
+    let (alo, ahi) = ((i - 2).max(2).max(lo1 + 1), hi1);
+    let (mut prev, mut cur) = work[..2 * d].split_at_mut(d);
+    let mut m = 0.0f64;
+    for k in lo1..=hi1 {
+        let den = span(h, k, k + 3);
+        let (a, b) = x[(k - 1) * d..(k + 1) * d].split_at(d);
+        for j in 0..d {
+            cur[j] = (b[j] - a[j]) / den;
+        }
+        if velocity && k >= vlo && k <= vhi {
+            for j in 0..d {
+                let r = cur[j].abs() / vlim[j];
+                if r > m {
+                    m = r;
+                } else if r.is_nan() {
+                    return f64::INFINITY;
+                }
+            }
+        }
+        if k >= alo && k <= ahi {
+            let den2 = span(h, k, k + 2);
+            for j in 0..d {
+                let r = ((cur[j] - prev[j]) / den2).abs() / alim[j];
+                if r > m {
+                    m = r;
+                } else if r.is_nan() {
+                    return f64::INFINITY;
+                }
+            }
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    m
+}
+
+#[cfg(test)]
+mod touched_ratio_tests {
+    use super::*;
+    use crate::paths::SplitMix64;
+
+    /// The one-pass per-axis form returns the general form's value bit for bit, at every
+    /// interval (the ends included), with and without the velocity part, on random data with
+    /// zero, huge and non-finite differences.
+    #[test]
+    fn the_axis_pass_equals_the_derivative_points() {
+        let mut rng = SplitMix64::new(5);
+        for trial in 0..400 {
+            let d = 1 + trial % 5;
+            let big_n = 3 + trial % 9;
+            let mut x: Vec<f64> = (0..(big_n + 1) * d)
+                .map(|_| rng.next_f64() * 4.0 - 2.0)
+                .collect();
+            match trial % 7 {
+                0 => x[d] = x[0],
+                1 => x[(big_n / 2) * d] = 1e300,
+                2 => x[d + d / 2] = f64::INFINITY,
+                3 => x[big_n * d] = f64::NAN,
+                _ => {}
+            }
+            let mut h = vec![0.0; big_n + 4];
+            for v in &mut h[3..=big_n] {
+                *v = if trial % 11 == 0 {
+                    1e-300
+                } else {
+                    0.01 + rng.next_f64()
+                };
+            }
+            let v: Vec<f64> = (0..d).map(|_| 0.1 + rng.next_f64()).collect();
+            let a: Vec<f64> = (0..d).map(|_| 0.1 + rng.next_f64()).collect();
+            let mut limits = Limits::new(&v, &a, Norm::Axis, d).unwrap();
+            limits.exact_velocity = trial % 3 == 0;
+            let mut work = vec![0.0; 6 * d];
+            for i in 3..=big_n {
+                let lo1 = if i >= 4 { i - 3 } else { 1 };
+                let span = (lo1, (i + 1).min(big_n));
+                let fast = touched_ratio_axis(&x, &h, (d, big_n), span, i, &limits, &mut work);
+                let general = touched_ratio_points(&x, &h, (d, big_n), span, i, &limits, &mut work);
+                assert_eq!(
+                    fast.to_bits(),
+                    general.to_bits(),
+                    "trial {trial}, interval {i}: {fast} against {general} (x {x:?}, h {h:?})"
+                );
+            }
+        }
+    }
 }
 
 #[cfg(test)]
