@@ -460,7 +460,7 @@ impl<'a> Barrier<'a> {
         );
         // A constraint on fixed intervals only is a constant: it stays out of the barrier (it
         // may sit exactly at its bound, where its logarithm would be infinite).
-        let touches = |free: &[bool], lo: usize, hi: usize| (lo..=hi).any(|i| free[i]);
+        let touches = |free: &[bool], lo: usize, hi: usize| free[lo..=hi].contains(&true);
         let per_point = match limits.norm {
             Norm::Axis => 2 * d,
             Norm::Euclidean => 1,
@@ -478,6 +478,39 @@ impl<'a> Barrier<'a> {
             Norm::Euclidean => limits.alim[0],
         };
         for k in 1..=big_n {
+            if limits.norm == Norm::Axis {
+                // The same operations as below, per axis in one pass (the velocity constant is
+                // norm_ratio's: the largest |D_a| / vlim_a, infinite if one is NaN).
+                let (vlim, alim) = (&limits.vlim[..d], &limits.alim[..d]);
+                let (prev, cur) = x[(k - 1) * d..(k + 1) * d].split_at(d);
+                let row = &mut dl[k * d..(k + 1) * d];
+                let velocity = !exact && touches(&free, k, k + 2);
+                let (mut c, mut nan, mut moves) = (0.0f64, false, false);
+                for ((o, (&xc, &xp)), (&al, &vl)) in row
+                    .iter_mut()
+                    .zip(cur.iter().zip(prev))
+                    .zip(alim.iter().zip(vlim))
+                {
+                    let v = xc - xp;
+                    *o = v / al;
+                    moves |= *o != 0.0;
+                    if velocity {
+                        let r = v.abs() / vl;
+                        if r > c {
+                            c = r;
+                        } else if r.is_nan() {
+                            nan = true;
+                        }
+                    }
+                }
+                moving[k] = moves;
+                let c = if nan { f64::INFINITY } else { c };
+                if c > 0.0 {
+                    terms += 1;
+                }
+                vel[k] = c;
+                continue;
+            }
             let (prev, cur) = (&x[(k - 1) * d..k * d], &x[k * d..(k + 1) * d]);
             let row = &mut dl[k * d..(k + 1) * d];
             for (a, ((o, q), (&xc, &xp))) in row
