@@ -709,6 +709,10 @@ class State:
         self.evals += 1
         return r
 
+    def touches_guarded(self, i: int) -> bool:
+        """Whether interval ``i`` touches a guarded piece ``s = i-2..i+2``."""
+        return any(self.guarded[s] for s in range(max(i - 2, 3), min(i + 2, self.big_n) + 1))
+
     def guarded_within(self, i: int, value: float, contour: Contour) -> bool:
         """With ``h[i] = value``, is every guarded piece ``s = i-2..i+2`` within tolerance?"""
         pieces = [s for s in range(max(i - 2, 3), min(i + 2, self.big_n) + 1) if self.guarded[s]]
@@ -777,12 +781,20 @@ def relax_interval(
     if ok_eta:
         state.h[i] = eta
         return "floor"
+    # Next to a guarded piece the contour, not a bound, can hold the interval (no ratio reaches
+    # 1 - eps): the search stops once its bracket is within eps of its feasible end, and
+    # h0 (1 - eps) is tried first (where the contour holds the interval already, that ends it).
+    held = contour is not None and state.touches_guarded(i)
+    if held:
+        probe = h0 * (1.0 - eps)
+        if probe > eta and not feasible(probe)[0]:
+            return "shrunk"
     if bracket == "illinois":
-        return relax_illinois(state, i, limits, eta, eps, contour, r0, r_eta)
+        return relax_illinois(state, i, limits, eta, eps, contour, r0, r_eta, held)
     lo, hi = eta, h0  # hi is always feasible, lo never
     for _ in range(MAX_BISECTION_STEPS):
         mid = 0.5 * (lo + hi)
-        if not (lo < mid < hi):
+        if not (lo < mid < hi) or (held and hi - lo <= eps * hi):
             break
         ok, r = feasible(mid)
         if ok:
@@ -804,13 +816,15 @@ def relax_illinois(
     contour: Contour | None,
     r0: float,
     r_eta: float,
+    held: bool = False,
 ) -> str:
     """shift.rs ``relax_illinois``: :func:`relax_interval`'s bracket ``[eta, h_i]`` (``h_i``
     feasible with ratio ``r0 < 1 - eps``, ``eta`` not, with ratio ``r_eta``) searched by regula
     falsi with the Illinois modification on ``f = ratio - (1 - eps / 2)``, safeguarded by
     bisection: the midpoint unless the secant point lies inside the bracket by 1 % of its width,
     and no secant after a step that failed to halve the bracket. A contour rejection or a
-    non-finite ratio gives no slope (bisect next). The guarantee is bisection's, one-sided."""
+    non-finite ratio gives no slope (bisect next). The guarantee is bisection's, one-sided.
+    ``held``: a guarded piece touches the interval (the bracket stops within relative ``eps``)."""
     target = 1.0 - 0.5 * eps
     lo, hi = eta, state.h[i]
     flo = r_eta - target if math.isfinite(r_eta) and r_eta > 1.0 else math.nan
@@ -827,7 +841,7 @@ def relax_illinois(
             mid = secant
         else:
             mid = 0.5 * (lo + hi)
-        if not (lo < mid < hi):
+        if not (lo < mid < hi) or (held and hi - lo <= eps * hi):
             break
         r = state.ratio_with(i, mid, limits)
         ok = r <= 1.0 and (contour is None or state.guarded_within(i, mid, contour))

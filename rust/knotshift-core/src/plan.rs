@@ -1374,6 +1374,98 @@ mod tests {
 }
 
 #[cfg(test)]
+mod contour_held_tests {
+    use super::*;
+    use crate::paths;
+    use crate::shift::{relax_interval, Bracket};
+
+    /// Next to a guarded piece, an interval the contour holds is searched to within relative
+    /// `eps`, not to neighbouring doubles: after a sweep with a tolerance on a path at the floor
+    /// (where removal guards most pieces), slowed down 4 times, one more sweep by hand keeps
+    /// each interval next to a guarded piece feasible, within the tolerance and no longer, with
+    /// at most `4 + log2((h - eta) / (eps eta))` evaluations (both brackets; the search to
+    /// neighbouring doubles took up to 55 there).
+    #[test]
+    fn a_contour_held_interval_is_searched_to_eps() {
+        let d = 3;
+        let pts: Vec<f64> = paths::random_smooth(300, d, 1)
+            .iter()
+            .map(|v| v * 1e-3)
+            .collect();
+        let limits = Limits::new(&[1.0], &[2.0], Norm::Axis, d).unwrap();
+        let (kept, _, _) = dedupe_points(&pts, d).unwrap();
+        let size = kept.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let opts = PlanOptions {
+            tolerance: Some(2e-3 * size),
+            ..Default::default()
+        };
+        let (x, origin) = tripled_control_points(&kept, d);
+        let h = initial_intervals(&x, d, &limits, opts.eta).unwrap();
+        let mut st = KnotState::new(x, h, d, origin);
+        let spheres = segment_spheres(&kept, d);
+        let twins = segment_twins(&kept, d);
+        let contour = Contour {
+            tol: opts.tolerance.unwrap(),
+            poly: Polyline {
+                points: &kept,
+                d,
+                groups: &spheres,
+                twins: &twins,
+            },
+            speed: limits.speed_bound(),
+            arm: None,
+        };
+        let mut evals = 0;
+        let out = sweep_to_fixpoint(&mut st, 3, 3, &limits, &opts, Some(&contour), &mut evals);
+        assert!(out.removed > 50, "removed {}", out.removed);
+        let mut held = 0;
+        for bracket in [Bracket::Bisection, Bracket::Illinois] {
+            // The sweep's result slowed down 4 times (the same curve, every bound slack): one
+            // more sweep over it by hand.
+            let mut trial = st.clone();
+            trial.h.iter_mut().for_each(|v| *v *= 4.0);
+            for i in 3..=trial.big_n() {
+                if !trial.touches_guarded(i) {
+                    continue;
+                }
+                let before = trial.h[i];
+                let mut e = 0;
+                relax_interval(
+                    &mut trial,
+                    i,
+                    &limits,
+                    opts.eta,
+                    opts.eps,
+                    Some(&contour),
+                    &mut e,
+                    bracket,
+                );
+                let after = trial.h[i];
+                assert!(after <= before && after >= opts.eta, "{bracket:?} i={i}");
+                assert!(
+                    trial.ratio_with(i, after, &limits) <= 1.0,
+                    "{bracket:?} i={i}"
+                );
+                assert!(
+                    trial.guarded_within(i, after, &contour),
+                    "{bracket:?} i={i}"
+                );
+                let cap = 4.0 + ((before - opts.eta) / (opts.eps * opts.eta)).log2().ceil();
+                assert!(
+                    e as f64 <= cap,
+                    "{bracket:?} i={i}: {e} evaluations (at most {cap}), h {before} -> {after}"
+                );
+                held += usize::from(after > opts.eta);
+            }
+        }
+        assert!(
+            held > 20,
+            "{held} intervals held above the floor next to guarded pieces"
+        );
+    }
+}
+
+#[cfg(test)]
 mod parallel_tests {
     use super::*;
     use crate::paths;

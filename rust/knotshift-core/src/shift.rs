@@ -117,6 +117,13 @@ impl KnotState {
         r
     }
 
+    /// Whether interval `i` touches a guarded piece (`s = i-2..=i+2`): one whose contour
+    /// [`KnotState::guarded_within`] checks.
+    pub fn touches_guarded(&self, i: usize) -> bool {
+        let (lo, hi) = ((i - 2).max(3), (i + 2).min(self.big_n()));
+        lo <= hi && self.guarded[lo..=hi].contains(&true)
+    }
+
     /// Whether, with interval `i` of length `value`, every guarded piece it touches
     /// (`s = i-2..=i+2`) stays within the contour tolerance.
     pub fn guarded_within(&mut self, i: usize, value: f64, contour: &Contour) -> bool {
@@ -234,14 +241,26 @@ pub fn relax_interval(
         state.h[i] = eta;
         return Relaxed::AtFloor;
     }
+    // Next to a guarded piece the contour, not a bound, can hold the interval; then no ratio
+    // reaches `1 - eps`, and the search would run until its bracket is two neighbouring doubles
+    // (about 50 steps, each with a contour check). There the search stops once the bracket is
+    // within `eps` of its feasible end (`hi - lo <= eps hi`), and `h0 (1 - eps)` is tried first:
+    // where the contour holds the interval already (a later sweep), that ends it at once.
+    let held = contour.is_some() && state.touches_guarded(i);
+    if held {
+        let probe = h0 * (1.0 - eps);
+        if probe > eta && !feasible(state, probe, evals).0 {
+            return Relaxed::Shrunk;
+        }
+    }
     if bracket == Bracket::Illinois {
-        return relax_illinois(state, i, limits, eta, eps, contour, evals, r0, r_eta);
+        return relax_illinois(state, i, limits, eta, eps, held, contour, evals, r0, r_eta);
     }
     // One-sided bisection: `hi` is always feasible, `lo` never.
     let (mut lo, mut hi) = (eta, h0);
     for _ in 0..MAX_BISECTION_STEPS {
         let mid = 0.5 * (lo + hi);
-        if !(lo < mid && mid < hi) {
+        if !(lo < mid && mid < hi) || (held && hi - lo <= eps * hi) {
             break;
         }
         let (ok, r) = feasible(state, mid, evals);
@@ -259,7 +278,8 @@ pub fn relax_interval(
 }
 
 /// [`relax_interval`] by safeguarded regula falsi (see [`Bracket::Illinois`]). Preconditions as
-/// there, and `h[i] > eta` is feasible with ratio `r0 < 1 - eps` while `eta` is not.
+/// there, and `h[i] > eta` is feasible with ratio `r0 < 1 - eps` while `eta` is not. `held`:
+/// a guarded piece touches the interval (the bracket stops within relative `eps`, as there).
 #[allow(clippy::too_many_arguments)]
 fn relax_illinois(
     state: &mut KnotState,
@@ -267,6 +287,7 @@ fn relax_illinois(
     limits: &Limits,
     eta: f64,
     eps: f64,
+    held: bool,
     contour: Option<&Contour>,
     evals: &mut u64,
     r0: f64,
@@ -297,7 +318,7 @@ fn relax_illinois(
         } else {
             0.5 * (lo + hi)
         };
-        if !(lo < mid && mid < hi) {
+        if !(lo < mid && mid < hi) || (held && hi - lo <= eps * hi) {
             break;
         }
         let r = state.ratio_with(i, mid, limits);
