@@ -1019,7 +1019,7 @@ class Contour:
         else:
             speed = self.speed
             acc = None
-        enough = 0.5 * self.tol
+        enough = self.tol
         hint = [lo]
 
         def measure(tau: float) -> tuple:
