@@ -66,6 +66,27 @@ def test_all_at_once_equals_offline_plan(name, method):
         segment_matches(s, off)
 
 
+@pytest.mark.parametrize("chunk", [1, 10])
+def test_a_sweep_stream_that_commits_nothing_finishes_as_plan(chunk):
+    # Found by a stress run: in sweep mode each push sweeps on from the last fixpoint, and the
+    # sweeps are local: this 300-point 1-axis cosine (its motion within the horizon, so nothing
+    # is committed before finish) streamed 2.30 times as long as plan(method="sweep"). With
+    # nothing committed, finish now plans every point received offline, in both modes.
+    pts = np.cos(np.linspace(0.0, 2.0 * np.pi * 1.514, 300))[:, None]
+    v, a = 91.7519224816878, 53.41844955560814
+    off = knotshift.plan(pts, v, a, method="sweep", remove_knots=False)
+    on = knotshift.OnlinePlanner(v, a, dim=1, method="sweep", remove_knots=False)
+    segs = []
+    for i in range(0, len(pts), chunk):
+        segs += on.push(pts[i : i + chunk])
+    segs += on.finish()
+    assert len(segs) == 1
+    c = on.committed
+    check_trajectory(c, pts, v, a, label=f"chunks of {chunk}")
+    assert c.duration == pytest.approx(off.duration, rel=1e-9)
+    assert np.array_equal(c.control_points, off.control_points)
+
+
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("name", sorted(CASES))
 @pytest.mark.parametrize("chunking", ["one", "random", "halves"])

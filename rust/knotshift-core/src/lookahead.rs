@@ -2137,6 +2137,33 @@ impl OnlinePlanner {
         }
     }
 
+    /// Sweep mode, at `finish`: with nothing committed, the offline plan of every point received
+    /// (the paper's sweeps from the uniform stretch, as `plan`), so that a stream that ends
+    /// before anything is committed is [`crate::plan()`] however it was pushed. The sweeps are
+    /// local: from the streamed window (each push swept from the last one's fixpoint) they can
+    /// stop far from that (a 300-point 1-axis cosine streamed 2.30 times as long). If the
+    /// uniform stretch of all the points is too long for double precision (the pushes' plans
+    /// were not), the streamed window stays.
+    fn finish_sweep(&mut self) {
+        if !(self.next_piece == 3 && self.base == 0) {
+            return;
+        }
+        let (margin, limits) = (self.margin, self.limits.clone());
+        match self.uniform_state(true) {
+            Ok(mut st) => {
+                let mut evals = 0;
+                let out = self.sweep_whole(&mut st, &mut evals);
+                self.record(out);
+                self.stats.constraint_evaluations += evals;
+                self.state = Some(st);
+            }
+            Err(_) => {
+                self.margin = margin;
+                self.limits = limits;
+            }
+        }
+    }
+
     /// Interior-point mode, at `finish`: with nothing committed, the offline plan of every point
     /// received (so that pushing a path whole and finishing it is [`crate::plan()`]); otherwise the
     /// free part by the barrier to the offline gap from the tracked iterate, then polishing
@@ -2475,6 +2502,8 @@ impl OnlinePlanner {
         }
         if self.opts.plan.method == Method::InteriorPoint {
             self.finish_ip()?;
+        } else {
+            self.finish_sweep();
         }
         let segs = self.commit_while(|_, _| true);
         self.finished = true;
