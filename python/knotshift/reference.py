@@ -42,6 +42,8 @@ import numpy as np
 CONVERGENCE_TOL = 1e-9
 #: Hard cap on bisection steps for one interval.
 MAX_BISECTION_STEPS = 200
+#: shift.rs HELD_BRACKET: next to a guarded piece the bracket stops within this times eps.
+HELD_BRACKET = 1e-3
 #: Samples per changed curve piece in the removal's tolerance check (ends included).
 SAMPLES_PER_PIECE = 16
 #: How far left of the lowest changed interval plan.rs starts the next sweep (see
@@ -782,8 +784,8 @@ def relax_interval(
         state.h[i] = eta
         return "floor"
     # Next to a guarded piece the contour, not a bound, can hold the interval (no ratio reaches
-    # 1 - eps): the search stops once its bracket is within eps of its feasible end, and
-    # h0 (1 - eps) is tried first (where the contour holds the interval already, that ends it).
+    # 1 - eps): the search stops once its bracket is within HELD_BRACKET eps of its feasible
+    # end, and h0 (1 - eps) is tried first (where the contour holds the interval, that ends it).
     held = contour is not None and state.touches_guarded(i)
     if held:
         probe = h0 * (1.0 - eps)
@@ -794,7 +796,7 @@ def relax_interval(
     lo, hi = eta, h0  # hi is always feasible, lo never
     for _ in range(MAX_BISECTION_STEPS):
         mid = 0.5 * (lo + hi)
-        if not (lo < mid < hi) or (held and hi - lo <= eps * hi):
+        if not (lo < mid < hi) or (held and hi - lo <= HELD_BRACKET * eps * hi):
             break
         ok, r = feasible(mid)
         if ok:
@@ -824,7 +826,8 @@ def relax_illinois(
     bisection: the midpoint unless the secant point lies inside the bracket by 1 % of its width,
     and no secant after a step that failed to halve the bracket. A contour rejection or a
     non-finite ratio gives no slope (bisect next). The guarantee is bisection's, one-sided.
-    ``held``: a guarded piece touches the interval (the bracket stops within relative ``eps``)."""
+    ``held``: a guarded piece touches the interval (the bracket stops within relative
+    ``HELD_BRACKET eps``)."""
     target = 1.0 - 0.5 * eps
     lo, hi = eta, state.h[i]
     flo = r_eta - target if math.isfinite(r_eta) and r_eta > 1.0 else math.nan
@@ -841,7 +844,7 @@ def relax_illinois(
             mid = secant
         else:
             mid = 0.5 * (lo + hi)
-        if not (lo < mid < hi) or (held and hi - lo <= eps * hi):
+        if not (lo < mid < hi) or (held and hi - lo <= HELD_BRACKET * eps * hi):
             break
         r = state.ratio_with(i, mid, limits)
         ok = r <= 1.0 and (contour is None or state.guarded_within(i, mid, contour))

@@ -400,8 +400,8 @@ impl Contour<'_> {
         // A sample's distance need only be exact where it could fire the test against the
         // tolerance: a segment near the last one used that lies within it ends the search for
         // the nearest (its distance, an upper bound, also serves the bounds below). With half
-        // the tolerance, two of three samples of removal-bound pieces (at 0.5-1 of it) searched
-        // the whole range: a 1,500-point plan at the floor took 0.81 s, now 0.44 s.
+        // the tolerance (before), two of three samples of removal-bound pieces (at 0.5-1 of it)
+        // searched the whole range.
         let enough = self.tol;
         let mut hint = lo;
         // The point at `tau`, its distance (or a segment's within `enough`) and that segment.

@@ -1380,11 +1380,11 @@ mod contour_held_tests {
     use crate::shift::{relax_interval, Bracket};
 
     /// Next to a guarded piece, an interval the contour holds is searched to within relative
-    /// `eps`, not to neighbouring doubles: after a sweep with a tolerance on a path at the floor
-    /// (where removal guards most pieces), slowed down 4 times, one more sweep by hand keeps
-    /// each interval next to a guarded piece feasible, within the tolerance and no longer, with
-    /// at most `4 + log2((h - eta) / (eps eta))` evaluations (both brackets; the search to
-    /// neighbouring doubles took up to 55 there).
+    /// `HELD_BRACKET eps`, not to neighbouring doubles: after a sweep with a tolerance on a path
+    /// at the floor (where removal guards most pieces), slowed down 4 times, one more sweep by
+    /// hand keeps each interval next to a guarded piece feasible, within the tolerance and no
+    /// longer, with at most `4 + log2((h - eta) / (HELD_BRACKET eps eta))` evaluations (both
+    /// brackets; the search to neighbouring doubles took up to 55 there).
     #[test]
     fn a_contour_held_interval_is_searched_to_eps() {
         let d = 3;
@@ -1450,7 +1450,8 @@ mod contour_held_tests {
                     trial.guarded_within(i, after, &contour),
                     "{bracket:?} i={i}"
                 );
-                let cap = 4.0 + ((before - opts.eta) / (opts.eps * opts.eta)).log2().ceil();
+                let width = crate::shift::HELD_BRACKET * opts.eps * opts.eta;
+                let cap = 4.0 + ((before - opts.eta) / width).log2().ceil();
                 assert!(
                     e as f64 <= cap,
                     "{bracket:?} i={i}: {e} evaluations (at most {cap}), h {before} -> {after}"

@@ -9,6 +9,14 @@ use crate::contour::Contour;
 /// (the midpoint stops moving) long before; this is the loop's hard cap.
 pub const MAX_BISECTION_STEPS: usize = 200;
 
+/// [`relax_interval`] next to a guarded piece stops once its bracket is within this times `eps`
+/// of its feasible end (relative). At `1` (within `eps`) the online planner's sweep-mode trials
+/// followed other removals on a walk with a tolerance (walks-tol seed 12 of
+/// benches/bench_online_hard.py streamed 1.0266 of offline instead of 1.0096); at `1e-3` they do
+/// not, for about ten more steps on the first search of such an interval (later ones end at the
+/// probe).
+pub const HELD_BRACKET: f64 = 1e-3;
+
 /// How [`relax_interval`] searches its bracket `[eta, h_old]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Bracket {
@@ -244,8 +252,8 @@ pub fn relax_interval(
     // Next to a guarded piece the contour, not a bound, can hold the interval; then no ratio
     // reaches `1 - eps`, and the search would run until its bracket is two neighbouring doubles
     // (about 50 steps, each with a contour check). There the search stops once the bracket is
-    // within `eps` of its feasible end (`hi - lo <= eps hi`), and `h0 (1 - eps)` is tried first:
-    // where the contour holds the interval already (a later sweep), that ends it at once.
+    // within `HELD_BRACKET eps` of its feasible end, and `h0 (1 - eps)` is tried first: where
+    // the contour holds the interval already (a later sweep), that ends it at once.
     let held = contour.is_some() && state.touches_guarded(i);
     if held {
         let probe = h0 * (1.0 - eps);
@@ -260,7 +268,7 @@ pub fn relax_interval(
     let (mut lo, mut hi) = (eta, h0);
     for _ in 0..MAX_BISECTION_STEPS {
         let mid = 0.5 * (lo + hi);
-        if !(lo < mid && mid < hi) || (held && hi - lo <= eps * hi) {
+        if !(lo < mid && mid < hi) || (held && hi - lo <= HELD_BRACKET * eps * hi) {
             break;
         }
         let (ok, r) = feasible(state, mid, evals);
@@ -279,7 +287,8 @@ pub fn relax_interval(
 
 /// [`relax_interval`] by safeguarded regula falsi (see [`Bracket::Illinois`]). Preconditions as
 /// there, and `h[i] > eta` is feasible with ratio `r0 < 1 - eps` while `eta` is not. `held`:
-/// a guarded piece touches the interval (the bracket stops within relative `eps`, as there).
+/// a guarded piece touches the interval (the bracket stops within relative `HELD_BRACKET eps`, as
+/// there).
 #[allow(clippy::too_many_arguments)]
 fn relax_illinois(
     state: &mut KnotState,
@@ -318,7 +327,7 @@ fn relax_illinois(
         } else {
             0.5 * (lo + hi)
         };
-        if !(lo < mid && mid < hi) || (held && hi - lo <= eps * hi) {
+        if !(lo < mid && mid < hi) || (held && hi - lo <= HELD_BRACKET * eps * hi) {
             break;
         }
         let r = state.ratio_with(i, mid, limits);
