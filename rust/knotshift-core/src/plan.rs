@@ -1373,6 +1373,29 @@ mod tests {
     }
 }
 
+/// The contour of tolerance `tol` over the polyline `kept` with its search index, as `plan`
+/// builds it (for the tests).
+#[cfg(test)]
+fn test_contour<'a>(
+    kept: &'a [f64],
+    d: usize,
+    (groups, twins): (&'a [f64], &'a [usize]),
+    limits: &Limits,
+    tol: f64,
+) -> Contour<'a> {
+    Contour {
+        tol,
+        poly: Polyline {
+            points: kept,
+            d,
+            groups,
+            twins,
+        },
+        speed: limits.speed_bound(),
+        arm: None,
+    }
+}
+
 #[cfg(test)]
 mod contour_held_tests {
     use super::*;
@@ -1402,19 +1425,14 @@ mod contour_held_tests {
         let (x, origin) = tripled_control_points(&kept, d);
         let h = initial_intervals(&x, d, &limits, opts.eta).unwrap();
         let mut st = KnotState::new(x, h, d, origin);
-        let spheres = segment_spheres(&kept, d);
-        let twins = segment_twins(&kept, d);
-        let contour = Contour {
-            tol: opts.tolerance.unwrap(),
-            poly: Polyline {
-                points: &kept,
-                d,
-                groups: &spheres,
-                twins: &twins,
-            },
-            speed: limits.speed_bound(),
-            arm: None,
-        };
+        let (spheres, twins) = (segment_spheres(&kept, d), segment_twins(&kept, d));
+        let contour = test_contour(
+            &kept,
+            d,
+            (&spheres, &twins),
+            &limits,
+            opts.tolerance.unwrap(),
+        );
         let mut evals = 0;
         let out = sweep_to_fixpoint(&mut st, 3, 3, &limits, &opts, Some(&contour), &mut evals);
         assert!(out.removed > 50, "removed {}", out.removed);
@@ -1504,19 +1522,9 @@ mod parallel_tests {
             let (x, origin) = tripled_control_points(&kept, d);
             let h = initial_intervals(&x, d, &limits, opts.eta).unwrap();
             let uniform = KnotState::new(x, h, d, origin);
-            let spheres = segment_spheres(&kept, d);
-            let twins = segment_twins(&kept, d);
-            let contour = tolerance.map(|tol| Contour {
-                tol,
-                poly: Polyline {
-                    points: &kept,
-                    d,
-                    groups: &spheres,
-                    twins: &twins,
-                },
-                speed: limits.speed_bound(),
-                arm: None,
-            });
+            let (spheres, twins) = (segment_spheres(&kept, d), segment_twins(&kept, d));
+            let contour =
+                tolerance.map(|tol| test_contour(&kept, d, (&spheres, &twins), &limits, tol));
             let runs: Vec<_> = [false, true]
                 .into_iter()
                 .map(|parallel| {
