@@ -71,7 +71,8 @@ def test_a_sweep_stream_that_commits_nothing_finishes_as_plan(chunk):
     # Found by a stress run: in sweep mode each push sweeps on from the last fixpoint, and the
     # sweeps are local: this 300-point 1-axis cosine (its motion within the horizon, so nothing
     # is committed before finish) streamed 2.30 times as long as plan(method="sweep"). With
-    # nothing committed, finish now plans every point received offline, in both modes.
+    # nothing committed, finish now plans every point received offline in sweep mode too and
+    # keeps the shorter.
     pts = np.cos(np.linspace(0.0, 2.0 * np.pi * 1.514, 300))[:, None]
     v, a = 91.7519224816878, 53.41844955560814
     off = knotshift.plan(pts, v, a, method="sweep", remove_knots=False)
@@ -85,6 +86,29 @@ def test_a_sweep_stream_that_commits_nothing_finishes_as_plan(chunk):
     check_trajectory(c, pts, v, a, label=f"chunks of {chunk}")
     assert c.duration == pytest.approx(off.duration, rel=1e-9)
     assert np.array_equal(c.control_points, off.control_points)
+
+
+@pytest.mark.parametrize("seed", [38, 39])
+def test_a_stream_continued_by_sweeps_that_commits_nothing_ends_no_longer_than_plan(seed):
+    # Random points in a box (bench_online_hard.py's box suite): offline removal takes most of
+    # them out; online the pushes reach the floor and continue by sweeps, and nothing is
+    # committed before finish, which kept the streamed window: 5.7 and 3.4 times plan's
+    # duration. finish now also plans every point offline, by the method asked for, and keeps
+    # the shorter.
+    rng = np.random.default_rng(seed)
+    n, d = int(rng.integers(20, 400)), int(rng.integers(2, 7))
+    scale = 10 ** rng.uniform(-1, 1)
+    pts = rng.uniform(-1, 1, (n, d)) * scale
+    v, a = 10 ** rng.uniform(-0.5, 0.5), 10 ** rng.uniform(-0.5, 1)
+    off = knotshift.plan(pts, v, a)
+    on = knotshift.OnlinePlanner(v, a, dim=d)
+    segs = []
+    for p in pts:
+        segs += on.push(p)
+    segs += on.finish()
+    assert on.stats["at_floor"] and len(segs) == 1
+    check_trajectory(on.committed, pts, v, a, label=f"box seed {seed}")
+    assert on.committed.duration <= off.duration * (1 + 1e-9)
 
 
 @pytest.mark.parametrize("method", METHODS)

@@ -476,6 +476,8 @@ pub struct OnlinePlanner {
     /// Whether a switch to sweeps turns [`OnlinePlanner::joint_polish`] on (off in tests that
     /// measure without it).
     joint_polish_allowed: bool,
+    /// The method the planner was made with (a switch to sweeps changes `opts.plan.method`).
+    requested_method: Method,
     /// [`COMMIT_FRONT_STEPS`] (0 in tests that measure without them).
     front_steps: usize,
     /// [`WHOLE_WINDOW_STEPS`] (0 in tests that measure without them).
@@ -582,6 +584,7 @@ impl OnlinePlanner {
             cold_shadow: None,
             joint_polish: false,
             joint_polish_allowed: true,
+            requested_method: Method::Sweep,
             front_steps: COMMIT_FRONT_STEPS,
             whole_steps: WHOLE_WINDOW_STEPS,
             after_cold_pushes: AFTER_COLD_PUSHES,
@@ -594,6 +597,7 @@ impl OnlinePlanner {
             thin: 1,
             thin_from: 0,
         };
+        planner.requested_method = planner.opts.plan.method;
         if planner.opts.plan.method == Method::InteriorPoint && planner.opts.plan.remove_knots {
             let mut shadow = planner.clone();
             shadow.opts.plan.method = Method::Sweep;
@@ -2138,29 +2142,56 @@ impl OnlinePlanner {
     }
 
     /// Sweep mode, at `finish`: with nothing committed, the offline plan of every point received
-    /// (the paper's sweeps from the uniform stretch, as `plan`), so that a stream that ends
-    /// before anything is committed is [`crate::plan()`] however it was pushed. The sweeps are
-    /// local: from the streamed window (each push swept from the last one's fixpoint) they can
-    /// stop far from that (a 300-point 1-axis cosine streamed 2.30 times as long). If the
-    /// uniform stretch of all the points is too long for double precision (the pushes' plans
-    /// were not), the streamed window stays.
+    /// by the method the planner was made with (the paper's sweeps from the uniform stretch, or,
+    /// after a switch to sweeps, the interior-point method, as `plan`) where that is shorter
+    /// than the streamed window. The sweeps are local: from the streamed window (each push swept
+    /// on from the last fixpoint) they can stop far from `plan`'s (a 300-point 1-axis cosine
+    /// streamed 2.30 times as long), while a stream that switched to sweeps often ends shorter
+    /// than `plan` (random walks with removal: median 0.93 of it), which stays. If the uniform
+    /// stretch of all the points is too long for double precision (the pushes' plans were
+    /// not), the streamed window stays too.
     fn finish_sweep(&mut self) {
         if !(self.next_piece == 3 && self.base == 0) {
             return;
         }
+        let streamed = self
+            .state
+            .as_ref()
+            .map_or(f64::INFINITY, KnotState::duration);
         let (margin, limits) = (self.margin, self.limits.clone());
-        match self.uniform_state(true) {
-            Ok(mut st) => {
-                let mut evals = 0;
-                let out = self.sweep_whole(&mut st, &mut evals);
-                self.record(out);
-                self.stats.constraint_evaluations += evals;
-                self.state = Some(st);
-            }
-            Err(_) => {
-                self.margin = margin;
-                self.limits = limits;
-            }
+        let Ok(st) = self.uniform_state(true) else {
+            (self.margin, self.limits) = (margin, limits);
+            return;
+        };
+        let mut evals = 0;
+        let (best, sweeps, removed, newton) = if self.requested_method == Method::InteriorPoint {
+            let contour = self.contour_owned();
+            let opts = PlanOptions {
+                method: Method::InteriorPoint,
+                ..self.opts.plan.clone()
+            };
+            let (best, out) = interior_point(
+                st,
+                &self.limits,
+                &opts,
+                borrow(&contour).as_ref(),
+                &mut evals,
+                None,
+            );
+            (best, out.sweeps, out.removed, out.newton_steps)
+        } else {
+            let mut st = st;
+            let out = self.sweep_whole(&mut st, &mut evals);
+            (st, out.sweeps, out.removed, 0)
+        };
+        self.stats.constraint_evaluations += evals;
+        self.stats.sweeps += sweeps;
+        self.stats.newton_steps += newton;
+        if best.duration() < streamed {
+            self.stats.knots_removed += removed;
+            self.state = Some(best);
+        } else {
+            (self.margin, self.limits) = (margin, limits);
         }
     }
 
