@@ -138,7 +138,7 @@ impl Polyline<'_> {
         if lo == hi {
             (self.distance_plain(q, lo, hi), lo)
         } else {
-            self.nearest(q, lo, hi, seed)
+            self.nearest(q, lo, hi, seed, f64::INFINITY)
         }
     }
 
@@ -146,7 +146,17 @@ impl Polyline<'_> {
     /// distance, skipping groups of segments by their bounding spheres (see
     /// [`Polyline::distance`]) and stopping at a distance of zero.
     /// `seed`: a segment to measure first (a good first `best` lets the spheres skip more).
-    fn nearest(&self, q: &[f64], lo: usize, hi: usize, seed: Option<usize>) -> (f64, usize) {
+    /// `cap`: only a distance up to `cap` need be exact: the spheres also skip groups farther
+    /// than `cap`, so where the distance exceeds it the result is some distance above `cap` (at
+    /// least the true one, with its segment); up to `cap` it is exact, its segment too.
+    fn nearest(
+        &self,
+        q: &[f64],
+        lo: usize,
+        hi: usize,
+        seed: Option<usize>,
+        cap: f64,
+    ) -> (f64, usize) {
         let d = self.d;
         let qscale = q.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut best = f64::INFINITY;
@@ -185,16 +195,17 @@ impl Polyline<'_> {
         while k < hi {
             // A sphere (or a group of repeats) covers all of its segments, so it may skip the
             // part of its group from `k` on even where the range starts or ends inside it.
-            if grouped && best.is_finite() {
+            let limit = best.min(cap);
+            if grouped && limit.is_finite() {
                 let sg = n_groups + k / span;
-                if far(sg, best) || repeated(sg) {
+                if far(sg, limit) || repeated(sg) {
                     k = ((k / span + 1) * span).min(hi);
                     continue;
                 }
             }
             let g = k / GROUP;
             let end = ((g + 1) * GROUP).min(hi);
-            if grouped && best.is_finite() && (far(g, best) || repeated(g)) {
+            if grouped && limit.is_finite() && (far(g, limit) || repeated(g)) {
                 k = end;
                 continue;
             }
@@ -267,9 +278,10 @@ impl Polyline<'_> {
     }
 
     /// [`Polyline::distance`], or, if segment `*hint` or one next to it lies within `enough`
-    /// of `q`, that segment's distance (an upper bound on the distance, at most `enough`).
-    /// `*hint` becomes the segment used (the nearest one otherwise), so that consecutive samples
-    /// of a piece find theirs at once.
+    /// of `q`, that segment's distance (an upper bound on the distance, at most `enough`); where
+    /// the distance exceeds `enough`, some value above `enough` (at least the distance: the
+    /// search skips what lies farther than `enough`). `*hint` becomes the segment used (the
+    /// nearest one otherwise), so that consecutive samples of a piece find theirs at once.
     pub fn distance_within(
         &self,
         q: &[f64],
@@ -291,7 +303,7 @@ impl Polyline<'_> {
                 }
             }
         }
-        let (best, best_k) = self.nearest(q, lo, hi, Some(start));
+        let (best, best_k) = self.nearest(q, lo, hi, Some(start), enough);
         *hint = best_k;
         best
     }
@@ -805,7 +817,7 @@ mod tests {
                 if lo < hi {
                     let seed = lo + (rng.next_f64() * (hi - lo) as f64) as usize;
                     assert_eq!(
-                        grouped.nearest(&q, lo, hi, Some(seed)),
+                        grouped.nearest(&q, lo, hi, Some(seed), f64::INFINITY),
                         exhaustive(&plain, &q, lo, hi, seed),
                         "trial {trial} {lo}..{hi} seed {seed}"
                     );
@@ -813,8 +825,9 @@ mod tests {
                 let enough = exact * 2.0 * rng.next_f64();
                 let mut hint = lo + (rng.next_f64() * (hi - lo) as f64) as usize;
                 let got = grouped.distance_within(&q, lo, hi, enough, &mut hint);
+                // Exact or an upper bound, and on the same side of `enough` as the distance.
                 assert!(
-                    got == exact || (got <= enough && got >= exact),
+                    got >= exact && ((got <= enough) == (exact <= enough)),
                     "{got} {exact} {enough}"
                 );
             }
