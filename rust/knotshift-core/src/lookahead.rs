@@ -2164,26 +2164,8 @@ impl OnlinePlanner {
             return;
         };
         let mut evals = 0;
-        let (best, sweeps, removed, newton) = if self.requested_method == Method::InteriorPoint {
-            let contour = self.contour_owned();
-            let opts = PlanOptions {
-                method: Method::InteriorPoint,
-                ..self.opts.plan.clone()
-            };
-            let (best, out) = interior_point(
-                st,
-                &self.limits,
-                &opts,
-                borrow(&contour).as_ref(),
-                &mut evals,
-                None,
-            );
-            (best, out.sweeps, out.removed, out.newton_steps)
-        } else {
-            let mut st = st;
-            let out = self.sweep_whole(&mut st, &mut evals);
-            (st, out.sweeps, out.removed, 0)
-        };
+        let (best, (sweeps, removed, newton)) =
+            self.plan_offline(st, self.requested_method, &mut evals);
         self.stats.constraint_evaluations += evals;
         self.stats.sweeps += sweeps;
         self.stats.newton_steps += newton;
@@ -2192,6 +2174,36 @@ impl OnlinePlanner {
             self.state = Some(best);
         } else {
             (self.margin, self.limits) = (margin, limits);
+        }
+    }
+
+    /// `plan`'s `method` from `st`, the uniform stretch of every point received: the plan and
+    /// its sweeps, knots removed and Newton steps.
+    fn plan_offline(
+        &self,
+        st: KnotState,
+        method: Method,
+        evals: &mut u64,
+    ) -> (KnotState, (usize, usize, usize)) {
+        if method == Method::InteriorPoint {
+            let contour = self.contour_owned();
+            let opts = PlanOptions {
+                method,
+                ..self.opts.plan.clone()
+            };
+            let (best, out) = interior_point(
+                st,
+                &self.limits,
+                &opts,
+                borrow(&contour).as_ref(),
+                evals,
+                None,
+            );
+            (best, (out.sweeps, out.removed, out.newton_steps))
+        } else {
+            let mut st = st;
+            let out = self.sweep_whole(&mut st, evals);
+            (st, (out.sweeps, out.removed, 0))
         }
     }
 
@@ -2211,18 +2223,11 @@ impl OnlinePlanner {
             None
         };
         if let Some(st) = offline {
-            let contour = self.contour_owned();
-            let (best, out) = interior_point(
-                st,
-                &self.limits,
-                &self.opts.plan,
-                borrow(&contour).as_ref(),
-                &mut evals,
-                None,
-            );
-            self.stats.newton_steps += out.newton_steps;
-            self.stats.sweeps += out.sweeps;
-            self.stats.knots_removed += out.removed;
+            let (best, (sweeps, removed, newton)) =
+                self.plan_offline(st, Method::InteriorPoint, &mut evals);
+            self.stats.newton_steps += newton;
+            self.stats.sweeps += sweeps;
+            self.stats.knots_removed += removed;
             self.state = Some(best);
         } else {
             let first = self.first_free_local();

@@ -939,8 +939,8 @@ fn interior_point_on(
         (ip, out, e)
     };
     // The two are independent: in parallel the sweep runs on a pool thread while this one runs
-    // the barrier (the result, the statistics included, is the same as in sequence). `ip_run`: the barrier's run, or (`Err`)
-    // the stretch it will start from if it is needed.
+    // the barrier (the result, the statistics included, is the same as in sequence). `ip_run`:
+    // the barrier's run, or (`Err`) the stretch it will start from if it is needed.
     let (swept_run, ip_run) = if parallel {
         let copy = uniform.clone();
         let mut a = None;

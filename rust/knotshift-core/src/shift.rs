@@ -135,11 +135,10 @@ impl KnotState {
     /// Whether, with interval `i` of length `value`, every guarded piece it touches
     /// (`s = i-2..=i+2`) stays within the contour tolerance.
     pub fn guarded_within(&mut self, i: usize, value: f64, contour: &Contour) -> bool {
-        let big_n = self.big_n();
-        let (lo, hi) = ((i - 2).max(3), (i + 2).min(big_n));
-        if !(lo..=hi).any(|s| self.guarded[s]) {
+        if !self.touches_guarded(i) {
             return true;
         }
+        let (lo, hi) = ((i - 2).max(3), (i + 2).min(self.big_n()));
         let old = self.h[i];
         self.h[i] = value;
         let d = self.d;
