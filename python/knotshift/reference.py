@@ -2273,14 +2273,19 @@ def optimize_intervals(
         # CENTRED at the weight that meets the gap target (judged from the duration as the
         # centring starts), CENTRED_PATH before it.
         centred = CENTRED if m / tau <= gap * _seq_sum(h) else CENTRED_PATH
-        for _ in range(MAX_CENTRING):
+        # optimize.rs fuses a step's derivative pass into the line search before it where that
+        # line search's step is followed by another at this weight (Barrier::line_search, the
+        # same numbers): that pass is not counted again.
+        fused = False
+        for rnd in range(MAX_CENTRING):
             if out.newton_steps >= max_newton:
                 done = True
                 break
             if not bar.derivs(h, tau, grad, hess):
                 done = True
                 break
-            out.evaluations += 1
+            if not fused:
+                out.evaluations += 1
             for i in range(n):
                 if not bar.free[i]:
                     hess[i * (bw + 1)] += 1.0
@@ -2298,6 +2303,15 @@ def optimize_intervals(
             # tangent of the central path in 1 / tau: start the line search there.
             alpha = 1.0 / TAU_GROWTH if first_after_growth else 1.0
             first_after_growth = False
+            # Barrier::value_with_derivs: not with the exact velocity bound or a Euclidean jerk
+            # bound.
+            another = (
+                not bar.exact
+                and (bar.beta is None or bar.axis)
+                and -slope >= centred
+                and rnd + 1 < MAX_CENTRING
+                and out.newton_steps < max_newton
+            )
             accepted = False
             for _ in range(MAX_BACKTRACKS):
                 trial = [h[i] + alpha * direction[i] for i in range(n)]
@@ -2308,6 +2322,7 @@ def optimize_intervals(
                     accepted = True
                     break
                 alpha *= 0.5
+            fused = another and accepted
             if not accepted or alpha < 1e-12:
                 # No representable progress (the value is rounded at this weight).
                 stalled = True

@@ -643,6 +643,15 @@ impl<'a> Barrier<'a> {
     /// `phi = tau sum h + barrier`, differenced exactly: `tau alpha sum(dir) + B(trial) - B(h)`
     /// (`dir_sum` over the variables). On acceptance `h` and its barrier
     /// `value` move to the trial point (`trial` is scratch) and the step is returned.
+    ///
+    /// With `derivs` (the caller takes another Newton step at the same `tau` after this one),
+    /// a trial point inside the floor and velocity terms ([`Barrier::linear_inside`]; outside
+    /// them, where most damped steps' rejected points lie, the value is `+inf`) gets the
+    /// derivative pass instead of the value pass ([`Barrier::derivs_and_value`], the same
+    /// value): on acceptance `grad` and `hess` hold the next step's derivatives (as
+    /// [`Barrier::derivs`] would compute them there, bit for bit), and a pass over the terms is
+    /// saved. Each trial point counts one evaluation.
+    #[allow(clippy::too_many_arguments)]
     fn line_search(
         &self,
         (h, trial, value): (&mut Vec<f64>, &mut Vec<f64>, &mut f64),
@@ -651,13 +660,20 @@ impl<'a> Barrier<'a> {
         slope: f64,
         alpha0: f64,
         evaluations: &mut u64,
+        mut derivs: Option<(&mut [f64], &mut SymBanded, &mut Scratch)>,
     ) -> Option<f64> {
         let mut alpha = alpha0;
         for _ in 0..60 {
             for i in 0..h.len() {
                 trial[i] = h[i] + alpha * dir[i];
             }
-            let v = self.value(trial);
+            let v = match derivs.as_mut() {
+                Some(_) if !self.linear_inside(trial) => f64::INFINITY,
+                Some((grad, hess, scratch)) => self
+                    .derivs_and_value(trial, tau, grad, hess, scratch)
+                    .unwrap_or(f64::INFINITY),
+                None => self.value(trial),
+            };
             *evaluations += 1;
             if tau * alpha * dir_sum + (v - *value) <= ARMIJO * alpha * slope {
                 std::mem::swap(h, trial);
@@ -667,6 +683,33 @@ impl<'a> Barrier<'a> {
             alpha *= 0.5;
         }
         None
+    }
+
+    /// Whether [`Barrier::derivs_and_value`] takes the value from its derivative pass (not with
+    /// the exact velocity bound or a Euclidean jerk bound, whose factors it forms differently:
+    /// there a fused pass would only add the derivatives of rejected trial points). The
+    /// per-axis jerk terms' factors `(w - dr)(w + dr)` come out of [`Barrier::jerk_axis_span`]
+    /// bit for bit as [`Barrier::value`] forms them (the same forms, sums and products), in the
+    /// same order.
+    fn value_with_derivs(&self) -> bool {
+        !self.exact && (self.beta.is_none() || self.limits.norm == Norm::Axis)
+    }
+
+    /// Whether `h` is strictly inside every floor and velocity term (the linear ones), by the
+    /// same arithmetic as [`Barrier::value`]'s, which is `+inf` where this is `false`.
+    fn linear_inside(&self, h: &[f64]) -> bool {
+        for i in 3..=self.big_n {
+            if self.free[i] && !(h[i] - self.eta > 0.0) {
+                return false;
+            }
+        }
+        for k in 1..=self.big_n {
+            let c = self.vel[k];
+            if c != 0.0 && !(h[k] + h[k + 1] + h[k + 2] - c > 0.0) {
+                return false;
+            }
+        }
+        true
     }
 
     /// The barrier part `-sum log g(h)` of `phi` (`+inf` outside the strict interior). Keeping
@@ -787,7 +830,7 @@ impl<'a> Barrier<'a> {
     /// The logarithms of acceleration point `k`'s per-axis factors `1 - r_a^2`, whose product
     /// (in axis order) is `prod`: as one factor, or one at a time where the product underflows
     /// (the value pass and the derivative pass push the same numbers).
-    #[inline]
+    #[inline(always)]
     fn push_axis_point(&self, logs: &mut LogSum, k: usize, prod: f64, forms: (f64, f64, f64)) {
         if prod >= 1e-280 {
             logs.push(prod);
@@ -1140,7 +1183,7 @@ impl<'a> Barrier<'a> {
                     if !self.jerk[k] {
                         continue;
                     }
-                    let (g, hw) = self.jerk_axis_span(h, k, beta)?;
+                    let (g, hw) = self.jerk_axis_span(h, k, beta, VALUE.then_some(&mut logs))?;
                     Self::add_window5(k, &g, &hw, grad, hess);
                 }
             } else {
@@ -1181,9 +1224,9 @@ impl<'a> Barrier<'a> {
         if !VALUE {
             return Some(0.0);
         }
-        if self.beta.is_some() || self.exact {
-            // The jerk and exact velocity terms' factors are formed differently here: a separate
-            // value pass.
+        if !self.value_with_derivs() {
+            // The exact velocity and Euclidean jerk terms' factors are formed differently here:
+            // a separate value pass.
             let v = self.value(h);
             return v.is_finite().then_some(v);
         }
@@ -1256,7 +1299,10 @@ impl<'a> Barrier<'a> {
 
     /// The per-axis jerk terms of span `k`, `sum_a -ln(w_a^2 - dr_a^2)` (`w_a = beta_a h_k`,
     /// `dr_a = r_{k,a} - r_{k-1,a}`): their gradient and Hessian (lower triangle, packed as
-    /// [`L5`]) in the window `h_{k-2}..h_{k+2}`, or `None` if some `|dr_a| >= w_a`.
+    /// [`L5`]) in the window `h_{k-2}..h_{k+2}`, or `None` if some `|dr_a| >= w_a`. With
+    /// `logs`, each axis's factor `q_a = (w_a - dr_a)(w_a + dr_a)` is pushed there too, in axis
+    /// order: the number [`Barrier::value`] forms (its `r_k - r_{k-1}` is this `dr`, the same
+    /// operations on the same forms).
     ///
     /// With `A = D_{k-2} / (lim S_{k-2})`, `B = D_{k-1} / (lim S_{k-1})`, `C = D_k / (lim S_k)`,
     /// `dr = (C - B) / P_k - (B - A) / P_{k-1}` is linear in `z = (A, B, C)` once the five forms
@@ -1268,7 +1314,13 @@ impl<'a> Barrier<'a> {
     /// `sum psi_dr,w beta z`, `sum psi_w beta`, `sum psi_w,w beta^2`); the form-space result
     /// (with `W = h_k` as a sixth form) is mapped to the window once per span.
     #[inline(always)]
-    fn jerk_axis_span(&self, h: &[f64], k: usize, beta: &[f64]) -> Option<([f64; 5], L5)> {
+    fn jerk_axis_span(
+        &self,
+        h: &[f64],
+        k: usize,
+        beta: &[f64],
+        mut logs: Option<&mut LogSum>,
+    ) -> Option<([f64; 5], L5)> {
         let d = self.d;
         let ip0 = 1.0 / (h[k - 1] + h[k]);
         let ip1 = 1.0 / (h[k] + h[k + 1]);
@@ -1293,6 +1345,9 @@ impl<'a> Barrier<'a> {
             let w = b * wk;
             let q = (w - dr) * (w + dr);
             ok &= q > 0.0 && w > dr.abs();
+            if let Some(logs) = logs.as_mut() {
+                logs.push(q);
+            }
             let iq = 1.0 / q;
             let f1 = 2.0 * dr * iq;
             let f2 = 2.0 * (w * w + dr * dr) * iq * iq;
@@ -1588,14 +1643,19 @@ pub fn optimize_intervals(
             } else {
                 opts.centred_path
             };
-            for _ in 0..MAX_CENTRING {
+            // Whether `grad` and `hess` already hold the derivatives at `h` for this `tau`
+            // (the line search's fused pass).
+            let mut fresh = false;
+            for round in 0..MAX_CENTRING {
                 if out.newton_steps >= opts.max_newton {
                     break 'outer;
                 }
-                if !bar.derivs(&h, tau, &mut grad, &mut hess, &mut scratch) {
-                    break 'outer;
+                if !fresh {
+                    if !bar.derivs(&h, tau, &mut grad, &mut hess, &mut scratch) {
+                        break 'outer;
+                    }
+                    out.evaluations += 1;
                 }
-                out.evaluations += 1;
                 for i in 0..n {
                     if !bar.free[i] {
                         hess.add(i, i, 1.0);
@@ -1620,6 +1680,13 @@ pub fn optimize_intervals(
                     1.0
                 };
                 first_after_growth = false;
+                // Another step follows at this weight unless this one ends the centring (the
+                // decrement test below) or a cap does: then the line search also computes
+                // its derivatives.
+                let another = bar.value_with_derivs()
+                    && -slope >= centred
+                    && round + 1 < MAX_CENTRING
+                    && out.newton_steps < opts.max_newton;
                 let step = bar.line_search(
                     (&mut h, &mut trial, &mut value),
                     &dir,
@@ -1627,7 +1694,9 @@ pub fn optimize_intervals(
                     slope,
                     alpha0,
                     &mut out.evaluations,
+                    another.then_some((&mut grad[..], &mut hess, &mut scratch)),
                 );
+                fresh = another && step.is_some();
                 if step.is_none_or(|alpha| alpha < 1e-12) {
                     // No representable progress (the value is rounded at this weight).
                     stalled = true;
@@ -1819,6 +1888,9 @@ pub fn track_intervals(
             } else {
                 1.0
             };
+            // No fused derivative pass here: measured on the online latency stream (6-D, 3,000
+            // points) it cost 1.7% more instructions (the tracking's line searches reject more
+            // trial points inside the linear terms than the barrier's do).
             let step = bar.line_search(
                 (h, trial, &mut value),
                 dir,
@@ -1826,6 +1898,7 @@ pub fn track_intervals(
                 slope,
                 alpha0,
                 &mut out.evaluations,
+                None,
             );
             if step.is_none() {
                 break;
@@ -1973,9 +2046,22 @@ mod tests {
             let (mut grad, mut hess) = (vec![0.0; n], SymBanded::zeros(n, bw));
             let mut scratch = Scratch::default();
             // Inside (the stretched start), at the bound to 1e-9 (the uniform stretch makes one
-            // constraint tight), and outside (shrunk too far).
-            for f in [1.05, 1.0 + 1e-9, 0.7] {
-                let h: Vec<f64> = st.h.iter().map(|v| v * f).collect();
+            // constraint tight), and outside (shrunk too far); then uneven stretches (each
+            // interval by its own factor in [1, 1.3)), which the line search's fused passes
+            // (Barrier::line_search) meet at every trial point.
+            let mut rng = 0x2545_f491_4f6c_dd1d_u64;
+            let mut uneven = || {
+                rng ^= rng << 13;
+                rng ^= rng >> 7;
+                rng ^= rng << 17;
+                1.0 + 0.3 * (rng >> 11) as f64 / (1u64 << 53) as f64
+            };
+            let mut factors: Vec<Vec<f64>> =
+                [1.05, 1.0 + 1e-9, 0.7].iter().map(|&f| vec![f; n]).collect();
+            factors.extend((0..8).map(|_| (0..n).map(|_| uneven()).collect()));
+            for fs in &factors {
+                let f = fs[n / 2];
+                let h: Vec<f64> = st.h.iter().zip(fs).map(|(v, f)| v * f).collect();
                 let v = bar.value(&h);
                 let got = bar.derivs_and_value(&h, 10.0, &mut grad, &mut hess, &mut scratch);
                 match got {
