@@ -26,6 +26,7 @@ def plan_many(
     jmax: Any = None,
     exact_velocity: bool = False,
     decimate: bool = True,
+    multistart: bool = False,
 ) -> list[Trajectory | _core.KnotshiftError]:
     """Plan many paths in parallel on all cores, with the same bounds and options.
 
@@ -39,7 +40,7 @@ def plan_many(
         The programmed points of each path (dimensions may differ if the bounds are scalars).
     vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method
         As for :func:`knotshift.plan`.
-    jmax, exact_velocity, decimate
+    jmax, exact_velocity, decimate, multistart
         As for :func:`knotshift.plan`.
 
     Returns
@@ -87,6 +88,7 @@ def plan_many(
         j,
         as_flag(exact_velocity, "exact_velocity"),
         as_flag(decimate, "decimate"),
+        as_flag(multistart, "multistart"),
     )
     out: list[Trajectory | _core.KnotshiftError] = []
     it = iter(raw)

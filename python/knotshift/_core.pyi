@@ -53,6 +53,7 @@ def plan(
     jmax: _F1 | None = None,
     exact_velocity: bool = False,
     decimate: bool = True,
+    multistart: bool = False,
 ) -> _PlanTuple: ...
 def plan_many(
     paths: list[_F2],
@@ -68,6 +69,7 @@ def plan_many(
     jmax: _F1 | None = None,
     exact_velocity: bool = False,
     decimate: bool = True,
+    multistart: bool = False,
 ) -> list[_PlanTuple | KnotshiftError]: ...
 def verify(
     spline: BSpline,

@@ -28,6 +28,7 @@ def plan(
     jmax: Any = None,
     exact_velocity: bool = False,
     decimate: bool = True,
+    multistart: bool = False,
 ) -> Trajectory:
     r"""Plan a rest-to-rest C2 motion through the programmed points (Hoffmann & Sauer 2006).
 
@@ -117,6 +118,18 @@ def plan(
         has TOPP-RA's on the same points). The curve moves with the points it drops (no
         contour tolerance applies: give ``tolerance`` to bound that). ``False`` keeps to
         single removals (and turns the online planner's thinning off).
+    multistart : bool, default False
+        With ``method="interior-point"``: also run the barrier method (with its polishing
+        sweeps and removals) from the sweep method's result, not only where that result is
+        shorter than the method's from the uniform stretch, and keep the shortest motion.
+        Problem (8) is not convex, so the two starts can end in different local optima; this
+        is never longer than the default and costs about 1.6 times the planning time (median).
+        It pays with knot removal, where the sweeps' removals are a better start than the
+        barrier's: on 500 seeded random paths (walks, smooth, box, circles and triangles,
+        smooth with 2% noise) 26 came out more than 1% shorter, by up to 17.5%, 23 of them
+        among the 100 noisy smooth paths (measured paths: digitised or teleoperated); the
+        Fig. 2 triangle 4.0591 -> 3.9584 s (2.5%). Without knot removal 1 of the 500 gained
+        more than 1%. No effect with ``method="sweep"``.
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
     arm : TwoLinkArm, optional
@@ -175,6 +188,7 @@ def plan(
         j,
         as_flag(exact_velocity, "exact_velocity"),
         as_flag(decimate, "decimate"),
+        as_flag(multistart, "multistart"),
     )
     return Trajectory._make(
         inner,

@@ -836,6 +836,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
             jmax=jmax,
             exact_velocity=args.exact_velocity,
             decimate=args.decimate,
+            multistart=args.multistart,
         )
         progress.advance()
         n = _write_output(args.output, traj, args.dt, names, arm)
@@ -1094,6 +1095,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="keep to single knot removals: do not halve long runs of intervals at eta on "
         "dense points (the default does, without --tolerance; the curve moves with the "
         "dropped points)",
+    )
+    p.add_argument(
+        "--multistart",
+        action="store_true",
+        help="also run the interior-point method from the sweep method's result and keep the "
+        "shorter motion (never longer; about 1.6x the planning time; pays on noisy points "
+        "with knot removal)",
     )
     p.add_argument(
         "--max-sweeps",

@@ -2602,14 +2602,16 @@ def _interior_point(
     contour: Contour | None,
     max_sweeps: int,
     decimate: bool = True,
+    multistart: bool = False,
 ) -> tuple[State, int, int, int, bool, int, Any]:
     """plan.rs ``interior_point_on``: the sweeps on a copy, the barrier rounds
-    (:func:`improve_jointly`) from the uniform stretch and, where the sweeps' result is shorter,
-    from that result too; the shortest wins. Returns the state, Newton steps, sweeps, removed
-    knots, convergence and constraint evaluations (``state.evals`` after the polishing sweeps'
-    own counting, as Rust's one counter), and plan.rs ``FloorSweep``: where the sweeps reached
-    the floor and decimation ran the barrier anyway, a copy of the sweeps' result with their
-    (sweeps, removed, converged), else ``None``."""
+    (:func:`improve_jointly`) from the uniform stretch and, where the sweeps' result is shorter
+    (or with ``multistart``), from that result too; the shortest wins. Returns the state,
+    Newton steps, sweeps, removed knots, convergence and constraint evaluations
+    (``state.evals`` after the polishing sweeps' own counting, as Rust's one counter), and
+    plan.rs ``FloorSweep``: where the sweeps reached the floor and decimation ran the barrier
+    anyway, a copy of the sweeps' result with their (sweeps, removed, converged), else
+    ``None``."""
     copy = State(list(state.x), list(state.h), list(state.origin), list(state.guarded))
     swept = sweep_to_fixpoint(copy, limits, eta, eps, remove_knots, contour, max_sweeps)
     # The barrier keeps every knot (h_3..h_N, each >= eta), so it cannot go below
@@ -2628,17 +2630,21 @@ def _interior_point(
     newton_steps = ip.newton_steps
     sweeps, removed_total, converged = ip.sweeps, ip.removed, ip.converged
     evals = state.evals + copy.evals  # one counter in Rust
-    if copy.duration() < state.duration():
+    ip_wins = state.duration() <= copy.duration()
+    if multistart or not ip_wins:
         # The problem is not convex, and the sweeps' removals can pay: the barrier from the
         # sweeps' result too; keep the best.
         again = State(list(copy.x), list(copy.h), list(copy.origin), list(copy.guarded))
         ip2 = improve_jointly(again, limits, eta, eps, remove_knots, contour, max_sweeps, decimate)
         newton_steps += ip2.newton_steps
         evals += again.evals
-        sweeps, removed_total, converged = swept
-        state = copy
-        if again.duration() < copy.duration():
+        best = state.duration() if ip_wins else copy.duration()
+        if not ip_wins:
+            sweeps, removed_total, converged = swept
+            state = copy
+        if again.duration() < best:
             state = again
+            sweeps, removed_total, converged = swept
             sweeps += ip2.sweeps
             removed_total += ip2.removed
             converged = converged and ip2.converged
@@ -2661,6 +2667,7 @@ def plan(
     jmax: Any = None,
     exact_velocity: bool = False,
     decimate: bool = True,
+    multistart: bool = False,
 ) -> ReferencePlan:
     """The same algorithm and signature as :func:`knotshift.plan`, in NumPy.
 
@@ -2684,6 +2691,8 @@ def plan(
     (5); the barrier keeps the polygon bound (:func:`optimize_intervals`). ``decimate``: with
     the interior-point method, knot removal and no tolerance, :func:`improve_jointly` halves
     long runs of floor intervals (:func:`decimate_floor_runs`) where that pays.
+    ``multistart``: with the interior-point method, the barrier rounds also run from the
+    sweeps' result (not only where it is shorter); the shortest wins (:func:`_interior_point`).
 
     An unknown ``method`` raises :class:`knotshift.ParameterError` (Rust's message), so does an
     ``exact_velocity`` without a truth value; a bad ``jmax`` raises the
@@ -2751,7 +2760,7 @@ def plan(
                 sweeps, removed_total, converged = swept
     else:
         state, newton_steps, sweeps, removed_total, converged, evals, _ = _interior_point(
-            state, limits, *args, decimate=bool(decimate)
+            state, limits, *args, decimate=bool(decimate), multistart=bool(multistart)
         )
         if poly_start is not None:
             # With the exact velocity bound, also the whole method on the polygon bound as
@@ -2761,7 +2770,7 @@ def plan(
             start, poly = poly_start
             sw = State(list(start.x), list(start.h), list(start.origin), list(start.guarded))
             pst, pn, ps, pr, pc, pe, floor_sweep = _interior_point(
-                start, poly, *args, decimate=bool(decimate)
+                start, poly, *args, decimate=bool(decimate), multistart=bool(multistart)
             )
             before = pst.evals
             polish = sweep_to_fixpoint(

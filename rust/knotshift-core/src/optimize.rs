@@ -2056,8 +2056,10 @@ mod tests {
                 rng ^= rng << 17;
                 1.0 + 0.3 * (rng >> 11) as f64 / (1u64 << 53) as f64
             };
-            let mut factors: Vec<Vec<f64>> =
-                [1.05, 1.0 + 1e-9, 0.7].iter().map(|&f| vec![f; n]).collect();
+            let mut factors: Vec<Vec<f64>> = [1.05, 1.0 + 1e-9, 0.7]
+                .iter()
+                .map(|&f| vec![f; n])
+                .collect();
             factors.extend((0..8).map(|_| (0..n).map(|_| uneven()).collect()));
             for fs in &factors {
                 let f = fs[n / 2];

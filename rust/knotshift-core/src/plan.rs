@@ -84,6 +84,14 @@ pub struct PlanOptions {
     /// ([`crate::removal::decimate_floor_runs`], kept only where it shortens the motion). On by
     /// default; off, the method keeps to single removals (as the online planner's pushes do).
     pub decimate: bool,
+    /// With [`Method::InteriorPoint`]: also run the barrier rounds from the sweeps' result, not
+    /// only where that result is shorter than theirs from the uniform stretch, and keep the
+    /// shortest. Problem (8) is not convex and the two starts can end in different local
+    /// optima, mostly through knot removal (the sweeps' removals can be the better start): on
+    /// 500 seeded random paths 26 came out more than 1% shorter (by up to 17.5%; 23 of them
+    /// among 100 smooth paths with 2% noise; the Fig. 2 triangle 2.5%), none longer, for 1.6
+    /// times the planning time (median). Off by default.
+    pub multistart: bool,
 }
 
 /// How [`plan`] shortens the motion.
@@ -135,6 +143,7 @@ impl Default for PlanOptions {
             exact_velocity: false,
             bracket: Bracket::Bisection,
             decimate: true,
+            multistart: false,
         }
     }
 }
@@ -964,13 +973,29 @@ fn interior_point_on(
     let floor_sweep = at_floor.then(|| (swept.clone(), sweep_outcome));
     let (ip, ip_out, ip_evals) = ip_run.unwrap_or_else(barrier);
     *evals += ip_evals;
-    if ip.duration() <= swept.duration() {
+    let ip_wins = ip.duration() <= swept.duration();
+    if ip_wins && !opts.multistart {
         return (ip, ip_out, floor_sweep);
     }
+    // The barrier from the sweeps' result too (where that result is shorter, or with
+    // `multistart`); the shortest wins.
     let mut again = swept.clone();
     let again_out = improve_jointly(&mut again, limits, opts, contour, evals);
     let newton_steps = ip_out.newton_steps + again_out.newton_steps;
-    if again.duration() < swept.duration() {
+    if ip_wins {
+        if again.duration() < ip.duration() {
+            (again, again_out.with_sweeps(&sw, newton_steps), floor_sweep)
+        } else {
+            (
+                ip,
+                JointOutcome {
+                    newton_steps,
+                    ..ip_out
+                },
+                floor_sweep,
+            )
+        }
+    } else if again.duration() < swept.duration() {
         (again, again_out.with_sweeps(&sw, newton_steps), floor_sweep)
     } else {
         (
@@ -1545,6 +1570,47 @@ mod parallel_tests {
             assert_eq!(runs[0].1, runs[1].1, "control points");
             assert_eq!(runs[0].2, runs[1].2, "outcome");
             assert_eq!(runs[0].3, runs[1].3, "evaluations");
+        }
+    }
+
+    /// `multistart` never lengthens a plan, and on the Fig. 2 triangle (the barrier's two
+    /// starts end in different local optima) it shortens it; the result passes `verify`, in
+    /// sequence (30 points) and in parallel (60 points).
+    #[test]
+    fn multistart_is_never_longer_and_shortens_the_triangle() {
+        for (pts, d, v, jmax) in [
+            (paths::triangle(30), 2, 0.5, None),
+            (paths::triangle(60), 2, 0.5, None),
+            (paths::random_smooth(80, 3, 2), 3, 1.0, None),
+            (paths::random_smooth(40, 2, 4), 2, 1.0, Some(vec![8.0])),
+        ] {
+            let base = PlanOptions {
+                jmax,
+                ..Default::default()
+            };
+            let multi = PlanOptions {
+                multistart: true,
+                ..base.clone()
+            };
+            let a = plan(&pts, d, &[v], &[2.0], Norm::Axis, &base).unwrap();
+            let b = plan(&pts, d, &[v], &[2.0], Norm::Axis, &multi).unwrap();
+            assert!(
+                b.stats.duration <= a.stats.duration,
+                "{:?} {:?}",
+                b.stats,
+                a.stats
+            );
+            assert!(
+                b.stats.newton_steps > a.stats.newton_steps,
+                "the second start ran"
+            );
+            let limits =
+                Limits::with_jerk(&[v], &[2.0], multi.jmax.as_deref(), Norm::Axis, d).unwrap();
+            let report = crate::verify::verify(&b.spline, &limits, Some(multi.eta));
+            assert!(report.ok, "{report:?}");
+            if pts.len() / d == 30 {
+                assert!(b.stats.duration < 0.99 * a.stats.duration, "{:?}", b.stats);
+            }
         }
     }
 }

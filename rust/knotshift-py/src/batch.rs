@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 /// Plans every path in parallel; returns, in input order, each path's `_core.plan` tuple or the
 /// exception its path raised.
 #[pyfunction]
-#[pyo3(signature = (paths, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax = None, exact_velocity = false, decimate = true))]
+#[pyo3(signature = (paths, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, jmax = None, exact_velocity = false, decimate = true, multistart = false))]
 #[allow(clippy::too_many_arguments)]
 fn plan_many(
     py: Python<'_>,
@@ -26,6 +26,7 @@ fn plan_many(
     jmax: Option<PyReadonlyArray1<'_, f64>>,
     exact_velocity: bool,
     decimate: bool,
+    multistart: bool,
 ) -> PyResult<Vec<Py<PyAny>>> {
     let norm = parse_norm(norm)?;
     let opts = plan_options(
@@ -38,6 +39,7 @@ fn plan_many(
         jmax.as_ref(),
         exact_velocity,
         decimate,
+        multistart,
     )?;
     let owned: Vec<(Vec<f64>, usize)> = paths.iter().map(matrix).collect();
     let (vmax, amax) = (vector(&vmax), vector(&amax));

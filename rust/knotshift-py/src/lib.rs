@@ -105,6 +105,7 @@ pub(crate) fn plan_options(
     jmax: Option<&PyReadonlyArray1<'_, f64>>,
     exact_velocity: bool,
     decimate: bool,
+    multistart: bool,
 ) -> PyResult<core::PlanOptions> {
     Ok(core::PlanOptions {
         eta,
@@ -116,6 +117,7 @@ pub(crate) fn plan_options(
         jmax: jmax.map(vector),
         exact_velocity,
         decimate,
+        multistart,
         ..Default::default()
     })
 }
@@ -216,7 +218,7 @@ pub(crate) type PlanResult<'py> = (PyBSpline, Bound<'py, PyDict>, Vec<usize>, Ve
 
 /// Runs the offline planner. Returns `(spline, stats, removed_points, merged_points)`.
 #[pyfunction]
-#[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, arm = None, jmax = None, exact_velocity = false, decimate = true))]
+#[pyo3(signature = (points, vmax, amax, eta, eps, remove_knots, tolerance, norm, max_sweeps, method, arm = None, jmax = None, exact_velocity = false, decimate = true, multistart = false))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -234,6 +236,7 @@ fn plan<'py>(
     jmax: Option<PyReadonlyArray1<'_, f64>>,
     exact_velocity: bool,
     decimate: bool,
+    multistart: bool,
 ) -> PyResult<PlanResult<'py>> {
     let norm = parse_norm(norm)?;
     let opts = plan_options(
@@ -246,6 +249,7 @@ fn plan<'py>(
         jmax.as_ref(),
         exact_velocity,
         decimate,
+        multistart,
     )?;
     let arm = arm.map(|a| a.inner);
     let (pts, d) = matrix(&points);
