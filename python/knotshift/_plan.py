@@ -128,8 +128,10 @@ def plan(
         barrier's: on 500 seeded random paths (walks, smooth, box, circles and triangles,
         smooth with 2% noise) 26 came out more than 1% shorter, by up to 17.5%, 23 of them
         among the 100 noisy smooth paths (measured paths: digitised or teleoperated); the
-        Fig. 2 triangle 4.0591 -> 3.9584 s (2.5%). Without knot removal 1 of the 500 gained
-        more than 1%. No effect with ``method="sweep"``.
+        Fig. 2 triangle 4.0591 -> 3.9584 s (2.5%). In all 26 the default's motion kept every
+        knot where the sweep method's removed 3 to 62 (its ``stats.knots_removed``): a hint of
+        where to try it. Without knot removal 1 of the 500 gained more than 1%. No effect with
+        ``method="sweep"``.
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
     arm : TwoLinkArm, optional
