@@ -57,6 +57,47 @@ def test_multistart_is_never_longer_and_holds_the_bounds(kind: str, seed: int) -
         assert rep.ok, (label, rep.problems)
 
 
+def option_case(seed: int) -> tuple[np.ndarray, object, object, dict]:
+    """A walk, a noisy smooth path or a point cloud with one option set: a contour tolerance,
+    the exact velocity bound, a jerk bound, no removal or no decimation; a third Euclidean."""
+    rng = np.random.default_rng(4000 + seed)
+    d, m = int(rng.integers(1, 4)), int(rng.integers(10, 60))
+    kind = seed % 3
+    if kind == 0:
+        pts = np.cumsum(rng.normal(size=(m, d)), axis=0)
+    elif kind == 1:
+        pts = examples.random_smooth(m, d, seed) + 0.02 * rng.normal(size=(m, d))
+    else:
+        pts = rng.uniform(-1.0, 1.0, (m, d))
+    norm = "euclidean" if seed % 3 == 1 else "axis"
+    if norm == "euclidean":
+        v, a = float(10 ** rng.uniform(-0.5, 0.5)), float(10 ** rng.uniform(0.0, 1.0))
+    else:
+        v, a = 10 ** rng.uniform(-0.5, 0.5, d), 10 ** rng.uniform(0.0, 1.0, d)
+    options = [
+        {"tolerance": float(0.05 * np.ptp(pts))},
+        {"exact_velocity": True},
+        {"jmax": float(4.0 * np.max(a) ** 2 / np.min(v))},
+        {"remove_knots": False},
+        {"decimate": False},
+    ]
+    return pts, v, a, {"norm": norm, **options[seed % len(options)]}
+
+
+@pytest.mark.parametrize("seed", [*range(30), 316])
+def test_multistart_is_never_longer_with_any_option(seed: int) -> None:
+    # With the exact velocity bound the second start runs on the exact bound only: the polygon
+    # candidate's polishing sweeps need not shorten a shorter start (Euclidean cases were a few
+    # 1e-9 longer when it ran there too; seed 316 is the one of 400 here).
+    pts, v, a, kw = option_case(seed)
+    base = knotshift.plan(pts, v, a, **kw)
+    multi = knotshift.plan(pts, v, a, multistart=True, **kw)
+    label = f"seed {seed} {kw}"
+    assert multi.duration <= base.duration * (1 + 1e-12), (label, multi.duration, base.duration)
+    check_trajectory(multi, pts, v, a, norm=kw["norm"], label=label)
+    assert multi.verify().ok, label
+
+
 def test_multistart_shortens_the_triangle() -> None:
     # The barrier from the uniform stretch and from the sweeps' result end in different local
     # optima of problem (8) on the paper's own example.
@@ -88,6 +129,18 @@ def test_multistart_matches_the_reference(seed: int) -> None:
         assert list(rust.removed_points) == spec.removed_points, info
         assert rust.stats.newton_steps == spec.stats["newton_steps"], info
         assert rust.stats.sweeps == spec.stats["sweeps"], info
+
+
+@pytest.mark.parametrize("seed", [1, 4])
+def test_multistart_matches_the_reference_with_options(seed: int) -> None:
+    # seed 1: Euclidean with the exact velocity bound; seed 4: per axis without decimation.
+    pts, v, a, kw = option_case(seed)
+    rust = knotshift.plan(pts, v, a, multistart=True, **kw)
+    spec = ref.plan(pts, v, a, multistart=True, **kw)
+    info = f"seed {seed} {kw}"
+    assert rust.duration == pytest.approx(spec.duration, rel=1e-7), info
+    assert list(rust.removed_points) == spec.removed_points, info
+    assert rust.stats.newton_steps == spec.stats["newton_steps"], info
 
 
 def test_multistart_matches_the_reference_on_the_triangle() -> None:

@@ -131,7 +131,8 @@ def plan(
         Fig. 2 triangle 4.0591 -> 3.9584 s (2.5%). In all 26 the default's motion kept every
         knot where the sweep method's removed 3 to 62 (its ``stats.knots_removed``): a hint of
         where to try it. Without knot removal 1 of the 500 gained more than 1%. No effect with
-        ``method="sweep"``.
+        ``method="sweep"``; with ``exact_velocity`` it applies to the run on the exact bound
+        (the candidate on the polygon bound is the default's).
     max_sweeps : int, default 1000
         Cap on the sweeps; ``stats.converged`` says whether the convergence test stopped them.
     arm : TwoLinkArm, optional

@@ -2769,8 +2769,10 @@ def plan(
             # then exact ones). The shortest wins (plan.rs interior_point).
             start, poly = poly_start
             sw = State(list(start.x), list(start.h), list(start.origin), list(start.guarded))
+            # Without multistart (plan.rs interior_point: the polishing sweeps below need not
+            # shorten a shorter start).
             pst, pn, ps, pr, pc, pe, floor_sweep = _interior_point(
-                start, poly, *args, decimate=bool(decimate), multistart=bool(multistart)
+                start, poly, *args, decimate=bool(decimate)
             )
             before = pst.evals
             polish = sweep_to_fixpoint(

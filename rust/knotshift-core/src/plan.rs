@@ -831,8 +831,15 @@ pub(crate) fn interior_point(
     // without removal the exact barrier alone was longer once, by 5e-6; a 22-point walk with
     // removal 3.6% longer).
     let mut sweep_state = start.clone();
+    // The polygon candidate as `plan` runs it without `multistart`: its polishing sweeps below
+    // need not shorten a shorter start, so `multistart` (on the exact run above, where the
+    // shortest is kept as it is) could otherwise end longer than the default.
+    let poly_opts = PlanOptions {
+        multistart: false,
+        ..opts.clone()
+    };
     let (mut poly_state, poly_out, poly_floor) =
-        interior_point_on(start, &poly, opts, contour, evals, parallel);
+        interior_point_on(start, &poly, &poly_opts, contour, evals, parallel);
     let polish_opts = PlanOptions {
         bracket: Bracket::Illinois,
         ..opts.clone()
@@ -982,27 +989,19 @@ fn interior_point_on(
     let mut again = swept.clone();
     let again_out = improve_jointly(&mut again, limits, opts, contour, evals);
     let newton_steps = ip_out.newton_steps + again_out.newton_steps;
-    if ip_wins {
-        if again.duration() < ip.duration() {
-            (again, again_out.with_sweeps(&sw, newton_steps), floor_sweep)
-        } else {
-            (
-                ip,
-                JointOutcome {
-                    newton_steps,
-                    ..ip_out
-                },
-                floor_sweep,
-            )
-        }
-    } else if again.duration() < swept.duration() {
+    let (best, best_out) = if ip_wins {
+        (ip, ip_out)
+    } else {
+        (swept, sweep_outcome)
+    };
+    if again.duration() < best.duration() {
         (again, again_out.with_sweeps(&sw, newton_steps), floor_sweep)
     } else {
         (
-            swept,
+            best,
             JointOutcome {
                 newton_steps,
-                ..sweep_outcome
+                ..best_out
             },
             floor_sweep,
         )
