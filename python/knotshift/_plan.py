@@ -130,7 +130,8 @@ def plan(
         among the 100 noisy smooth paths (measured paths: digitised or teleoperated); the
         Fig. 2 triangle 4.0591 -> 3.9584 s (2.5%). In all 26 the default's motion kept every
         knot where the sweep method's removed 3 to 62 (its ``stats.knots_removed``): a hint of
-        where to try it. Without knot removal 1 of the 500 gained more than 1%. No effect with
+        where to try it. Without knot removal 1 of the 500 gained more than 1%
+        (benches/bench_multistart.py prints these tables). No effect with
         ``method="sweep"``; with ``exact_velocity`` it applies to the run on the exact bound
         (the candidate on the polygon bound is the default's).
     max_sweeps : int, default 1000
