@@ -92,37 +92,52 @@ impl SymBanded {
     #[inline(always)]
     fn cholesky_band<const B: usize>(&self, shift: f64, rel: f64, out: &mut SymBanded) -> bool {
         let w = B + 1;
-        for i in 0..self.n {
-            let row = i * w;
-            let a = self.data[row];
-            let mut s = a + shift + rel * a.abs();
-            if i >= B {
-                // L[i][j] for j = i - B + jj: (A[i][j] - sum_{kk < jj} L[i][k] L[j][k]) / L[j][j].
-                let j0 = i - B;
-                let mut l = [0.0f64; B];
-                for jj in 0..B {
-                    let j = j0 + jj;
-                    let mut t = self.data[row + B - jj];
-                    for kk in 0..jj {
-                        t -= l[kk] * out.data[j * w + (jj - kk)];
-                    }
-                    l[jj] = t * out.inv_diag[j];
-                }
-                for jj in 0..B {
-                    out.data[row + B - jj] = l[jj];
-                }
-                for lv in l {
-                    s -= lv * lv;
-                }
-            } else {
-                s = self.factor_row(i, s, out);
-            }
+        let n = self.n;
+        // The first B rows (partial band) through the general row.
+        for i in 0..B.min(n) {
+            let a = self.data[i * w];
+            let s = self.factor_row(i, a + shift + rel * a.abs(), out);
             if !(s > 0.0 && s.is_finite()) {
                 return false;
             }
             let l = s.sqrt();
-            out.data[row] = l;
+            out.data[i * w] = l;
             out.inv_diag[i] = 1.0 / l;
+        }
+        let src = &self.data[..n * w];
+        let (dst, inv) = (&mut out.data[..n * w], &mut out.inv_diag[..n]);
+        for i in B..n {
+            let row = i * w;
+            let srow = &src[row..row + w];
+            let a = srow[0];
+            let mut s = a + shift + rel * a.abs();
+            // L[i][j] for j = i - B + jj: (A[i][j] - sum_{kk < jj} L[i][k] L[j][k]) / L[j][j].
+            let j0 = i - B;
+            let (before, cur) = dst.split_at_mut(row);
+            let prev = &before[j0 * w..];
+            let inv_prev = &inv[j0..i];
+            let mut l = [0.0f64; B];
+            for jj in 0..B {
+                let pj = &prev[jj * w..jj * w + w];
+                let mut t = srow[B - jj];
+                for kk in 0..jj {
+                    t -= l[kk] * pj[jj - kk];
+                }
+                l[jj] = t * inv_prev[jj];
+            }
+            let cur = &mut cur[..w];
+            for jj in 0..B {
+                cur[B - jj] = l[jj];
+            }
+            for lv in l {
+                s -= lv * lv;
+            }
+            if !(s > 0.0 && s.is_finite()) {
+                return false;
+            }
+            let lv = s.sqrt();
+            cur[0] = lv;
+            inv[i] = 1.0 / lv;
         }
         true
     }
@@ -181,32 +196,39 @@ impl SymBanded {
         let w = B + 1;
         let (data, inv) = (&self.data[..n * w], &self.inv_diag[..n]);
         let rhs = &mut rhs[..n];
-        for i in 0..n {
+        for i in 0..B.min(n) {
             let mut s = rhs[i];
-            if i >= B {
-                let r = &data[i * w..i * w + w];
-                for kk in 0..B {
-                    s -= r[B - kk] * rhs[i - B + kk];
-                }
-            } else {
-                for k in 0..i {
-                    s -= data[i * w + (i - k)] * rhs[k];
-                }
+            for k in 0..i {
+                s -= data[i * w + (i - k)] * rhs[k];
             }
             rhs[i] = s * inv[i];
+        }
+        for i in B..n {
+            let r = &data[i * w..i * w + w];
+            let (done, rest) = rhs.split_at_mut(i);
+            let back = &done[i - B..];
+            let mut s = rest[0];
+            for kk in 0..B {
+                s -= r[B - kk] * back[kk];
+            }
+            rest[0] = s * inv[i];
         }
         for i in (0..n).rev() {
             let mut s = rhs[i];
             if i + B < n {
+                let (head, ahead) = rhs.split_at_mut(i + 1);
+                let ahead = &ahead[..B];
+                let rows = &data[(i + 1) * w..(i + 1 + B) * w];
                 for kk in 1..=B {
-                    s -= data[(i + kk) * w + kk] * rhs[i + kk];
+                    s -= rows[(kk - 1) * w + kk] * ahead[kk - 1];
                 }
+                head[i] = s * inv[i];
             } else {
                 for k in i + 1..n {
                     s -= data[k * w + (k - i)] * rhs[k];
                 }
+                rhs[i] = s * inv[i];
             }
-            rhs[i] = s * inv[i];
         }
     }
 

@@ -338,6 +338,10 @@ pub fn jerk_ratio_between(
     if limits.jlim.is_none() {
         return 0.0;
     }
+    let mut stack = [0.0; 40];
+    if d <= 8 {
+        return jerk_ratio_in(x, h, d, limits, lo, hi, &mut stack[..5 * d]);
+    }
     let mut work = vec![0.0; 5 * d];
     jerk_ratio_in(x, h, d, limits, lo, hi, &mut work)
 }
@@ -523,12 +527,20 @@ pub fn ratios_between(
     lo: usize,
     hi: usize,
 ) -> (f64, f64) {
-    let mut prev = vec![0.0; d];
-    let mut cur = vec![0.0; d];
-    let mut acc = vec![0.0; d];
+    // Scratch on the stack up to 8 axes (the online planner checks a few points per push).
+    let mut stack = [0.0; 24];
+    let mut heap = Vec::new();
+    let buf: &mut [f64] = if d <= 8 {
+        &mut stack[..3 * d]
+    } else {
+        heap.resize(3 * d, 0.0);
+        &mut heap
+    };
+    let (mut prev, rest) = buf.split_at_mut(d);
+    let (mut cur, acc) = rest.split_at_mut(d);
     let (mut rv, mut ra) = (0.0f64, 0.0f64);
     if lo >= 2 {
-        first_derivative_point(x, h, d, lo - 1, &mut prev);
+        first_derivative_point(x, h, d, lo - 1, prev);
     }
     if limits.exact_velocity {
         // The spans whose velocity reads x^(1)_lo..x^(1)_hi.
@@ -536,13 +548,13 @@ pub fn ratios_between(
         rv = exact_velocity_in(x, h, d, limits, lo, hi + 2, &mut work);
     }
     for k in lo..=hi {
-        first_derivative_point(x, h, d, k, &mut cur);
+        first_derivative_point(x, h, d, k, cur);
         if !limits.exact_velocity {
-            rv = rv.max(limits.velocity_ratio(&cur));
+            rv = rv.max(limits.velocity_ratio(cur));
         }
         if k >= 2 {
-            second_derivative_point(&prev, &cur, h, k, &mut acc);
-            ra = ra.max(limits.acceleration_ratio(&acc));
+            second_derivative_point(prev, cur, h, k, acc);
+            ra = ra.max(limits.acceleration_ratio(acc));
         }
         std::mem::swap(&mut prev, &mut cur);
     }
@@ -573,6 +585,84 @@ pub fn ratios_between_fast(
     if limits.norm != Norm::Axis || limits.exact_velocity {
         return None;
     }
+    // Up to 8 axes with the axis count known at compile time (the loops over the axes unroll,
+    // the rows stay in registers); the same operations in the same order as the general form.
+    match d {
+        1 => fast_ratios_fixed::<1>(x, h, limits, (lo, hi)),
+        2 => fast_ratios_fixed::<2>(x, h, limits, (lo, hi)),
+        3 => fast_ratios_fixed::<3>(x, h, limits, (lo, hi)),
+        4 => fast_ratios_fixed::<4>(x, h, limits, (lo, hi)),
+        5 => fast_ratios_fixed::<5>(x, h, limits, (lo, hi)),
+        6 => fast_ratios_fixed::<6>(x, h, limits, (lo, hi)),
+        7 => fast_ratios_fixed::<7>(x, h, limits, (lo, hi)),
+        8 => fast_ratios_fixed::<8>(x, h, limits, (lo, hi)),
+        _ => fast_ratios_general(x, h, d, limits, (lo, hi), work),
+    }
+}
+
+/// [`ratios_between_fast`] for `D` axes.
+fn fast_ratios_fixed<const D: usize>(
+    x: &[f64],
+    h: &[f64],
+    limits: &Limits,
+    (lo, hi): (usize, usize),
+) -> Option<(f64, f64)> {
+    let mut inv_v = [0.0; D];
+    let mut inv_a = [0.0; D];
+    for a in 0..D {
+        inv_v[a] = 1.0 / limits.vlim[a];
+        inv_a[a] = 1.0 / limits.alim[a];
+    }
+    let (mut rv, mut ra) = (0.0f64, 0.0f64);
+    let mut nan = false;
+    // Row k of the control points.
+    #[inline(always)]
+    fn row<const D: usize>(x: &[f64], k: usize) -> &[f64; D] {
+        x[k * D..(k + 1) * D].try_into().expect("D entries")
+    }
+    // x^(1)_k from rows k - 1 and k.
+    #[inline(always)]
+    fn x1<const D: usize>(h: &[f64], k: usize, before: &[f64; D], b: &[f64; D]) -> [f64; D] {
+        let inv_s = 1.0 / (h[k] + h[k + 1] + h[k + 2]);
+        let mut out = [0.0; D];
+        for a in 0..D {
+            out[a] = (b[a] - before[a]) * inv_s;
+        }
+        out
+    }
+    let mut prev = [0.0; D];
+    if lo >= 2 {
+        prev = x1(h, lo - 1, row(x, lo - 2), row(x, lo - 1));
+    }
+    for k in lo..=hi {
+        let cur = x1(h, k, row(x, k - 1), row(x, k));
+        for a in 0..D {
+            let v = cur[a].abs() * inv_v[a];
+            nan |= v.is_nan();
+            rv = if v > rv { v } else { rv };
+        }
+        if k >= 2 {
+            let inv_p = 1.0 / (h[k] + h[k + 1]);
+            for a in 0..D {
+                let v = ((cur[a] - prev[a]) * inv_p).abs() * inv_a[a];
+                nan |= v.is_nan();
+                ra = if v > ra { v } else { ra };
+            }
+        }
+        prev = cur;
+    }
+    (!nan && rv.is_finite() && ra.is_finite()).then_some((rv, ra))
+}
+
+/// [`ratios_between_fast`] for any number of axes. `work` needs `4 d` entries.
+fn fast_ratios_general(
+    x: &[f64],
+    h: &[f64],
+    d: usize,
+    limits: &Limits,
+    (lo, hi): (usize, usize),
+    work: &mut [f64],
+) -> Option<(f64, f64)> {
     let (prev, rest) = work.split_at_mut(d);
     let (cur, rest) = rest.split_at_mut(d);
     let (inv_v, inv_a) = rest.split_at_mut(d);
@@ -885,8 +975,9 @@ mod fast_ratio_tests {
     #[test]
     fn fast_ratios_agree_with_the_exact_check() {
         let mut rng = SplitMix64::new(5);
-        for trial in 0..300 {
-            let d = 1 + trial % 6;
+        for trial in 0..400 {
+            // 1-8 axes take the fixed-size kernels, 9 and 10 the general loop.
+            let d = 1 + trial % 10;
             let big_n = 4 + trial % 30;
             let x: Vec<f64> = (0..(big_n + 1) * d)
                 .map(|_| (rng.next_f64() * 2.0 - 1.0) * 10f64.powi(trial as i32 % 5 - 2))

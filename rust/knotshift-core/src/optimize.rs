@@ -393,6 +393,39 @@ fn window4(g: &[f64; 3], hm: &Sym3) -> ([f64; 4], [[f64; 4]; 4]) {
     )
 }
 
+/// Row `k` of the per-axis barrier's tables from control points `prev = x_{k-1}` and
+/// `cur = x_k`: `row = D_k / A` per axis, and `(c, nan, moves)`: the velocity constant
+/// `max_a |D_{k,a}| / V_a` (with `velocity`), whether one of its ratios was NaN, and whether
+/// the row is nonzero. `D` axes known at compile time (the loop unrolls), or any number for
+/// `D = 0`; the same operations in the same order either way.
+#[inline(always)]
+fn axis_row<const D: usize>(
+    prev: &[f64],
+    cur: &[f64],
+    limits: &Limits,
+    row: &mut [f64],
+    velocity: bool,
+) -> (f64, bool, bool) {
+    let d = if D == 0 { row.len() } else { D };
+    let (prev, cur, row) = (&prev[..d], &cur[..d], &mut row[..d]);
+    let (vlim, alim) = (&limits.vlim[..d], &limits.alim[..d]);
+    let (mut c, mut nan, mut moves) = (0.0f64, false, false);
+    for a in 0..d {
+        let v = cur[a] - prev[a];
+        row[a] = v / alim[a];
+        moves |= row[a] != 0.0;
+        if velocity {
+            let r = v.abs() / vlim[a];
+            if r > c {
+                c = r;
+            } else if r.is_nan() {
+                nan = true;
+            }
+        }
+    }
+    (c, nan, moves)
+}
+
 impl<'a> Barrier<'a> {
     /// The inverses `(1/P_k, 1/S_{k-1}, 1/S_k)` of acceleration point `k`'s forms.
     #[inline]
@@ -481,28 +514,18 @@ impl<'a> Barrier<'a> {
             if limits.norm == Norm::Axis {
                 // The same operations as below, per axis in one pass (the velocity constant is
                 // norm_ratio's: the largest |D_a| / vlim_a, infinite if one is NaN).
-                let (vlim, alim) = (&limits.vlim[..d], &limits.alim[..d]);
                 let (prev, cur) = x[(k - 1) * d..(k + 1) * d].split_at(d);
                 let row = &mut dl[k * d..(k + 1) * d];
                 let velocity = !exact && touches(&free, k, k + 2);
-                let (mut c, mut nan, mut moves) = (0.0f64, false, false);
-                for ((o, (&xc, &xp)), (&al, &vl)) in row
-                    .iter_mut()
-                    .zip(cur.iter().zip(prev))
-                    .zip(alim.iter().zip(vlim))
-                {
-                    let v = xc - xp;
-                    *o = v / al;
-                    moves |= *o != 0.0;
-                    if velocity {
-                        let r = v.abs() / vl;
-                        if r > c {
-                            c = r;
-                        } else if r.is_nan() {
-                            nan = true;
-                        }
-                    }
-                }
+                let (c, nan, moves) = match d {
+                    1 => axis_row::<1>(prev, cur, limits, row, velocity),
+                    2 => axis_row::<2>(prev, cur, limits, row, velocity),
+                    3 => axis_row::<3>(prev, cur, limits, row, velocity),
+                    4 => axis_row::<4>(prev, cur, limits, row, velocity),
+                    5 => axis_row::<5>(prev, cur, limits, row, velocity),
+                    6 => axis_row::<6>(prev, cur, limits, row, velocity),
+                    _ => axis_row::<0>(prev, cur, limits, row, velocity),
+                };
                 moving[k] = moves;
                 let c = if nan { f64::INFINITY } else { c };
                 if c > 0.0 {
