@@ -393,37 +393,91 @@ fn window4(g: &[f64; 3], hm: &Sym3) -> ([f64; 4], [[f64; 4]; 4]) {
     )
 }
 
-/// Row `k` of the per-axis barrier's tables from control points `prev = x_{k-1}` and
-/// `cur = x_k`: `row = D_k / A` per axis, and `(c, nan, moves)`: the velocity constant
-/// `max_a |D_{k,a}| / V_a` (with `velocity`), whether one of its ratios was NaN, and whether
-/// the row is nonzero. `D` axes known at compile time (the loop unrolls), or any number for
-/// `D = 0`; the same operations in the same order either way.
+/// The per-axis barrier's row tables for `k = 1..=N` from control points `x`: `dl_k = D_k / A`
+/// per axis, `moving[k]` (row `k` nonzero) and the velocity constant `vel[k] = max_a |D_{k,a}| /
+/// V_a` where `velocity(k)` (else 0; infinite if a ratio is NaN, as [`norm_ratio`]). Returns how
+/// many velocity constants are positive (barrier terms).
+///
+/// The constant takes one division per row where that gives the same number: the quotients
+/// `|D_a| / V_a` are first formed as `|D_a| (1 / V_a)` (within 3 units in the last place of the
+/// exact quotient), and only the axes within `1e-15` (relative) of the largest of those are
+/// divided exactly; an axis below that has a smaller exact quotient than the largest one's, so
+/// (rounding being monotonic) its rounded quotient is not above that one's. Where the
+/// estimates are NaN, infinite, zero or below `1e-290` (subnormal error), every axis is divided.
+/// `D` axes known at compile time (the loops unroll), or any number for `D = 0`.
 #[inline(always)]
-fn axis_row<const D: usize>(
-    prev: &[f64],
-    cur: &[f64],
+fn axis_tables<const D: usize>(
+    x: &[f64],
+    d: usize,
     limits: &Limits,
-    row: &mut [f64],
-    velocity: bool,
-) -> (f64, bool, bool) {
-    let d = if D == 0 { row.len() } else { D };
-    let (prev, cur, row) = (&prev[..d], &cur[..d], &mut row[..d]);
+    velocity: impl Fn(usize) -> bool,
+    (dl, vel, moving): (&mut [f64], &mut [f64], &mut [bool]),
+) -> usize {
+    let d = if D == 0 { d } else { D };
     let (vlim, alim) = (&limits.vlim[..d], &limits.alim[..d]);
-    let (mut c, mut nan, mut moves) = (0.0f64, false, false);
-    for a in 0..d {
-        let v = cur[a] - prev[a];
-        row[a] = v / alim[a];
-        moves |= row[a] != 0.0;
-        if velocity {
-            let r = v.abs() / vlim[a];
-            if r > c {
-                c = r;
-            } else if r.is_nan() {
-                nan = true;
-            }
+    let mut inv_v = [0.0f64; 8];
+    if d <= 8 {
+        for a in 0..d {
+            inv_v[a] = 1.0 / vlim[a];
         }
     }
-    (c, nan, moves)
+    let mut terms = 0;
+    let big_n = x.len() / d - 1;
+    for k in 1..=big_n {
+        let (prev, cur) = (&x[(k - 1) * d..][..d], &x[k * d..][..d]);
+        let row = &mut dl[k * d..][..d];
+        let mut moves = false;
+        for a in 0..d {
+            row[a] = (cur[a] - prev[a]) / alim[a];
+            moves |= row[a] != 0.0;
+        }
+        moving[k] = moves;
+        if !velocity(k) {
+            vel[k] = 0.0;
+            continue;
+        }
+        // The exact maximum over `axes` (the original form: NaN makes it infinite).
+        let exact_max = |pick: &dyn Fn(usize) -> bool| {
+            let (mut c, mut nan) = (0.0f64, false);
+            for a in 0..d {
+                if pick(a) {
+                    let r = (cur[a] - prev[a]).abs() / vlim[a];
+                    if r > c {
+                        c = r;
+                    } else if r.is_nan() {
+                        nan = true;
+                    }
+                }
+            }
+            if nan {
+                f64::INFINITY
+            } else {
+                c
+            }
+        };
+        let c = if d <= 8 && d > 1 {
+            let mut est = [0.0f64; 8];
+            let mut top = 0.0f64;
+            for a in 0..d {
+                est[a] = (cur[a] - prev[a]).abs() * inv_v[a];
+                top = if est[a] > top { est[a] } else { top };
+            }
+            let sane = top.is_finite() && top >= 1e-290 && est[..d].iter().all(|e| !e.is_nan());
+            if sane {
+                let cut = top * (1.0 - 1e-15);
+                exact_max(&|a| est[a] >= cut)
+            } else {
+                exact_max(&|_| true)
+            }
+        } else {
+            exact_max(&|_| true)
+        };
+        if c > 0.0 {
+            terms += 1;
+        }
+        vel[k] = c;
+    }
+    terms
 }
 
 impl<'a> Barrier<'a> {
@@ -510,29 +564,24 @@ impl<'a> Barrier<'a> {
             Norm::Axis => limits.alim[a],
             Norm::Euclidean => limits.alim[0],
         };
+        if limits.norm == Norm::Axis {
+            // The same numbers as the loop below, per axis in one pass (the velocity constant
+            // is norm_ratio's: the largest |D_a| / vlim_a, infinite if one is NaN).
+            let velocity = |k: usize| !exact && touches(&free, k, k + 2);
+            let tables = (&mut dl[..], &mut vel[..], &mut moving[..]);
+            terms += match d {
+                1 => axis_tables::<1>(x, d, limits, velocity, tables),
+                2 => axis_tables::<2>(x, d, limits, velocity, tables),
+                3 => axis_tables::<3>(x, d, limits, velocity, tables),
+                4 => axis_tables::<4>(x, d, limits, velocity, tables),
+                5 => axis_tables::<5>(x, d, limits, velocity, tables),
+                6 => axis_tables::<6>(x, d, limits, velocity, tables),
+                _ => axis_tables::<0>(x, d, limits, velocity, tables),
+            };
+        }
         for k in 1..=big_n {
             if limits.norm == Norm::Axis {
-                // The same operations as below, per axis in one pass (the velocity constant is
-                // norm_ratio's: the largest |D_a| / vlim_a, infinite if one is NaN).
-                let (prev, cur) = x[(k - 1) * d..(k + 1) * d].split_at(d);
-                let row = &mut dl[k * d..(k + 1) * d];
-                let velocity = !exact && touches(&free, k, k + 2);
-                let (c, nan, moves) = match d {
-                    1 => axis_row::<1>(prev, cur, limits, row, velocity),
-                    2 => axis_row::<2>(prev, cur, limits, row, velocity),
-                    3 => axis_row::<3>(prev, cur, limits, row, velocity),
-                    4 => axis_row::<4>(prev, cur, limits, row, velocity),
-                    5 => axis_row::<5>(prev, cur, limits, row, velocity),
-                    6 => axis_row::<6>(prev, cur, limits, row, velocity),
-                    _ => axis_row::<0>(prev, cur, limits, row, velocity),
-                };
-                moving[k] = moves;
-                let c = if nan { f64::INFINITY } else { c };
-                if c > 0.0 {
-                    terms += 1;
-                }
-                vel[k] = c;
-                continue;
+                break;
             }
             let (prev, cur) = (&x[(k - 1) * d..k * d], &x[k * d..(k + 1) * d]);
             let row = &mut dl[k * d..(k + 1) * d];
@@ -759,43 +808,37 @@ impl<'a> Barrier<'a> {
                 logs.push(g);
             }
         }
-        let mut last = (0, 0.0);
-        for k in 2..=big_n {
-            if !self.accel[k] {
-                continue;
-            }
-            let (ip, i0, i1) = Self::inv_forms_after(h, k, &mut last);
-            let (r0, r1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
-            match self.limits.norm {
-                Norm::Axis => {
-                    // -ln(1 - r) - ln(1 + r) = -ln(1 - r^2) per axis; the point's factors
-                    // (each in (0, 1]) multiplied first, one at a time if that underflows. The
-                    // domain check after the loop keeps the loop free of branches.
-                    let mut prod = 1.0;
-                    let mut inside = true;
-                    for (&l0, &l1) in r0.iter().zip(r1) {
-                        let r = (l1 * i1 - l0 * i0) * ip;
-                        let q = 1.0 - r * r;
-                        inside &= q > 0.0;
-                        prod *= q;
-                    }
-                    if !inside {
-                        return f64::INFINITY;
-                    }
-                    self.push_axis_point(&mut logs, k, prod, (ip, i0, i1));
+        let inside = match (self.limits.norm, d) {
+            (Norm::Euclidean, _) => true,
+            (Norm::Axis, 1) => self.accel_axis_value::<1>(h, &mut logs),
+            (Norm::Axis, 2) => self.accel_axis_value::<2>(h, &mut logs),
+            (Norm::Axis, 3) => self.accel_axis_value::<3>(h, &mut logs),
+            (Norm::Axis, 4) => self.accel_axis_value::<4>(h, &mut logs),
+            (Norm::Axis, 5) => self.accel_axis_value::<5>(h, &mut logs),
+            (Norm::Axis, 6) => self.accel_axis_value::<6>(h, &mut logs),
+            (Norm::Axis, _) => self.accel_axis_value::<0>(h, &mut logs),
+        };
+        if !inside {
+            return f64::INFINITY;
+        }
+        if self.limits.norm == Norm::Euclidean {
+            let mut last = (0, 0.0);
+            for k in 2..=big_n {
+                if !self.accel[k] {
+                    continue;
                 }
-                Norm::Euclidean => {
-                    let mut sum_sq = 0.0;
-                    for a in 0..d {
-                        let r = (r1[a] * i1 - r0[a] * i0) * ip;
-                        sum_sq += r * r;
-                    }
-                    let q = 1.0 - sum_sq;
-                    if !(q > 0.0) {
-                        return f64::INFINITY;
-                    }
-                    logs.push(q);
+                let (ip, i0, i1) = Self::inv_forms_after(h, k, &mut last);
+                let (r0, r1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
+                let mut sum_sq = 0.0;
+                for a in 0..d {
+                    let r = (r1[a] * i1 - r0[a] * i0) * ip;
+                    sum_sq += r * r;
                 }
+                let q = 1.0 - sum_sq;
+                if !(q > 0.0) {
+                    return f64::INFINITY;
+                }
+                logs.push(q);
             }
         }
         if self.exact && !self.exact_value(h, &mut logs) {
@@ -848,6 +891,37 @@ impl<'a> Barrier<'a> {
         } else {
             v
         }
+    }
+
+    /// The per-axis acceleration terms' part of [`Barrier::value`]: `-ln(1 - r) - ln(1 + r) =
+    /// -ln(1 - r^2)` per axis, each point's factors (each in `(0, 1]`) multiplied first, one at a
+    /// time if that underflows, pushed to `logs` in order; `false` outside the domain (the check
+    /// after the axis loop keeps it free of branches). `D` as in
+    /// [`Barrier::accel_axis_derivs`].
+    #[inline(always)]
+    fn accel_axis_value<const D: usize>(&self, h: &[f64], logs: &mut LogSum) -> bool {
+        let d = if D == 0 { self.d } else { D };
+        let mut last = (0, 0.0);
+        for k in 2..=self.big_n {
+            if !self.accel[k] {
+                continue;
+            }
+            let (ip, i0, i1) = Self::inv_forms_after(h, k, &mut last);
+            let (r0, r1) = (&self.dl[(k - 1) * d..][..d], &self.dl[k * d..][..d]);
+            let mut prod = 1.0;
+            let mut inside = true;
+            for a in 0..d {
+                let r = (r1[a] * i1 - r0[a] * i0) * ip;
+                let q = 1.0 - r * r;
+                inside &= q > 0.0;
+                prod *= q;
+            }
+            if !inside {
+                return false;
+            }
+            self.push_axis_point(logs, k, prod, (ip, i0, i1));
+        }
+        true
     }
 
     /// The logarithms of acceleration point `k`'s per-axis factors `1 - r_a^2`, whose product
@@ -1141,17 +1215,17 @@ impl<'a> Barrier<'a> {
             }
         }
         if self.limits.norm == Norm::Axis {
-            let mut last = (0, 0.0);
-            for k in 2..=big_n {
-                if self.accel[k] {
-                    let forms = Self::inv_forms_after(h, k, &mut last);
-                    let (g, hm, prod) = self.accel_axis_point(k, forms)?;
-                    if VALUE {
-                        self.push_axis_point(&mut logs, k, prod, forms);
-                    }
-                    self.add_accel_window(k, g, &hm, grad, hess);
-                }
-            }
+            let mut logs_v = VALUE.then_some(&mut logs);
+            let done = match d {
+                1 => self.accel_axis_derivs::<1>(h, grad, hess, &mut logs_v),
+                2 => self.accel_axis_derivs::<2>(h, grad, hess, &mut logs_v),
+                3 => self.accel_axis_derivs::<3>(h, grad, hess, &mut logs_v),
+                4 => self.accel_axis_derivs::<4>(h, grad, hess, &mut logs_v),
+                5 => self.accel_axis_derivs::<5>(h, grad, hess, &mut logs_v),
+                6 => self.accel_axis_derivs::<6>(h, grad, hess, &mut logs_v),
+                _ => self.accel_axis_derivs::<0>(h, grad, hess, &mut logs_v),
+            };
+            done?;
         } else {
             for k in 2..=big_n {
                 if !self.accel[k] {
@@ -1257,6 +1331,32 @@ impl<'a> Barrier<'a> {
         Some(if v.is_nan() { f64::INFINITY } else { v })
     }
 
+    /// The per-axis acceleration terms' part of the derivative pass (points `k = 2..=N` in
+    /// order), their factors pushed to `logs` where given; `None` outside the domain. `D` axes
+    /// known at compile time (the axis loops unroll), or `D = 0` for any number: the same
+    /// operations in the same order.
+    #[inline]
+    fn accel_axis_derivs<const D: usize>(
+        &self,
+        h: &[f64],
+        grad: &mut [f64],
+        hess: &mut SymBanded,
+        logs: &mut Option<&mut LogSum>,
+    ) -> Option<()> {
+        let mut last = (0, 0.0);
+        for k in 2..=self.big_n {
+            if self.accel[k] {
+                let forms = Self::inv_forms_after(h, k, &mut last);
+                let (g, hm, prod) = self.accel_axis_point::<D>(k, forms)?;
+                if let Some(logs) = logs.as_deref_mut() {
+                    self.push_axis_point(logs, k, prod, forms);
+                }
+                self.add_accel_window(k, g, &hm, grad, hess);
+            }
+        }
+        Some(())
+    }
+
     /// The per-axis acceleration terms of point `k`, `sum_a -ln(1 - r_a^2)`: their gradient and
     /// Hessian in the forms `(P, S_{k-1}, S_k)` (given as their inverses `(ip, i0, i1)`), and the
     /// product of the factors `q_a` in axis order (as [`Barrier::value`] forms it), or `None` if
@@ -1269,13 +1369,13 @@ impl<'a> Barrier<'a> {
     /// 2 u1 / (S_k^2 P))`, so the sums over the axes need only nine running sums:
     /// `A_x = sum psi' x` and `B_xy = sum psi'' x y` for `x, y` in `(r, u0, u1)`.
     #[inline(always)]
-    fn accel_axis_point(
+    fn accel_axis_point<const D: usize>(
         &self,
         k: usize,
         (ip, i0, i1): (f64, f64, f64),
     ) -> Option<([f64; 3], Sym3, f64)> {
-        let d = self.d;
-        let (dl0, dl1) = (&self.dl[(k - 1) * d..k * d], &self.dl[k * d..(k + 1) * d]);
+        let d = if D == 0 { self.d } else { D };
+        let (dl0, dl1) = (&self.dl[(k - 1) * d..][..d], &self.dl[k * d..][..d]);
         let mut prod = 1.0;
         let (mut a_r, mut a_0, mut a_1) = (0.0, 0.0, 0.0);
         let (mut b_rr, mut b_r0, mut b_r1, mut b_00, mut b_01, mut b_11) =
@@ -2015,6 +2115,94 @@ mod tests {
         let (x, origin) = tripled_control_points(&kept, d);
         let h = initial_intervals(&x, d, limits, 0.005).unwrap();
         KnotState::new(x, h, d, origin)
+    }
+
+    /// The per-axis tables of `axis_tables` (one exact division per row for the velocity
+    /// constant where the reciprocal estimates single out the largest quotient) equal, bit for
+    /// bit, the tables with every axis divided, for 1-10 axes (the fixed kernels and the
+    /// general loop), on rows with ties, quotients one unit in the last place apart, zeros,
+    /// subnormal and huge differences, and non-finite entries.
+    #[test]
+    fn axis_tables_equal_the_all_axes_division() {
+        let mut rng = paths::SplitMix64::new(11);
+        for trial in 0..3000 {
+            let d = 1 + trial % 10;
+            let big_n = 2 + trial % 7;
+            let vl: Vec<f64> = (0..d).map(|_| 0.05 + 3.0 * rng.next_f64()).collect();
+            let al: Vec<f64> = (0..d).map(|_| 0.1 + 10.0 * rng.next_f64()).collect();
+            let limits = Limits::new(&vl, &al, Norm::Axis, d).unwrap();
+            let vl = &limits.vlim;
+            let mut x = vec![0.0; (big_n + 1) * d];
+            for k in 1..=big_n {
+                // Differences aimed at a common quotient q: ties, one ulp apart, or random.
+                let q = 10f64.powf(rng.next_f64() * 8.0 - 4.0);
+                for a in 0..d {
+                    let v = match (trial / 10 + a) % 6 {
+                        0 => q * vl[a],
+                        1 => f64::from_bits((q * vl[a]).to_bits() + 1),
+                        2 => (rng.next_f64() * 2.0 - 1.0) * vl[a],
+                        3 => 0.0,
+                        4 => q * vl[a] * (1.0 - 2.0 * f64::EPSILON),
+                        _ => -q * vl[a],
+                    };
+                    x[k * d + a] = x[(k - 1) * d + a] + v;
+                }
+                match trial % 23 {
+                    0 => x[k * d] = x[(k - 1) * d] + 1e-300,
+                    1 => x[k * d] = f64::NAN,
+                    2 => x[k * d] = f64::INFINITY,
+                    3 => x[k * d] = x[(k - 1) * d] + 1e300,
+                    _ => {}
+                }
+            }
+            let velocity = |k: usize| k % 3 != 1 || trial % 2 == 0;
+            let mut got = (vec![0.0; (big_n + 1) * d], vec![0.0; big_n + 1]);
+            let mut moving = vec![false; big_n + 1];
+            let terms = match d {
+                1 => axis_tables::<1>,
+                2 => axis_tables::<2>,
+                3 => axis_tables::<3>,
+                4 => axis_tables::<4>,
+                5 => axis_tables::<5>,
+                6 => axis_tables::<6>,
+                _ => axis_tables::<0>,
+            }(
+                &x,
+                d,
+                &limits,
+                velocity,
+                (&mut got.0, &mut got.1, &mut moving),
+            );
+            let mut want_terms = 0;
+            for k in 1..=big_n {
+                let (mut c, mut nan, mut moves) = (0.0f64, false, false);
+                for a in 0..d {
+                    let v = x[k * d + a] - x[(k - 1) * d + a];
+                    let l = v / limits.alim[a];
+                    assert_eq!(
+                        got.0[k * d + a].to_bits(),
+                        l.to_bits(),
+                        "{trial} dl {k} {a}"
+                    );
+                    moves |= l != 0.0;
+                    let r = v.abs() / limits.vlim[a];
+                    if r > c {
+                        c = r;
+                    } else if r.is_nan() {
+                        nan = true;
+                    }
+                }
+                let c = match (velocity(k), nan) {
+                    (false, _) => 0.0,
+                    (true, true) => f64::INFINITY,
+                    (true, false) => c,
+                };
+                want_terms += usize::from(c > 0.0);
+                assert_eq!(got.1[k].to_bits(), c.to_bits(), "{trial}: vel {k} of {x:?}");
+                assert_eq!(moving[k], moves, "{trial}: moving {k}");
+            }
+            assert_eq!(terms, want_terms, "{trial}");
+        }
     }
 
     /// `track_intervals` on the intervals from `lo` on of a whole state (fresh buffers).
