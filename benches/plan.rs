@@ -204,17 +204,21 @@ fn bench_online(c: &mut Criterion) {
         OnlinePlanner::new(dim, &[1.0], &[2.0], Norm::Axis, o).unwrap()
     };
     let mut group = c.benchmark_group("online");
-    // Always the true next point (501st) onto a copy of the warmed planner; the default method
-    // (the warm-started barrier) and the paper's sweeps.
-    let next = &pts[500 * dim..501 * dim];
-    for (name, method) in [
-        ("push_one_point_6d", Method::InteriorPoint),
-        ("push_one_point_6d_sweep", Method::Sweep),
+    // Always the true next point onto a copy of the warmed planner; the default method (the
+    // warm-started barrier) and the paper's sweeps. In interior-point mode the 501st point's push
+    // commits a batch (the commit front's Newton steps and the shrinks before the commit, about
+    // one push in nine on this stream), the 500th's commits nothing (the tail and older blocks'
+    // steps: most pushes); see the stream below for the mean over all kinds.
+    for (name, method, before) in [
+        ("push_one_point_6d", Method::InteriorPoint, 500),
+        ("push_no_commit_6d", Method::InteriorPoint, 499),
+        ("push_one_point_6d_sweep", Method::Sweep, 500),
     ] {
         let mut warm = planner_with(method);
-        for row in pts[..500 * dim].chunks(dim) {
+        for row in pts[..before * dim].chunks(dim) {
             warm.push(row).unwrap();
         }
+        let next = &pts[before * dim..(before + 1) * dim];
         group.bench_function(name, |bch| {
             bch.iter_batched_ref(
                 || warm.clone(),
