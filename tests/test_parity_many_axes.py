@@ -19,7 +19,10 @@ import knotshift
 from knotshift import reference as ref
 
 from checks import check_trajectory
-from test_parity_interior_point import DURATION_RTOL, KNOT_TOL
+
+#: The tolerances of tests/test_parity_interior_point.py (its docstring says what they rest on).
+DURATION_RTOL = 1e-7
+KNOT_TOL = 1e-3
 
 
 def many_axes_case(seed: int) -> dict:
