@@ -809,6 +809,153 @@ fn touched_ratio_axis(
     limits: &Limits,
     work: &mut [f64],
 ) -> f64 {
+    let args = TouchedArgs {
+        x,
+        h,
+        big_n,
+        points: (lo1, hi1),
+        i,
+        limits,
+    };
+    let fixed = match d {
+        1 => touched_ratio_fixed::<1>(args),
+        2 => touched_ratio_fixed::<2>(args),
+        3 => touched_ratio_fixed::<3>(args),
+        4 => touched_ratio_fixed::<4>(args),
+        5 => touched_ratio_fixed::<5>(args),
+        6 => touched_ratio_fixed::<6>(args),
+        7 => touched_ratio_fixed::<7>(args),
+        8 => touched_ratio_fixed::<8>(args),
+        _ => None,
+    };
+    match fixed {
+        Some(m) => m,
+        None => touched_ratio_each(x, h, (d, big_n), (lo1, hi1), i, limits, work),
+    }
+}
+
+/// The inputs of [`touched_ratio_fixed`]: those of [`touched_ratio_axis`] (`points`: the
+/// first-derivative points `lo1..=hi1`).
+#[derive(Clone, Copy)]
+struct TouchedArgs<'a> {
+    x: &'a [f64],
+    h: &'a [f64],
+    big_n: usize,
+    points: (usize, usize),
+    i: usize,
+    limits: &'a Limits,
+}
+
+/// Relative margin below the largest estimated ratio within which [`touched_ratio_fixed`]
+/// divides exactly: the estimates (products with reciprocals) and the exact ratios (one or two
+/// rounded divisions) are each within about 4 units in the last place (relative) of the true
+/// quotient, so an estimate more than this below the largest belongs to a ratio whose rounded
+/// value is not above the largest's.
+const RATIO_ESTIMATE_MARGIN: f64 = 1e-14;
+
+/// [`touched_ratio_axis`] for `D` axes with fewer divisions and the same result, bit for bit:
+/// the first-derivative points are divided exactly (they enter the accelerations), every
+/// ratio is first estimated through reciprocals of the bounds and of `t_{k+2} - t_k`, and only
+/// the ratios within [`RATIO_ESTIMATE_MARGIN`] of the largest estimate are formed exactly (the
+/// maximum of the rest is not above theirs). `None` (the caller takes the exact pass) where an
+/// estimate is NaN, or the largest one is not finite, zero or below `1e-290` (reciprocals and
+/// products that overflow or lose relative precision).
+#[inline(always)]
+fn touched_ratio_fixed<const D: usize>(args: TouchedArgs) -> Option<f64> {
+    let TouchedArgs {
+        x,
+        h,
+        big_n,
+        points: (lo1, hi1),
+        i,
+        limits,
+    } = args;
+    let (vlim, alim) = (&limits.vlim[..D], &limits.alim[..D]);
+    let (vlo, vhi) = (if i >= 3 { i - 2 } else { 1 }, i.min(big_n));
+    let velocity = !limits.exact_velocity;
+    let (alo, ahi) = ((i - 2).max(2).max(lo1 + 1), hi1);
+    let count = hi1 + 1 - lo1;
+    if count > 5 {
+        return None;
+    }
+    let (mut inv_v, mut inv_a) = ([0.0; D], [0.0; D]);
+    for j in 0..D {
+        inv_v[j] = 1.0 / vlim[j];
+        inv_a[j] = 1.0 / alim[j];
+    }
+    // The first-derivative points, the acceleration points' differences and `t_{k+2} - t_k`.
+    let mut x1 = [[0.0; D]; 5];
+    let mut diff = [[0.0; D]; 5];
+    let mut den2 = [0.0; 5];
+    let mut top = 0.0f64;
+    let mut nan = false;
+    for r in 0..count {
+        let k = lo1 + r;
+        let den = span(h, k, k + 3);
+        let (a, b) = x[(k - 1) * D..(k + 1) * D].split_at(D);
+        for j in 0..D {
+            x1[r][j] = (b[j] - a[j]) / den;
+        }
+        if velocity && k >= vlo && k <= vhi {
+            for j in 0..D {
+                let e = x1[r][j].abs() * inv_v[j];
+                nan |= e.is_nan();
+                top = if e > top { e } else { top };
+            }
+        }
+        if k >= alo && k <= ahi {
+            den2[r] = span(h, k, k + 2);
+            let inv2 = 1.0 / den2[r];
+            for j in 0..D {
+                diff[r][j] = x1[r][j] - x1[r - 1][j];
+                let e = diff[r][j].abs() * inv2 * inv_a[j];
+                nan |= e.is_nan();
+                top = if e > top { e } else { top };
+            }
+        }
+    }
+    // (`top` is never NaN: it only takes estimates above it.)
+    if nan || !top.is_finite() || top < 1e-290 {
+        return None;
+    }
+    let cut = top * (1.0 - RATIO_ESTIMATE_MARGIN);
+    let mut m = 0.0f64;
+    for r in 0..count {
+        let k = lo1 + r;
+        if velocity && k >= vlo && k <= vhi {
+            for j in 0..D {
+                if x1[r][j].abs() * inv_v[j] >= cut {
+                    let q = x1[r][j].abs() / vlim[j];
+                    m = if q > m { q } else { m };
+                }
+            }
+        }
+        if k >= alo && k <= ahi {
+            let inv2 = 1.0 / den2[r];
+            for j in 0..D {
+                if diff[r][j].abs() * inv2 * inv_a[j] >= cut {
+                    let q = (diff[r][j] / den2[r]).abs() / alim[j];
+                    m = if q > m { q } else { m };
+                }
+            }
+        }
+    }
+    // An exact ratio that is NaN where its estimate was not (a subnormal interval sum whose
+    // reciprocal overflows): the exact pass decides.
+    (!m.is_nan()).then_some(m)
+}
+
+/// [`touched_ratio_axis`] with every ratio divided (any number of axes). `work` needs `2 d`
+/// entries.
+fn touched_ratio_each(
+    x: &[f64],
+    h: &[f64],
+    (d, big_n): (usize, usize),
+    (lo1, hi1): (usize, usize),
+    i: usize,
+    limits: &Limits,
+    work: &mut [f64],
+) -> f64 {
     let (vlim, alim) = (&limits.vlim[..d], &limits.alim[..d]);
     let (vlo, vhi) = (if i >= 3 { i - 2 } else { 1 }, i.min(big_n));
     let velocity = !limits.exact_velocity;
@@ -858,12 +1005,19 @@ mod touched_ratio_tests {
     #[test]
     fn the_axis_pass_equals_the_derivative_points() {
         let mut rng = SplitMix64::new(5);
-        for trial in 0..400 {
-            let d = 1 + trial % 5;
+        for trial in 0..4000 {
+            // 1-8 axes take the fixed-size pass (estimates, exact division near the largest),
+            // 9 and 10 the one dividing every ratio.
+            let d = 1 + trial % 10;
             let big_n = 3 + trial % 9;
             let mut x: Vec<f64> = (0..(big_n + 1) * d)
                 .map(|_| rng.next_f64() * 4.0 - 2.0)
                 .collect();
+            // Near ties (below): bounds proportional across the axes and steps proportional to
+            // them within a few units in the last place, on rows alternating between 0 and the
+            // step (exact differences), so that the ratios of different axes tie to an ulp.
+            let ties = trial % 4 == 1;
+            let c = 0.05 + rng.next_f64();
             match trial % 7 {
                 0 => x[d] = x[0],
                 1 => x[(big_n / 2) * d] = 1e300,
@@ -880,7 +1034,26 @@ mod touched_ratio_tests {
                 };
             }
             let v: Vec<f64> = (0..d).map(|_| 0.1 + rng.next_f64()).collect();
-            let a: Vec<f64> = (0..d).map(|_| 0.1 + rng.next_f64()).collect();
+            let a: Vec<f64> = (0..d)
+                .map(|j| {
+                    if ties {
+                        3.7 * v[j]
+                    } else {
+                        0.1 + rng.next_f64()
+                    }
+                })
+                .collect();
+            if ties {
+                for k in 1..=big_n {
+                    for j in 0..d {
+                        let step = c * v[j];
+                        let ulps = (rng.next_u64() % 5) as i64 - 2;
+                        let step = f64::from_bits((step.to_bits() as i64 + ulps) as u64);
+                        x[k * d + j] = if k % 2 == 0 { 0.0 } else { step };
+                    }
+                }
+                x[..d].fill(0.0);
+            }
             let mut limits = Limits::new(&v, &a, Norm::Axis, d).unwrap();
             limits.exact_velocity = trial % 3 == 0;
             let mut work = vec![0.0; 6 * d];
