@@ -79,11 +79,12 @@ def streamed_end(planner, points) -> float:
     return end
 
 
-def random_case(seed: int) -> dict:
-    """A seeded random path and options; 1 to 6 dimensions, 2 to 40 points."""
+def random_case(seed: int, d: int | None = None, points: tuple[int, int] = (2, 41)) -> dict:
+    """A seeded random path and options; 1 to 6 dimensions (or ``d``), 2 to 40 points (or
+    ``points``, a half-open range)."""
     rng = np.random.default_rng(seed)
-    d = 1 + seed % 6
-    m = int(rng.integers(2, 41))
+    d = 1 + seed % 6 if d is None else d
+    m = int(rng.integers(*points))
     steps = rng.normal(size=(m, d)) * rng.uniform(0.02, 0.5)
     steps = np.cumsum(steps, axis=0)  # smooth-ish: a random walk of random walks
     points = np.cumsum(steps, axis=0) * rng.uniform(0.01, 0.3)

@@ -1,11 +1,11 @@
 """Parity with the NumPy reference on paths of 7 to 10 axes.
 
 The core's per-axis passes (the barrier's tables, value and derivative passes, the fast ratio
-check) run fixed-size kernels for up to 6 or 8 axes and a general loop beyond; the parity suites
-(tests/test_parity*.py) draw 1 to 6 axes. These seeded cases hold the general loops (and the
-8-axis kernels of the ratio check) to the reference, interior-point and sweep, with and without
-a jerk bound, by the tolerances of tests/test_parity_interior_point.py, and check every plan by
-dense evaluation.
+check, the sweeps' touched-constraint check) run fixed-size kernels for up to 6 or 8 axes and a
+general loop beyond; the parity suites (tests/test_parity*.py) draw 1 to 6 axes. These seeded
+cases hold the general loops (and the 7- and 8-axis kernels) to the reference, interior-point
+and sweep, with and without a jerk bound and a contour tolerance, by the tolerances of
+tests/test_parity_interior_point.py, and check every plan by dense evaluation.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import pytest
 import knotshift
 from knotshift import reference as ref
 
-from checks import check_trajectory
+from checks import check_trajectory, random_case
 
 #: The tolerances of tests/test_parity_interior_point.py (its docstring says what they rest on).
 DURATION_RTOL = 1e-7
@@ -26,28 +26,13 @@ KNOT_TOL = 1e-3
 
 
 def many_axes_case(seed: int) -> dict:
-    """A seeded random walk of random walks in 7 to 10 axes (8 to 30 points), random bounds
-    and options; every fourth case with the Euclidean norm, every third with a jerk bound."""
-    rng = np.random.default_rng(4000 + seed)
-    d = 7 + seed % 4
-    m = int(rng.integers(8, 31))
-    steps = np.cumsum(rng.normal(size=(m, d)) * rng.uniform(0.02, 0.5), axis=0)
-    points = np.cumsum(steps, axis=0) * rng.uniform(0.01, 0.3)
-    norm = "euclidean" if seed % 4 == 3 else "axis"
-    if norm == "axis":
-        vmax = rng.uniform(0.3, 3.0, size=d)
-        amax = rng.uniform(0.5, 10.0, size=d)
-    else:
-        vmax, amax = float(rng.uniform(0.3, 3.0)), float(rng.uniform(0.5, 10.0))
-    opts = {
-        "eta": float(rng.choice([0.001, 0.005, 0.02])),
-        "remove_knots": bool(seed % 5 != 4),
-        "norm": norm,
-    }
+    """checks.random_case's walk of random walks and options in 7 to 10 axes (8 to 30 points);
+    every third case also with a jerk bound."""
+    case = random_case(4000 + seed, d=7 + seed % 4, points=(8, 31))
     if seed % 3 == 0:
-        j = float(rng.uniform(5.0, 40.0))
-        opts["jmax"] = j if norm == "euclidean" else np.full(d, j)
-    return {"points": points, "vmax": vmax, "amax": amax, "opts": opts, "label": f"seed {seed}"}
+        d, j = case["points"].shape[1], 5.0 + 35.0 * ((seed * 0.618) % 1.0)
+        case["opts"]["jmax"] = j if case["opts"]["norm"] == "euclidean" else np.full(d, j)
+    return case | {"label": f"seed {seed}"}
 
 
 SEEDS = list(range(16))

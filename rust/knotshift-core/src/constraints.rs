@@ -830,7 +830,7 @@ fn touched_ratio_axis(
     };
     match fixed {
         Some(m) => m,
-        None => touched_ratio_each(x, h, (d, big_n), (lo1, hi1), i, limits, work),
+        None => touched_ratio_each(args, d, work),
     }
 }
 
@@ -844,6 +844,20 @@ struct TouchedArgs<'a> {
     points: (usize, usize),
     i: usize,
     limits: &'a Limits,
+}
+
+impl TouchedArgs<'_> {
+    /// The velocity points `vlo..=vhi` that interval `i` touches, whether they count (not with
+    /// the exact velocity bound, checked by spans instead), and the acceleration points
+    /// `alo..=ahi` (the first one after `lo1`, so that its predecessor is formed).
+    fn ranges(&self) -> ((usize, usize), bool, (usize, usize)) {
+        let (i, (lo1, hi1)) = (self.i, self.points);
+        (
+            (if i >= 3 { i - 2 } else { 1 }, i.min(self.big_n)),
+            !self.limits.exact_velocity,
+            ((i - 2).max(2).max(lo1 + 1), hi1),
+        )
+    }
 }
 
 /// Relative margin below the largest estimated ratio within which [`touched_ratio_fixed`]
@@ -862,18 +876,10 @@ const RATIO_ESTIMATE_MARGIN: f64 = 1e-14;
 /// products that overflow or lose relative precision).
 #[inline(always)]
 fn touched_ratio_fixed<const D: usize>(args: TouchedArgs) -> Option<f64> {
-    let TouchedArgs {
-        x,
-        h,
-        big_n,
-        points: (lo1, hi1),
-        i,
-        limits,
-    } = args;
+    let TouchedArgs { x, h, limits, .. } = args;
+    let (lo1, hi1) = args.points;
     let (vlim, alim) = (&limits.vlim[..D], &limits.alim[..D]);
-    let (vlo, vhi) = (if i >= 3 { i - 2 } else { 1 }, i.min(big_n));
-    let velocity = !limits.exact_velocity;
-    let (alo, ahi) = ((i - 2).max(2).max(lo1 + 1), hi1);
+    let ((vlo, vhi), velocity, (alo, ahi)) = args.ranges();
     let count = hi1 + 1 - lo1;
     if count > 5 {
         return None;
@@ -947,19 +953,11 @@ fn touched_ratio_fixed<const D: usize>(args: TouchedArgs) -> Option<f64> {
 
 /// [`touched_ratio_axis`] with every ratio divided (any number of axes). `work` needs `2 d`
 /// entries.
-fn touched_ratio_each(
-    x: &[f64],
-    h: &[f64],
-    (d, big_n): (usize, usize),
-    (lo1, hi1): (usize, usize),
-    i: usize,
-    limits: &Limits,
-    work: &mut [f64],
-) -> f64 {
+fn touched_ratio_each(args: TouchedArgs, d: usize, work: &mut [f64]) -> f64 {
+    let TouchedArgs { x, h, limits, .. } = args;
+    let (lo1, hi1) = args.points;
     let (vlim, alim) = (&limits.vlim[..d], &limits.alim[..d]);
-    let (vlo, vhi) = (if i >= 3 { i - 2 } else { 1 }, i.min(big_n));
-    let velocity = !limits.exact_velocity;
-    let (alo, ahi) = ((i - 2).max(2).max(lo1 + 1), hi1);
+    let ((vlo, vhi), velocity, (alo, ahi)) = args.ranges();
     let (mut prev, mut cur) = work[..2 * d].split_at_mut(d);
     let mut m = 0.0f64;
     for k in lo1..=hi1 {
