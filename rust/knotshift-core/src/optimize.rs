@@ -39,6 +39,7 @@ use crate::banded::SymBanded;
 use crate::constraints::{all_ratios, jerk_ratio_between, norm_ratio, ratios_below, Limits, Norm};
 use crate::jet::Jet5;
 use crate::shift::KnotState;
+use wide::f64x2;
 
 /// Relative slack of the starting point: the given intervals times `1 + START_SLACK`.
 pub const START_SLACK: f64 = 0.05;
@@ -426,12 +427,18 @@ fn axis_tables<const D: usize>(
     for k in 1..=big_n {
         let (prev, cur) = (&x[(k - 1) * d..][..d], &x[k * d..][..d]);
         let row = &mut dl[k * d..][..d];
-        let mut moves = false;
-        for a in 0..d {
-            row[a] = (cur[a] - prev[a]) / alim[a];
-            moves |= row[a] != 0.0;
+        // Two axes at a time in two lanes (the same division per lane).
+        let mut a = 0;
+        while a + 1 < d {
+            let q = (f64x2::new([cur[a], cur[a + 1]]) - f64x2::new([prev[a], prev[a + 1]]))
+                / f64x2::new([alim[a], alim[a + 1]]);
+            row[a..a + 2].copy_from_slice(&q.to_array());
+            a += 2;
         }
-        moving[k] = moves;
+        if a < d {
+            row[a] = (cur[a] - prev[a]) / alim[a];
+        }
+        moving[k] = row.iter().any(|&v| v != 0.0);
         if !velocity(k) {
             vel[k] = 0.0;
             continue;
@@ -900,28 +907,80 @@ impl<'a> Barrier<'a> {
     /// [`Barrier::accel_axis_derivs`].
     #[inline(always)]
     fn accel_axis_value<const D: usize>(&self, h: &[f64], logs: &mut LogSum) -> bool {
-        let d = if D == 0 { self.d } else { D };
         let mut last = (0, 0.0);
-        for k in 2..=self.big_n {
+        let mut k = 1;
+        while k < self.big_n {
+            k += 1;
             if !self.accel[k] {
                 continue;
             }
-            let (ip, i0, i1) = Self::inv_forms_after(h, k, &mut last);
-            let (r0, r1) = (&self.dl[(k - 1) * d..][..d], &self.dl[k * d..][..d]);
-            let mut prod = 1.0;
-            let mut inside = true;
-            for a in 0..d {
-                let r = (r1[a] * i1 - r0[a] * i0) * ip;
-                let q = 1.0 - r * r;
-                inside &= q > 0.0;
-                prod *= q;
+            let forms = Self::inv_forms_after(h, k, &mut last);
+            if k < self.big_n && self.accel[k + 1] {
+                // Points `k` and `k + 1` in two lanes, their factors pushed in order.
+                let forms1 = Self::inv_forms_after(h, k + 1, &mut last);
+                let Some([prod, prod1]) = self.accel_value_pair::<D>(k, [forms, forms1]) else {
+                    return false;
+                };
+                self.push_axis_point(logs, k, prod, forms);
+                self.push_axis_point(logs, k + 1, prod1, forms1);
+                k += 1;
+                continue;
             }
-            if !inside {
+            let Some(prod) = self.accel_value_point::<D>(k, forms) else {
                 return false;
-            }
-            self.push_axis_point(logs, k, prod, (ip, i0, i1));
+            };
+            self.push_axis_point(logs, k, prod, forms);
         }
         true
+    }
+
+    /// The product of point `k`'s per-axis factors `1 - r_a^2` in axis order, given the
+    /// inverses of its forms; `None` if some `|r_a| >= 1`.
+    #[inline(always)]
+    fn accel_value_point<const D: usize>(
+        &self,
+        k: usize,
+        (ip, i0, i1): (f64, f64, f64),
+    ) -> Option<f64> {
+        let d = if D == 0 { self.d } else { D };
+        let (r0, r1) = (&self.dl[(k - 1) * d..][..d], &self.dl[k * d..][..d]);
+        let mut prod = 1.0;
+        let mut inside = true;
+        for a in 0..d {
+            let r = (r1[a] * i1 - r0[a] * i0) * ip;
+            let q = 1.0 - r * r;
+            inside &= q > 0.0;
+            prod *= q;
+        }
+        inside.then_some(prod)
+    }
+
+    /// [`Barrier::accel_value_point`] of points `k` and `k + 1` in two lanes (the same
+    /// operations per lane, so the same numbers); `None` if either has some `|r_a| >= 1`.
+    #[inline(always)]
+    fn accel_value_pair<const D: usize>(
+        &self,
+        k: usize,
+        forms: [(f64, f64, f64); 2],
+    ) -> Option<[f64; 2]> {
+        let d = if D == 0 { self.d } else { D };
+        let rows = &self.dl[(k - 1) * d..][..3 * d];
+        let ip = f64x2::new([forms[0].0, forms[1].0]);
+        let i0 = f64x2::new([forms[0].1, forms[1].1]);
+        let i1 = f64x2::new([forms[0].2, forms[1].2]);
+        let one = f64x2::splat(1.0);
+        let mut prod = one;
+        let mut inside = true;
+        for a in 0..d {
+            let l0 = f64x2::new([rows[a], rows[d + a]]);
+            let l1 = f64x2::new([rows[d + a], rows[2 * d + a]]);
+            let r = (l1 * i1 - l0 * i0) * ip;
+            let q = one - r * r;
+            let qa = q.to_array();
+            inside &= qa[0] > 0.0 && qa[1] > 0.0;
+            prod *= q;
+        }
+        inside.then_some(prod.to_array())
     }
 
     /// The logarithms of acceleration point `k`'s per-axis factors `1 - r_a^2`, whose product
@@ -1344,17 +1403,104 @@ impl<'a> Barrier<'a> {
         logs: &mut Option<&mut LogSum>,
     ) -> Option<()> {
         let mut last = (0, 0.0);
-        for k in 2..=self.big_n {
-            if self.accel[k] {
-                let forms = Self::inv_forms_after(h, k, &mut last);
-                let (g, hm, prod) = self.accel_axis_point::<D>(k, forms)?;
+        let mut k = 2;
+        while k <= self.big_n {
+            if !self.accel[k] {
+                k += 1;
+                continue;
+            }
+            let forms = Self::inv_forms_after(h, k, &mut last);
+            if k < self.big_n && self.accel[k + 1] {
+                // Points `k` and `k + 1` together, then each one's factors and window in
+                // order (the same numbers and sums as one at a time).
+                let forms1 = Self::inv_forms_after(h, k + 1, &mut last);
+                let [(g, hm, prod), (g1, hm1, prod1)] =
+                    self.accel_axis_pair::<D>(k, [forms, forms1])?;
                 if let Some(logs) = logs.as_deref_mut() {
                     self.push_axis_point(logs, k, prod, forms);
                 }
                 self.add_accel_window(k, g, &hm, grad, hess);
+                if let Some(logs) = logs.as_deref_mut() {
+                    self.push_axis_point(logs, k + 1, prod1, forms1);
+                }
+                self.add_accel_window(k + 1, g1, &hm1, grad, hess);
+                k += 2;
+                continue;
             }
+            let (g, hm, prod) = self.accel_axis_point::<D>(k, forms)?;
+            if let Some(logs) = logs.as_deref_mut() {
+                self.push_axis_point(logs, k, prod, forms);
+            }
+            self.add_accel_window(k, g, &hm, grad, hess);
+            k += 1;
         }
         Some(())
+    }
+
+    /// [`Barrier::accel_axis_point`] of points `k` and `k + 1` at once, given their forms'
+    /// inverses: lane 0 is point `k`, lane 1 point `k + 1`, each lane the same operations in
+    /// the same order as one point alone (so the same numbers), written as two-lane arrays
+    /// that the compiler packs into vector instructions. `None` if either point has some
+    /// `|r_a| >= 1`.
+    #[inline(always)]
+    fn accel_axis_pair<const D: usize>(
+        &self,
+        k: usize,
+        forms: [(f64, f64, f64); 2],
+    ) -> Option<[([f64; 3], Sym3, f64); 2]> {
+        let d = if D == 0 { self.d } else { D };
+        let rows = &self.dl[(k - 1) * d..][..3 * d];
+        let ip = f64x2::new([forms[0].0, forms[1].0]);
+        let i0 = f64x2::new([forms[0].1, forms[1].1]);
+        let i1 = f64x2::new([forms[0].2, forms[1].2]);
+        let (one, two) = (f64x2::splat(1.0), f64x2::splat(2.0));
+        let mut prod = one;
+        let mut sums = [f64x2::splat(0.0); 9];
+        let mut ok = true;
+        for a in 0..d {
+            let u0 = f64x2::new([rows[a], rows[d + a]]) * i0;
+            let u1 = f64x2::new([rows[d + a], rows[2 * d + a]]) * i1;
+            let r = (u1 - u0) * ip;
+            let rr = r * r;
+            let q = one - rr;
+            let qa = q.to_array();
+            ok &= qa[0] > 0.0 && qa[1] > 0.0;
+            prod *= q;
+            let iq = one / q;
+            let d1p = two * r * iq;
+            let d2p = two * (one + rr) * iq * iq;
+            sums[0] += d1p * r;
+            sums[1] += d1p * u0;
+            sums[2] += d1p * u1;
+            let (e_r, e_0, e_1) = (d2p * r, d2p * u0, d2p * u1);
+            sums[3] += e_r * r;
+            sums[4] += e_r * u0;
+            sums[5] += e_r * u1;
+            sums[6] += e_0 * u0;
+            sums[7] += e_0 * u1;
+            sums[8] += e_1 * u1;
+        }
+        if !ok {
+            return None;
+        }
+        let [a_r, a_0, a_1, b_rr, b_r0, b_r1, b_00, b_01, b_11] = sums;
+        let ip2 = ip * ip;
+        let g = [-ip * a_r, i0 * ip * a_0, -i1 * ip * a_1];
+        let hm = [
+            ip2 * (b_rr + two * a_r),
+            -i0 * ip2 * (b_r0 + a_0),
+            i1 * ip2 * (b_r1 + a_1),
+            i0 * i0 * ip * (ip * b_00 - two * a_0),
+            -i0 * i1 * ip2 * b_01,
+            i1 * i1 * ip * (ip * b_11 + two * a_1),
+        ];
+        let (g, hm, prod) = (
+            g.map(f64x2::to_array),
+            hm.map(f64x2::to_array),
+            prod.to_array(),
+        );
+        let lane = |l: usize| (g.map(|v| v[l]), hm.map(|v| v[l]), prod[l]);
+        Some([lane(0), lane(1)])
     }
 
     /// The per-axis acceleration terms of point `k`, `sum_a -ln(1 - r_a^2)`: their gradient and
@@ -2115,6 +2261,93 @@ mod tests {
         let (x, origin) = tripled_control_points(&kept, d);
         let h = initial_intervals(&x, d, limits, 0.005).unwrap();
         KnotState::new(x, h, d, origin)
+    }
+
+    /// The two-lane kernels of the acceleration terms (points `k` and `k + 1` at once) give,
+    /// bit for bit, what the one-point kernels give for each point, for 1-10 axes (the fixed
+    /// kernels and the general loop): the derivative pass's gradient, Hessian and product of
+    /// factors and the value pass's product, and `None` exactly where either point has a
+    /// factor at or below zero (intervals shrunk until some `|r_a| >= 1`, NaN entries).
+    #[test]
+    fn two_lane_accel_kernels_equal_one_point_kernels() {
+        fn check<const D: usize>(bar: &Barrier, h: &[f64], trial: usize) -> usize {
+            let mut outside = 0;
+            for k in 2..bar.big_n {
+                let f0 = Barrier::inv_forms(h, k);
+                let f1 = Barrier::inv_forms(h, k + 1);
+                let one = [
+                    bar.accel_axis_point::<D>(k, f0),
+                    bar.accel_axis_point::<D>(k + 1, f1),
+                ];
+                let pair = bar.accel_axis_pair::<D>(k, [f0, f1]);
+                match (pair, one) {
+                    (Some(p), [Some(a), Some(b)]) => {
+                        for (got, want) in p.iter().zip([a, b]) {
+                            let bits = |v: &([f64; 3], Sym3, f64)| {
+                                let mut out: Vec<u64> = v.0.iter().map(|x| x.to_bits()).collect();
+                                out.extend(v.1.iter().map(|x| x.to_bits()));
+                                out.push(v.2.to_bits());
+                                out
+                            };
+                            assert_eq!(bits(got), bits(&want), "trial {trial} k {k} D {D}");
+                        }
+                    }
+                    (None, [a, b]) => {
+                        assert!(a.is_none() || b.is_none(), "trial {trial} k {k} D {D}");
+                        outside += 1;
+                    }
+                    (Some(_), _) => panic!("trial {trial} k {k} D {D}: pair inside, a point not"),
+                }
+                let vone = [
+                    bar.accel_value_point::<D>(k, f0),
+                    bar.accel_value_point::<D>(k + 1, f1),
+                ];
+                let vpair = bar.accel_value_pair::<D>(k, [f0, f1]);
+                match (vpair, vone) {
+                    (Some(p), [Some(a), Some(b)]) => {
+                        assert_eq!(p[0].to_bits(), a.to_bits(), "trial {trial} k {k} D {D}");
+                        assert_eq!(p[1].to_bits(), b.to_bits(), "trial {trial} k {k} D {D}");
+                    }
+                    (None, [a, b]) => assert!(a.is_none() || b.is_none(), "trial {trial} k {k}"),
+                    (Some(_), _) => panic!("trial {trial} k {k} D {D}: value pair inside"),
+                }
+            }
+            outside
+        }
+        let mut rng = paths::SplitMix64::new(23);
+        let mut outside = 0;
+        for trial in 0..2000 {
+            let d = 1 + trial % 10;
+            let big_n = 3 + trial % 9;
+            let vl: Vec<f64> = (0..d).map(|_| 0.05 + 3.0 * rng.next_f64()).collect();
+            let al: Vec<f64> = (0..d).map(|_| 0.1 + 10.0 * rng.next_f64()).collect();
+            let limits = Limits::new(&vl, &al, Norm::Axis, d).unwrap();
+            let mut x = vec![0.0; (big_n + 1) * d];
+            for v in x.iter_mut().skip(d) {
+                *v = 2.0 * rng.next_f64() - 1.0;
+            }
+            if trial % 37 == 5 {
+                x[d + trial % d] = f64::NAN;
+            }
+            // Intervals from generous to so short that some factor is at or below zero.
+            let scale = 10f64.powf(1.0 - 2.5 * rng.next_f64());
+            let h: Vec<f64> = (0..big_n + 4)
+                .map(|_| scale * (0.2 + rng.next_f64()))
+                .collect();
+            let frozen = vec![false; big_n + 4];
+            let bar = Barrier::from_parts(&x, d, &limits, 1e-4, &frozen, BarrierBuffers::default());
+            outside += match d {
+                1 => check::<1>(&bar, &h, trial),
+                2 => check::<2>(&bar, &h, trial),
+                3 => check::<3>(&bar, &h, trial),
+                4 => check::<4>(&bar, &h, trial),
+                5 => check::<5>(&bar, &h, trial),
+                6 => check::<6>(&bar, &h, trial),
+                _ => check::<0>(&bar, &h, trial),
+            };
+        }
+        // Both kinds of pairs were drawn: inside and outside the domain.
+        assert!(outside > 500, "{outside} pairs outside");
     }
 
     /// The per-axis tables of `axis_tables` (one exact division per row for the velocity
