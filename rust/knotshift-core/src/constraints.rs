@@ -15,6 +15,7 @@
 
 use crate::error::{KnotshiftError, Result};
 use std::str::FromStr;
+use wide::f64x2;
 
 /// How a vector bound is measured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -600,7 +601,10 @@ pub fn ratios_between_fast(
     }
 }
 
-/// [`ratios_between_fast`] for `D` axes.
+/// [`ratios_between_fast`] for `D` axes: two axes at a time in two lanes (each lane the
+/// operations of the general form on its axis), an odd last axis alone; the largest ratios are
+/// the same numbers (a maximum does not depend on the order it is taken in, and NaN anywhere
+/// gives `None`).
 fn fast_ratios_fixed<const D: usize>(
     x: &[f64],
     h: &[f64],
@@ -613,8 +617,12 @@ fn fast_ratios_fixed<const D: usize>(
         inv_v[a] = 1.0 / limits.vlim[a];
         inv_a[a] = 1.0 / limits.alim[a];
     }
+    let pairs = D / 2;
+    let lanes = |v: &[f64; D], p: usize| f64x2::new([v[2 * p], v[2 * p + 1]]);
+    let (mut rv2, mut ra2) = (f64x2::splat(0.0), f64x2::splat(0.0));
     let (mut rv, mut ra) = (0.0f64, 0.0f64);
     let mut nan = false;
+    let mut nan2 = f64x2::splat(0.0);
     // Row k of the control points.
     #[inline(always)]
     fn row<const D: usize>(x: &[f64], k: usize) -> &[f64; D] {
@@ -636,20 +644,38 @@ fn fast_ratios_fixed<const D: usize>(
     }
     for k in lo..=hi {
         let cur = x1(h, k, row(x, k - 1), row(x, k));
-        for a in 0..D {
-            let v = cur[a].abs() * inv_v[a];
+        for p in 0..pairs {
+            let v = lanes(&cur, p).abs() * lanes(&inv_v, p);
+            nan2 = nan2 | v.is_nan();
+            rv2 = rv2.fast_max(v);
+        }
+        if D % 2 == 1 {
+            let v = cur[D - 1].abs() * inv_v[D - 1];
             nan |= v.is_nan();
             rv = if v > rv { v } else { rv };
         }
         if k >= 2 {
             let inv_p = 1.0 / (h[k] + h[k + 1]);
-            for a in 0..D {
-                let v = ((cur[a] - prev[a]) * inv_p).abs() * inv_a[a];
+            let inv_p2 = f64x2::splat(inv_p);
+            for p in 0..pairs {
+                let v = ((lanes(&cur, p) - lanes(&prev, p)) * inv_p2).abs() * lanes(&inv_a, p);
+                nan2 = nan2 | v.is_nan();
+                ra2 = ra2.fast_max(v);
+            }
+            if D % 2 == 1 {
+                let v = ((cur[D - 1] - prev[D - 1]) * inv_p).abs() * inv_a[D - 1];
                 nan |= v.is_nan();
                 ra = if v > ra { v } else { ra };
             }
         }
         prev = cur;
+    }
+    nan |= nan2.any();
+    for v in rv2.to_array() {
+        rv = if v > rv { v } else { rv };
+    }
+    for v in ra2.to_array() {
+        ra = if v > ra { v } else { ra };
     }
     (!nan && rv.is_finite() && ra.is_finite()).then_some((rv, ra))
 }
@@ -1165,6 +1191,18 @@ mod fast_ratio_tests {
             let hi = big_n - trial % 2;
             let (rv, ra) = ratios_between(&x, &h, d, &limits, lo, hi);
             let (fv, fa) = ratios_between_fast(&x, &h, d, &limits, (lo, hi), &mut work).unwrap();
+            // The fixed kernels (two axes a lane pair) give the general loop's numbers.
+            let (gv, ga) = fast_ratios_general(&x, &h, d, &limits, (lo, hi), &mut work).unwrap();
+            assert_eq!(
+                (fv.to_bits(), fa.to_bits()),
+                (gv.to_bits(), ga.to_bits()),
+                "{trial}"
+            );
+            // A NaN in any axis (a lane of a pair or the odd last axis) leaves the decision
+            // to the exact check.
+            let mut xn = x.clone();
+            xn[(lo + trial % (hi - lo + 1)) * d + trial % d] = f64::NAN;
+            assert!(ratios_between_fast(&xn, &h, d, &limits, (lo, hi), &mut work).is_none());
             assert!(
                 (fv - rv).abs() <= 1e-14 * rv,
                 "{trial}: velocity {fv} vs {rv}"
