@@ -646,7 +646,7 @@ fn fast_ratios_fixed<const D: usize>(
         let cur = x1(h, k, row(x, k - 1), row(x, k));
         for p in 0..pairs {
             let v = lanes(&cur, p).abs() * lanes(&inv_v, p);
-            nan2 = nan2 | v.is_nan();
+            nan2 |= v.is_nan();
             rv2 = rv2.fast_max(v);
         }
         if D % 2 == 1 {
@@ -659,7 +659,7 @@ fn fast_ratios_fixed<const D: usize>(
             let inv_p2 = f64x2::splat(inv_p);
             for p in 0..pairs {
                 let v = ((lanes(&cur, p) - lanes(&prev, p)) * inv_p2).abs() * lanes(&inv_a, p);
-                nan2 = nan2 | v.is_nan();
+                nan2 |= v.is_nan();
                 ra2 = ra2.fast_max(v);
             }
             if D % 2 == 1 {
