@@ -528,6 +528,113 @@ pub fn ratios_between(
     lo: usize,
     hi: usize,
 ) -> (f64, f64) {
+    if limits.norm == Norm::Axis && !limits.exact_velocity {
+        match d {
+            1 => return ratios_between_axis::<1>(x, h, limits, lo, hi),
+            2 => return ratios_between_axis::<2>(x, h, limits, lo, hi),
+            3 => return ratios_between_axis::<3>(x, h, limits, lo, hi),
+            4 => return ratios_between_axis::<4>(x, h, limits, lo, hi),
+            5 => return ratios_between_axis::<5>(x, h, limits, lo, hi),
+            6 => return ratios_between_axis::<6>(x, h, limits, lo, hi),
+            7 => return ratios_between_axis::<7>(x, h, limits, lo, hi),
+            8 => return ratios_between_axis::<8>(x, h, limits, lo, hi),
+            _ => {}
+        }
+    }
+    ratios_between_general(x, h, d, limits, lo, hi)
+}
+
+/// [`ratios_between`] for the per-axis norm without the exact velocity bound and `D` axes: two
+/// axes at a time in two lanes (each lane the divisions of (5), (6) and by the bound on its
+/// axis), an odd last axis alone. The same numbers as the general form: a point's ratio is
+/// the largest of its axes' (whatever the order), infinite where one is NaN (as
+/// [`norm_ratio`]).
+fn ratios_between_axis<const D: usize>(
+    x: &[f64],
+    h: &[f64],
+    limits: &Limits,
+    lo: usize,
+    hi: usize,
+) -> (f64, f64) {
+    let pairs = D / 2;
+    let lanes = |v: &[f64], p: usize| f64x2::new([v[2 * p], v[2 * p + 1]]);
+    let (vlim, alim) = (&limits.vlim[..D], &limits.alim[..D]);
+    // Eq. (5) for point k.
+    let x1 = |k: usize| {
+        let den = span(h, k, k + 3);
+        let (a, b) = (&x[(k - 1) * D..k * D], &x[k * D..(k + 1) * D]);
+        let mut out = [0.0; D];
+        let den2 = f64x2::splat(den);
+        for p in 0..pairs {
+            out[2 * p..2 * p + 2].copy_from_slice(&((lanes(b, p) - lanes(a, p)) / den2).to_array());
+        }
+        if D % 2 == 1 {
+            out[D - 1] = (b[D - 1] - a[D - 1]) / den;
+        }
+        out
+    };
+    // The largest of |v_a| / lim_a over the axes, infinite if one is NaN (as `norm_ratio`).
+    let point_ratio = |v: &[f64; D], lim: &[f64]| {
+        let mut m2 = f64x2::splat(0.0);
+        let mut nan = f64x2::splat(0.0);
+        for p in 0..pairs {
+            let r = lanes(v, p).abs() / lanes(lim, p);
+            nan |= r.is_nan();
+            m2 = m2.fast_max(r);
+        }
+        let mut m = 0.0f64;
+        for r in m2.to_array() {
+            m = if r > m { r } else { m };
+        }
+        if D % 2 == 1 {
+            let r = v[D - 1].abs() / lim[D - 1];
+            if r.is_nan() {
+                return f64::INFINITY;
+            }
+            m = if r > m { r } else { m };
+        }
+        if nan.any() {
+            f64::INFINITY
+        } else {
+            m
+        }
+    };
+    let (mut rv, mut ra) = (0.0f64, 0.0f64);
+    let mut prev = [0.0; D];
+    if lo >= 2 {
+        prev = x1(lo - 1);
+    }
+    for k in lo..=hi {
+        let cur = x1(k);
+        rv = rv.max(point_ratio(&cur, vlim));
+        if k >= 2 {
+            // Eq. (6).
+            let den = span(h, k, k + 2);
+            let den2 = f64x2::splat(den);
+            let mut acc = [0.0; D];
+            for p in 0..pairs {
+                acc[2 * p..2 * p + 2]
+                    .copy_from_slice(&((lanes(&cur, p) - lanes(&prev, p)) / den2).to_array());
+            }
+            if D % 2 == 1 {
+                acc[D - 1] = (cur[D - 1] - prev[D - 1]) / den;
+            }
+            ra = ra.max(point_ratio(&acc, alim));
+        }
+        prev = cur;
+    }
+    (rv, ra)
+}
+
+/// [`ratios_between`] for any norm and number of axes.
+fn ratios_between_general(
+    x: &[f64],
+    h: &[f64],
+    d: usize,
+    limits: &Limits,
+    lo: usize,
+    hi: usize,
+) -> (f64, f64) {
     // Scratch on the stack up to 8 axes (the online planner checks a few points per push).
     let mut stack = [0.0; 24];
     let mut heap = Vec::new();
@@ -1165,6 +1272,59 @@ mod exact_velocity_tests {
 mod fast_ratio_tests {
     use super::*;
     use crate::paths::SplitMix64;
+
+    /// The per-axis exact check in two lanes (`ratios_between` for 1-8 axes) gives the general
+    /// form's numbers bit for bit, also where points carry NaN, infinite or zero entries and
+    /// intervals (a NaN ratio counts as infinite in both).
+    #[test]
+    fn two_lane_ratios_equal_the_general_form() {
+        let mut rng = SplitMix64::new(17);
+        let mut nan_rows = 0;
+        for trial in 0..3000 {
+            let d = 1 + trial % 8;
+            let big_n = 3 + trial % 20;
+            let mut x: Vec<f64> = (0..(big_n + 1) * d)
+                .map(|_| (rng.next_f64() * 2.0 - 1.0) * 10f64.powi(trial as i32 % 5 - 2))
+                .collect();
+            let mut h = vec![0.0; big_n + 4];
+            for v in &mut h[3..=big_n] {
+                *v = 10f64.powf(rng.next_f64() * 7.0 - 5.0);
+            }
+            let at = |r: u64, m: usize| (r as usize) % m;
+            match trial % 7 {
+                0 => {
+                    let i = at(rng.next_u64(), x.len());
+                    x[i] = f64::NAN;
+                    nan_rows += 1;
+                }
+                1 => {
+                    let i = at(rng.next_u64(), x.len());
+                    x[i] = f64::INFINITY;
+                }
+                2 => h[3 + at(rng.next_u64(), big_n - 2)] = 0.0,
+                3 => {
+                    // A repeated row: zero differences.
+                    let r = 1 + at(rng.next_u64(), big_n);
+                    let (a, b) = x.split_at_mut(r * d);
+                    b[..d].copy_from_slice(&a[(r - 1) * d..]);
+                }
+                _ => {}
+            }
+            let vl: Vec<f64> = (0..d).map(|_| 0.1 + rng.next_f64()).collect();
+            let al: Vec<f64> = (0..d).map(|_| 0.1 + 10.0 * rng.next_f64()).collect();
+            let limits = Limits::new(&vl, &al, Norm::Axis, d).unwrap();
+            let lo = 1 + trial % 3;
+            let hi = big_n - trial % 2;
+            let (rv, ra) = ratios_between(&x, &h, d, &limits, lo, hi);
+            let (gv, ga) = ratios_between_general(&x, &h, d, &limits, lo, hi);
+            assert_eq!(
+                (rv.to_bits(), ra.to_bits()),
+                (gv.to_bits(), ga.to_bits()),
+                "trial {trial}: ({rv}, {ra}) vs ({gv}, {ga})"
+            );
+        }
+        assert!(nan_rows > 100);
+    }
 
     /// The reciprocal ratios agree with the exact ones to far inside the margin, on intervals
     /// spanning seven orders of magnitude, and `ratios_below` decides as the exact check does,
