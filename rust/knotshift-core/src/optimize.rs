@@ -373,8 +373,10 @@ fn accumulate(h: &mut Sym3, w1: f64, g: &[f64; 3], w2: f64, hr: &Sym3) {
 
 /// Form-space gradient and Hessian of an acceleration point mapped to its four intervals
 /// `h_{k-1}..h_{k+2}` (`P = {k, k+1}`, `S_{k-1} = {k-1, k, k+1}`, `S_k = {k, k+1, k+2}`).
+/// Generic over the number type, so that two points' windows form in two lanes
+/// ([`Barrier::add_accel_window_pair`]) by the same operations.
 #[inline]
-fn window4(g: &[f64; 3], hm: &Sym3) -> ([f64; 4], [[f64; 4]; 4]) {
+fn window4<T: Copy + std::ops::Add<Output = T>>(g: &[T; 3], hm: &[T; 6]) -> ([T; 4], [[T; 4]; 4]) {
     let gsum = g[0] + g[1] + g[2];
     // Row sums of the full symmetric [[PP, PS0, PS1], [PS0, S0S0, S0S1], [PS1, S0S1, S1S1]].
     let rs = [
@@ -1414,16 +1416,13 @@ impl<'a> Barrier<'a> {
                 // Points `k` and `k + 1` together, then each one's factors and window in
                 // order (the same numbers and sums as one at a time).
                 let forms1 = Self::inv_forms_after(h, k + 1, &mut last);
-                let [(g, hm, prod), (g1, hm1, prod1)] =
-                    self.accel_axis_pair::<D>(k, [forms, forms1])?;
+                let (g, hm, prod) = self.accel_axis_pair_lanes::<D>(k, [forms, forms1])?;
                 if let Some(logs) = logs.as_deref_mut() {
-                    self.push_axis_point(logs, k, prod, forms);
+                    let prod = prod.to_array();
+                    self.push_axis_point(logs, k, prod[0], forms);
+                    self.push_axis_point(logs, k + 1, prod[1], forms1);
                 }
-                self.add_accel_window(k, g, &hm, grad, hess);
-                if let Some(logs) = logs.as_deref_mut() {
-                    self.push_axis_point(logs, k + 1, prod1, forms1);
-                }
-                self.add_accel_window(k + 1, g1, &hm1, grad, hess);
+                Self::add_accel_window_pair(k, &g, &hm, grad, hess);
                 k += 2;
                 continue;
             }
@@ -1443,11 +1442,11 @@ impl<'a> Barrier<'a> {
     /// that the compiler packs into vector instructions. `None` if either point has some
     /// `|r_a| >= 1`.
     #[inline(always)]
-    fn accel_axis_pair<const D: usize>(
+    fn accel_axis_pair_lanes<const D: usize>(
         &self,
         k: usize,
         forms: [(f64, f64, f64); 2],
-    ) -> Option<[([f64; 3], Sym3, f64); 2]> {
+    ) -> Option<([f64x2; 3], [f64x2; 6], f64x2)> {
         let d = if D == 0 { self.d } else { D };
         let rows = &self.dl[(k - 1) * d..][..3 * d];
         let ip = f64x2::new([forms[0].0, forms[1].0]);
@@ -1494,6 +1493,17 @@ impl<'a> Barrier<'a> {
             -i0 * i1 * ip2 * b_01,
             i1 * i1 * ip * (ip * b_11 + two * a_1),
         ];
+        Some((g, hm, prod))
+    }
+
+    /// [`Barrier::accel_axis_pair_lanes`] as one result per point (lane).
+    #[cfg(test)]
+    fn accel_axis_pair<const D: usize>(
+        &self,
+        k: usize,
+        forms: [(f64, f64, f64); 2],
+    ) -> Option<[([f64; 3], Sym3, f64); 2]> {
+        let (g, hm, prod) = self.accel_axis_pair_lanes::<D>(k, forms)?;
         let (g, hm, prod) = (
             g.map(f64x2::to_array),
             hm.map(f64x2::to_array),
@@ -1501,6 +1511,30 @@ impl<'a> Barrier<'a> {
         );
         let lane = |l: usize| (g.map(|v| v[l]), hm.map(|v| v[l]), prod[l]);
         Some([lane(0), lane(1)])
+    }
+
+    /// [`Barrier::add_accel_window`] of points `k` (lane 0) and then `k + 1` (lane 1), their
+    /// windows formed in two lanes (the same sums in the same order as two calls).
+    #[inline(always)]
+    fn add_accel_window_pair(
+        k: usize,
+        g: &[f64x2; 3],
+        hm: &[f64x2; 6],
+        grad: &mut [f64],
+        hess: &mut SymBanded,
+    ) {
+        let (gw, hw) = window4(g, hm);
+        let w1 = hess.bw + 1;
+        for l in 0..2 {
+            for w in 0..4 {
+                let iw = k - 1 + l + w;
+                grad[iw] += gw[w].to_array()[l];
+                let row = &mut hess.data[iw * w1..iw * w1 + w + 1];
+                for (v, hv) in hw[w].iter().enumerate().take(w + 1) {
+                    row[w - v] += hv.to_array()[l];
+                }
+            }
+        }
     }
 
     /// The per-axis acceleration terms of point `k`, `sum_a -ln(1 - r_a^2)`: their gradient and
@@ -2266,7 +2300,8 @@ mod tests {
     /// The two-lane kernels of the acceleration terms (points `k` and `k + 1` at once) give,
     /// bit for bit, what the one-point kernels give for each point, for 1-10 axes (the fixed
     /// kernels and the general loop): the derivative pass's gradient, Hessian and product of
-    /// factors and the value pass's product, and `None` exactly where either point has a
+    /// factors (and their windows added to a gradient and a band), the value pass's product,
+    /// and `None` exactly where either point has a
     /// factor at or below zero (intervals shrunk until some `|r_a| >= 1`, NaN entries).
     #[test]
     fn two_lane_accel_kernels_equal_one_point_kernels() {
@@ -2291,6 +2326,21 @@ mod tests {
                             };
                             assert_eq!(bits(got), bits(&want), "trial {trial} k {k} D {D}");
                         }
+                        // The two windows added in lanes equal two one-point additions.
+                        let (g2, hm2, _) = bar.accel_axis_pair_lanes::<D>(k, [f0, f1]).unwrap();
+                        let n = bar.big_n + 4;
+                        let mut grad: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
+                        let mut hess = SymBanded::zeros(n, 3);
+                        for (i, v) in hess.data.iter_mut().enumerate() {
+                            *v = (i as f64 * 0.37).cos();
+                        }
+                        let (mut grad1, mut hess1) = (grad.clone(), hess.clone());
+                        Barrier::add_accel_window_pair(k, &g2, &hm2, &mut grad, &mut hess);
+                        bar.add_accel_window(k, a.0, &a.1, &mut grad1, &mut hess1);
+                        bar.add_accel_window(k + 1, b.0, &b.1, &mut grad1, &mut hess1);
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&grad), bits(&grad1), "trial {trial} k {k} D {D}");
+                        assert_eq!(bits(&hess.data), bits(&hess1.data), "trial {trial} k {k}");
                     }
                     (None, [a, b]) => {
                         assert!(a.is_none() || b.is_none(), "trial {trial} k {k} D {D}");
