@@ -321,6 +321,123 @@ impl LogSum {
     }
 }
 
+/// The number types of the barrier's kernels: `f64`, and `f64x2` for two points or spans in two
+/// lanes (the same operations per lane).
+trait Lanes:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Neg<Output = Self>
+    + std::ops::AddAssign
+    + From<f64>
+{
+}
+
+impl<T> Lanes for T where
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::Sub<Output = T>
+        + std::ops::Mul<Output = T>
+        + std::ops::Neg<Output = T>
+        + std::ops::AddAssign
+        + From<f64>
+{
+}
+
+/// The per-axis jerk terms of a span mapped to its window `h_{k-2}..h_{k+2}` (the second half
+/// of [`Barrier::jerk_axis_span`]): from the axis sums `gz = sum psi_dr z`, `qz = sum psi_dr,dr
+/// z z^T` (packed `(AA, AB, AC, BB, BC, CC)`), `cz = sum psi_dr,w beta z`, `(sw, sww) = (sum
+/// psi_w beta, sum psi_w,w beta^2)` and the inverses `(1/P_{k-1}, 1/P_k)`, `(1/S_{k-2},
+/// 1/S_{k-1}, 1/S_k)`, the window gradient and Hessian (lower triangle, packed as [`L5`]).
+/// Generic over the number type, so that two spans form in two lanes by the same operations.
+#[inline(always)]
+fn jerk_window<T: Lanes>(
+    gz: [T; 3],
+    qz: [T; 6],
+    cz: [T; 3],
+    (sw, sww): (T, T),
+    [ip0, ip1]: [T; 2],
+    [is0, is1, is2]: [T; 3],
+) -> ([T; 5], [T; 15]) {
+    let (zero, two, minus_two) = (T::from(0.0), T::from(2.0), T::from(-2.0));
+    // The window gradient of dr is `N z`, `N = E^T M`: `E` maps the forms `P_{k-1}`
+    // {1,2}, `P_k` {2,3}, `S_{k-2}` {0..2}, `S_{k-1}` {1..3}, `S_k` {2..4} to the window
+    // positions they sum (`h_{k-2+u}`), and `d dr / dF = M z` has the rows
+    // `P_{k-1}: (-1, 1, 0) / P_{k-1}^2`, `P_k: (0, 1, -1) / P_k^2`,
+    // `S_{k-2}: (-1, 0, 0) / (P_{k-1} S_{k-2})`, `S_{k-1}: (0, 1/P_{k-1} + 1/P_k, 0) / S_{k-1}`,
+    // `S_k: (0, 0, -1) / (P_k S_k)`.
+    let (ip0_2, ip1_2) = (ip0 * ip0, ip1 * ip1);
+    let (ms0, ms1, ms2) = (-ip0 * is0, (ip0 + ip1) * is1, -ip1 * is2);
+    let na = -ip0_2 + ms0;
+    let nb1 = ip0_2 + ms1;
+    let nc3 = -ip1_2 + ms2;
+    let nrow: [[T; 3]; 5] = [
+        [ms0, zero, zero],
+        [na, nb1, zero],
+        [na, nb1 + ip1_2, nc3],
+        [zero, ip1_2 + ms1, nc3],
+        [zero, zero, ms2],
+    ];
+    let qf = [
+        [qz[0], qz[1], qz[2]],
+        [qz[1], qz[3], qz[4]],
+        [qz[2], qz[4], qz[5]],
+    ];
+    let mut g = [zero; 5];
+    let mut cw = [zero; 5];
+    let mut nq = [[zero; 3]; 5];
+    for u in 0..5 {
+        let r = &nrow[u];
+        g[u] = r[0] * gz[0] + r[1] * gz[1] + r[2] * gz[2];
+        cw[u] = r[0] * cz[0] + r[1] * cz[1] + r[2] * cz[2];
+        for j in 0..3 {
+            nq[u][j] = r[0] * qf[0][j] + r[1] * qf[1][j] + r[2] * qf[2][j];
+        }
+    }
+    g[2] += sw;
+    // sum psi_dr,dr (N z)(N z)^T, and the cross terms with W = h_k (position 2).
+    let mut hw = [zero; 15];
+    for u in 0..5 {
+        let base = u * (u + 1) / 2;
+        for v in 0..=u {
+            hw[base + v] = nq[u][0] * nrow[v][0] + nq[u][1] * nrow[v][1] + nq[u][2] * nrow[v][2];
+        }
+    }
+    hw[3] += cw[0];
+    hw[4] += cw[1];
+    hw[5] += two * cw[2] + sww;
+    hw[8] += cw[3];
+    hw[12] += cw[4];
+    // sum_j (sum psi_dr z_j) H_j, the Hessian of dr in the forms (entries (f, f')), mapped
+    // to the window: row u sums the rows `R_f = sum_f' D_ff' E_f'` of the forms holding u.
+    let (ga, gb, gc) = (gz[0], gz[1], gz[2]);
+    let d_p0 = two * ip0_2 * ip0 * (ga - gb);
+    let d_p1 = two * ip1_2 * ip1 * (gc - gb);
+    let x02 = ip0_2 * is0 * ga;
+    let x03 = -ip0_2 * is1 * gb;
+    let x13 = -ip1_2 * is1 * gb;
+    let x14 = ip1_2 * is2 * gc;
+    let d_s0 = two * ip0 * is0 * is0 * ga;
+    let d_s1 = minus_two * (ip0 + ip1) * is1 * is1 * gb;
+    let d_s2 = two * ip1 * is2 * is2 * gc;
+    // R_f over positions 0..4 (E_P0 = {1,2}, E_P1 = {2,3}, E_S0 = {0,1,2}, E_S1 = {1,2,3},
+    // E_S2 = {2,3,4}).
+    let r_p0 = [x02, d_p0 + x02 + x03, d_p0 + x02 + x03, x03, zero];
+    let r_p1 = [zero, x13, d_p1 + x13 + x14, d_p1 + x13 + x14, x14];
+    let r_s0 = [d_s0, x02 + d_s0, x02 + d_s0, zero, zero];
+    let r_s1 = [zero, x03 + d_s1, x03 + x13 + d_s1, x13 + d_s1, zero];
+    let r_s2 = [zero, zero, x14 + d_s2, x14 + d_s2, d_s2];
+    for v in 0..5 {
+        let (p0, p1, s0, s1, s2) = (r_p0[v], r_p1[v], r_s0[v], r_s1[v], r_s2[v]);
+        let rows = [s0, p0 + s0 + s1, p0 + p1 + s0 + s1 + s2, p1 + s1 + s2, s2];
+        for (u, &x) in rows.iter().enumerate().skip(v) {
+            hw[u * (u + 1) / 2 + v] += x;
+        }
+    }
+    (g, hw)
+}
+
 /// Symmetric 3x3 in the forms `(P, S_{k-1}, S_k)`: `[PP, PS0, PS1, S0S0, S0S1, S1S1]`.
 type Sym3 = [f64; 6];
 /// Lower triangle of a symmetric 5x5, row by row.
@@ -1337,8 +1454,23 @@ impl<'a> Barrier<'a> {
         }
         if let Some(beta) = &self.beta {
             if self.limits.norm == Norm::Axis {
-                for k in 3..=big_n {
+                let mut k = 2;
+                while k < big_n {
+                    k += 1;
                     if !self.jerk[k] {
+                        continue;
+                    }
+                    if d <= 8 && k < big_n && self.jerk[k + 1] {
+                        // Spans `k` and `k + 1` in two lanes, then each one's factors and
+                        // window in order (the same numbers and sums as one at a time).
+                        let (g, hw) =
+                            self.jerk_axis_pair(h, k, beta, VALUE.then_some(&mut logs))?;
+                        let (g, hw) = (g.map(f64x2::to_array), hw.map(f64x2::to_array));
+                        for l in 0..2 {
+                            let (gl, hl) = (g.map(|v| v[l]), hw.map(|v| v[l]));
+                            Self::add_window5(k + l, &gl, &hl, grad, hess);
+                        }
+                        k += 1;
                         continue;
                     }
                     let (g, hw) = self.jerk_axis_span(h, k, beta, VALUE.then_some(&mut logs))?;
@@ -1600,6 +1732,89 @@ impl<'a> Barrier<'a> {
         ))
     }
 
+    /// [`Barrier::jerk_axis_span`] of spans `k` (lane 0) and `k + 1` (lane 1) at once, for at
+    /// most 8 axes: each lane the operations of one span in the one-span order, the factors
+    /// pushed to `logs` span `k`'s first (in axis order), so the same numbers and sums as two
+    /// calls; `None` if either span has some `|dr_a| >= w_a`.
+    #[inline(always)]
+    fn jerk_axis_pair(
+        &self,
+        h: &[f64],
+        k: usize,
+        beta: &[f64],
+        logs: Option<&mut LogSum>,
+    ) -> Option<([f64x2; 5], [f64x2; 15])> {
+        let d = self.d;
+        debug_assert!(d <= 8);
+        let inv = |a: f64, b: f64| f64x2::splat(1.0) / f64x2::new([a, b]);
+        let ip0 = inv(h[k - 1] + h[k], h[k] + h[k + 1]);
+        let ip1 = inv(h[k] + h[k + 1], h[k + 1] + h[k + 2]);
+        let is0 = inv(h[k - 2] + h[k - 1] + h[k], h[k - 1] + h[k] + h[k + 1]);
+        let is1 = inv(h[k - 1] + h[k] + h[k + 1], h[k] + h[k + 1] + h[k + 2]);
+        let is2 = inv(h[k] + h[k + 1] + h[k + 2], h[k + 1] + h[k + 2] + h[k + 3]);
+        let wk = f64x2::new([h[k], h[k + 1]]);
+        let rows = &self.dl[(k - 2) * d..(k + 2) * d];
+        let zero = f64x2::splat(0.0);
+        let (one, two, minus_two, minus_four) = (
+            f64x2::splat(1.0),
+            f64x2::splat(2.0),
+            f64x2::splat(-2.0),
+            f64x2::splat(-4.0),
+        );
+        let mut gz = [zero; 3];
+        let mut qz = [zero; 6];
+        let mut cz = [zero; 3];
+        let (mut sw, mut sww) = (zero, zero);
+        let mut qs = [[0.0f64; 2]; 8];
+        let mut ok = true;
+        for a in 0..d {
+            let row = |r: usize| f64x2::new([rows[r * d + a], rows[(r + 1) * d + a]]);
+            let z = [row(0) * is0, row(1) * is1, row(2) * is2];
+            let dr = (z[2] - z[1]) * ip1 - (z[1] - z[0]) * ip0;
+            let b = f64x2::splat(beta[a]);
+            let w = b * wk;
+            let q = (w - dr) * (w + dr);
+            let (qa, wa, da) = (q.to_array(), w.to_array(), dr.abs().to_array());
+            ok &= qa[0] > 0.0 && wa[0] > da[0] && qa[1] > 0.0 && wa[1] > da[1];
+            qs[a] = qa;
+            let iq = one / q;
+            let f1 = two * dr * iq;
+            let f2 = two * (w * w + dr * dr) * iq * iq;
+            let fx = minus_four * dr * w * iq * iq * b;
+            sw += minus_two * w * iq * b;
+            sww += f2 * b * b;
+            for j in 0..3 {
+                gz[j] += f1 * z[j];
+                cz[j] += fx * z[j];
+            }
+            let (e0, e1, e2) = (f2 * z[0], f2 * z[1], f2 * z[2]);
+            qz[0] += e0 * z[0];
+            qz[1] += e0 * z[1];
+            qz[2] += e0 * z[2];
+            qz[3] += e1 * z[1];
+            qz[4] += e1 * z[2];
+            qz[5] += e2 * z[2];
+        }
+        if !ok {
+            return None;
+        }
+        if let Some(logs) = logs {
+            for l in 0..2 {
+                for q in &qs[..d] {
+                    logs.push(q[l]);
+                }
+            }
+        }
+        Some(jerk_window(
+            gz,
+            qz,
+            cz,
+            (sw, sww),
+            [ip0, ip1],
+            [is0, is1, is2],
+        ))
+    }
+
     /// The per-axis jerk terms of span `k`, `sum_a -ln(w_a^2 - dr_a^2)` (`w_a = beta_a h_k`,
     /// `dr_a = r_{k,a} - r_{k-1,a}`): their gradient and Hessian (lower triangle, packed as
     /// [`L5`]) in the window `h_{k-2}..h_{k+2}`, or `None` if some `|dr_a| >= w_a`. With
@@ -1672,82 +1887,14 @@ impl<'a> Barrier<'a> {
         if !ok {
             return None;
         }
-        // The window gradient of dr is `N z`, `N = E^T M`: `E` maps the forms `P_{k-1}`
-        // {1,2}, `P_k` {2,3}, `S_{k-2}` {0..2}, `S_{k-1}` {1..3}, `S_k` {2..4} to the window
-        // positions they sum (`h_{k-2+u}`), and `d dr / dF = M z` has the rows
-        // `P_{k-1}: (-1, 1, 0) / P_{k-1}^2`, `P_k: (0, 1, -1) / P_k^2`,
-        // `S_{k-2}: (-1, 0, 0) / (P_{k-1} S_{k-2})`, `S_{k-1}: (0, 1/P_{k-1} + 1/P_k, 0) / S_{k-1}`,
-        // `S_k: (0, 0, -1) / (P_k S_k)`.
-        let (ip0_2, ip1_2) = (ip0 * ip0, ip1 * ip1);
-        let (ms0, ms1, ms2) = (-ip0 * is0, (ip0 + ip1) * is1, -ip1 * is2);
-        let na = -ip0_2 + ms0;
-        let nb1 = ip0_2 + ms1;
-        let nc3 = -ip1_2 + ms2;
-        let nrow: [[f64; 3]; 5] = [
-            [ms0, 0.0, 0.0],
-            [na, nb1, 0.0],
-            [na, nb1 + ip1_2, nc3],
-            [0.0, ip1_2 + ms1, nc3],
-            [0.0, 0.0, ms2],
-        ];
-        let qf = [
-            [qz[0], qz[1], qz[2]],
-            [qz[1], qz[3], qz[4]],
-            [qz[2], qz[4], qz[5]],
-        ];
-        let mut g = [0.0f64; 5];
-        let mut cw = [0.0f64; 5];
-        let mut nq = [[0.0f64; 3]; 5];
-        for u in 0..5 {
-            let r = &nrow[u];
-            g[u] = r[0] * gz[0] + r[1] * gz[1] + r[2] * gz[2];
-            cw[u] = r[0] * cz[0] + r[1] * cz[1] + r[2] * cz[2];
-            for j in 0..3 {
-                nq[u][j] = r[0] * qf[0][j] + r[1] * qf[1][j] + r[2] * qf[2][j];
-            }
-        }
-        g[2] += sw;
-        // sum psi_dr,dr (N z)(N z)^T, and the cross terms with W = h_k (position 2).
-        let mut hw: L5 = [0.0; 15];
-        for u in 0..5 {
-            let base = u * (u + 1) / 2;
-            for v in 0..=u {
-                hw[base + v] =
-                    nq[u][0] * nrow[v][0] + nq[u][1] * nrow[v][1] + nq[u][2] * nrow[v][2];
-            }
-        }
-        hw[3] += cw[0];
-        hw[4] += cw[1];
-        hw[5] += 2.0 * cw[2] + sww;
-        hw[8] += cw[3];
-        hw[12] += cw[4];
-        // sum_j (sum psi_dr z_j) H_j, the Hessian of dr in the forms (entries (f, f')), mapped
-        // to the window: row u sums the rows `R_f = sum_f' D_ff' E_f'` of the forms holding u.
-        let (ga, gb, gc) = (gz[0], gz[1], gz[2]);
-        let d_p0 = 2.0 * ip0_2 * ip0 * (ga - gb);
-        let d_p1 = 2.0 * ip1_2 * ip1 * (gc - gb);
-        let x02 = ip0_2 * is0 * ga;
-        let x03 = -ip0_2 * is1 * gb;
-        let x13 = -ip1_2 * is1 * gb;
-        let x14 = ip1_2 * is2 * gc;
-        let d_s0 = 2.0 * ip0 * is0 * is0 * ga;
-        let d_s1 = -2.0 * (ip0 + ip1) * is1 * is1 * gb;
-        let d_s2 = 2.0 * ip1 * is2 * is2 * gc;
-        // R_f over positions 0..4 (E_P0 = {1,2}, E_P1 = {2,3}, E_S0 = {0,1,2}, E_S1 = {1,2,3},
-        // E_S2 = {2,3,4}).
-        let r_p0 = [x02, d_p0 + x02 + x03, d_p0 + x02 + x03, x03, 0.0];
-        let r_p1 = [0.0, x13, d_p1 + x13 + x14, d_p1 + x13 + x14, x14];
-        let r_s0 = [d_s0, x02 + d_s0, x02 + d_s0, 0.0, 0.0];
-        let r_s1 = [0.0, x03 + d_s1, x03 + x13 + d_s1, x13 + d_s1, 0.0];
-        let r_s2 = [0.0, 0.0, x14 + d_s2, x14 + d_s2, d_s2];
-        for v in 0..5 {
-            let (p0, p1, s0, s1, s2) = (r_p0[v], r_p1[v], r_s0[v], r_s1[v], r_s2[v]);
-            let rows = [s0, p0 + s0 + s1, p0 + p1 + s0 + s1 + s2, p1 + s1 + s2, s2];
-            for (u, &x) in rows.iter().enumerate().skip(v) {
-                hw[u * (u + 1) / 2 + v] += x;
-            }
-        }
-        Some((g, hw))
+        Some(jerk_window(
+            gz,
+            qz,
+            cz,
+            (sw, sww),
+            [ip0, ip1],
+            [is0, is1, is2],
+        ))
     }
 
     /// Adds a window gradient `g` and lower-triangle Hessian `hw` of a jerk term of span `k`
@@ -2398,6 +2545,71 @@ mod tests {
         }
         // Both kinds of pairs were drawn: inside and outside the domain.
         assert!(outside > 500, "{outside} pairs outside");
+    }
+
+    /// The two-lane jerk kernel (spans `k` and `k + 1` at once) gives, bit for bit, the window
+    /// gradients and Hessians and the logged factors (their running product and sum) of two
+    /// one-span calls, for 1-8 axes, and `None` exactly where either span has a factor at or
+    /// below zero.
+    #[test]
+    fn two_lane_jerk_spans_equal_one_span_kernels() {
+        let mut rng = paths::SplitMix64::new(29);
+        let (mut inside, mut outside) = (0, 0);
+        for trial in 0..2000 {
+            let d = 1 + trial % 8;
+            let big_n = 4 + trial % 9;
+            let vl: Vec<f64> = (0..d).map(|_| 0.05 + 3.0 * rng.next_f64()).collect();
+            let al: Vec<f64> = (0..d).map(|_| 0.1 + 10.0 * rng.next_f64()).collect();
+            let jl: Vec<f64> = (0..d).map(|_| 0.5 + 20.0 * rng.next_f64()).collect();
+            let limits = Limits::with_jerk(&vl, &al, Some(&jl), Norm::Axis, d).unwrap();
+            let mut x = vec![0.0; (big_n + 1) * d];
+            for v in x.iter_mut().skip(d) {
+                *v = 2.0 * rng.next_f64() - 1.0;
+            }
+            let scale = 10f64.powf(1.0 - 2.0 * rng.next_f64());
+            let h: Vec<f64> = (0..big_n + 4)
+                .map(|_| scale * (0.2 + rng.next_f64()))
+                .collect();
+            let frozen = vec![false; big_n + 4];
+            let bar = Barrier::from_parts(&x, d, &limits, 1e-4, &frozen, BarrierBuffers::default());
+            let beta = bar.beta.clone().unwrap();
+            for k in 3..bar.big_n {
+                let (mut logs1, mut logs2) = (LogSum::new(), LogSum::new());
+                let one = [
+                    bar.jerk_axis_span(&h, k, &beta, Some(&mut logs1)),
+                    bar.jerk_axis_span(&h, k + 1, &beta, Some(&mut logs1)),
+                ];
+                let pair = bar.jerk_axis_pair(&h, k, &beta, Some(&mut logs2));
+                match (pair, one) {
+                    (Some((g, hw)), [Some(a), Some(b)]) => {
+                        inside += 1;
+                        let (g, hw) = (g.map(f64x2::to_array), hw.map(f64x2::to_array));
+                        for (l, want) in [a, b].iter().enumerate() {
+                            let got_g: Vec<u64> = g.iter().map(|v| v[l].to_bits()).collect();
+                            let got_h: Vec<u64> = hw.iter().map(|v| v[l].to_bits()).collect();
+                            let want_g: Vec<u64> = want.0.iter().map(|v| v.to_bits()).collect();
+                            let want_h: Vec<u64> = want.1.iter().map(|v| v.to_bits()).collect();
+                            assert_eq!(got_g, want_g, "trial {trial} k {k} lane {l}");
+                            assert_eq!(got_h, want_h, "trial {trial} k {k} lane {l}");
+                        }
+                        assert_eq!(
+                            (logs1.prod.to_bits(), logs1.sum.to_bits()),
+                            (logs2.prod.to_bits(), logs2.sum.to_bits()),
+                            "trial {trial} k {k}"
+                        );
+                    }
+                    (None, [a, b]) => {
+                        assert!(a.is_none() || b.is_none(), "trial {trial} k {k}");
+                        outside += 1;
+                    }
+                    (Some(_), _) => panic!("trial {trial} k {k}: pair inside, a span not"),
+                }
+            }
+        }
+        assert!(
+            inside > 500 && outside > 500,
+            "{inside} inside, {outside} outside"
+        );
     }
 
     /// The per-axis tables of `axis_tables` (one exact division per row for the velocity
