@@ -1028,16 +1028,31 @@ fn touched_ratio_fixed<const D: usize>(args: TouchedArgs) -> Option<f64> {
     let mut den2 = [0.0; 5];
     let mut top = 0.0f64;
     let mut nan = false;
+    // Two axes at a time in two lanes (each lane one axis's operations), an odd last axis alone;
+    // the largest estimate is the same number whatever the order (a NaN one gives `None`).
+    let pairs = D / 2;
+    let lanes = |v: &[f64], p: usize| f64x2::new([v[2 * p], v[2 * p + 1]]);
+    let (mut top2, mut nan2) = (f64x2::splat(0.0), f64x2::splat(0.0));
     for r in 0..count {
         let k = lo1 + r;
         let den = span(h, k, k + 3);
         let (a, b) = x[(k - 1) * D..(k + 1) * D].split_at(D);
-        for j in 0..D {
-            x1[r][j] = (b[j] - a[j]) / den;
+        let den_2 = f64x2::splat(den);
+        for p in 0..pairs {
+            let v = (lanes(b, p) - lanes(a, p)) / den_2;
+            x1[r][2 * p..2 * p + 2].copy_from_slice(&v.to_array());
+        }
+        if D % 2 == 1 {
+            x1[r][D - 1] = (b[D - 1] - a[D - 1]) / den;
         }
         if velocity && k >= vlo && k <= vhi {
-            for j in 0..D {
-                let e = x1[r][j].abs() * inv_v[j];
+            for p in 0..pairs {
+                let e = lanes(&x1[r], p).abs() * lanes(&inv_v, p);
+                nan2 |= e.is_nan();
+                top2 = top2.fast_max(e);
+            }
+            if D % 2 == 1 {
+                let e = x1[r][D - 1].abs() * inv_v[D - 1];
                 nan |= e.is_nan();
                 top = if e > top { e } else { top };
             }
@@ -1045,7 +1060,16 @@ fn touched_ratio_fixed<const D: usize>(args: TouchedArgs) -> Option<f64> {
         if k >= alo && k <= ahi {
             den2[r] = span(h, k, k + 2);
             let inv2 = 1.0 / den2[r];
-            for j in 0..D {
+            let inv2_2 = f64x2::splat(inv2);
+            for p in 0..pairs {
+                let dv = lanes(&x1[r], p) - lanes(&x1[r - 1], p);
+                diff[r][2 * p..2 * p + 2].copy_from_slice(&dv.to_array());
+                let e = dv.abs() * inv2_2 * lanes(&inv_a, p);
+                nan2 |= e.is_nan();
+                top2 = top2.fast_max(e);
+            }
+            if D % 2 == 1 {
+                let j = D - 1;
                 diff[r][j] = x1[r][j] - x1[r - 1][j];
                 let e = diff[r][j].abs() * inv2 * inv_a[j];
                 nan |= e.is_nan();
@@ -1053,7 +1077,11 @@ fn touched_ratio_fixed<const D: usize>(args: TouchedArgs) -> Option<f64> {
             }
         }
     }
-    // (`top` is never NaN: it only takes estimates above it.)
+    nan |= nan2.any();
+    for e in top2.to_array() {
+        top = if e > top { e } else { top };
+    }
+    // (Without a NaN estimate `top` is not NaN: it only takes estimates above it.)
     if nan || !top.is_finite() || top < 1e-290 {
         return None;
     }
@@ -1132,7 +1160,7 @@ mod touched_ratio_tests {
 
     /// The one-pass per-axis form returns the general form's value bit for bit, at every
     /// interval (the ends included), with and without the velocity part, on random data with
-    /// zero, huge and non-finite differences.
+    /// zero, huge and non-finite differences (NaN on every axis position).
     #[test]
     fn the_axis_pass_equals_the_derivative_points() {
         let mut rng = SplitMix64::new(5);
@@ -1154,6 +1182,8 @@ mod touched_ratio_tests {
                 1 => x[(big_n / 2) * d] = 1e300,
                 2 => x[d + d / 2] = f64::INFINITY,
                 3 => x[big_n * d] = f64::NAN,
+                // NaN on any axis (a lane of a pair or the odd last axis).
+                4 => x[((trial / 7) % big_n + 1) * d + (trial / 7) % d] = f64::NAN,
                 _ => {}
             }
             let mut h = vec![0.0; big_n + 4];
