@@ -365,6 +365,108 @@ pub fn jerk_ratio_in(
     if lo > hi {
         return 0.0;
     }
+    if limits.norm == Norm::Axis {
+        match d {
+            1 => return jerk_ratio_axis::<1>(x, h, limits, lo, hi),
+            2 => return jerk_ratio_axis::<2>(x, h, limits, lo, hi),
+            3 => return jerk_ratio_axis::<3>(x, h, limits, lo, hi),
+            4 => return jerk_ratio_axis::<4>(x, h, limits, lo, hi),
+            5 => return jerk_ratio_axis::<5>(x, h, limits, lo, hi),
+            6 => return jerk_ratio_axis::<6>(x, h, limits, lo, hi),
+            7 => return jerk_ratio_axis::<7>(x, h, limits, lo, hi),
+            8 => return jerk_ratio_axis::<8>(x, h, limits, lo, hi),
+            _ => {}
+        }
+    }
+    jerk_ratio_general(x, h, d, limits, lo, hi, work)
+}
+
+/// [`jerk_ratio_in`] for the per-axis norm and `D` axes (`lo..=hi` within `3..=N`, a jerk
+/// bound given): the derivative points (5), (6) and `(x^(2)_k - x^(2)_{k-1}) / h_k` and the
+/// ratios two axes at a time in two lanes (each lane one axis's divisions), an odd last axis
+/// alone. The same number as the general form: a point's ratio is the largest of its axes'
+/// (whatever the order), infinite where one is NaN.
+fn jerk_ratio_axis<const D: usize>(
+    x: &[f64],
+    h: &[f64],
+    limits: &Limits,
+    lo: usize,
+    hi: usize,
+) -> f64 {
+    let jlim = &limits.jlim.as_ref().expect("a jerk bound")[..D];
+    let pairs = D / 2;
+    let lanes = |v: &[f64], p: usize| f64x2::new([v[2 * p], v[2 * p + 1]]);
+    // `(a - b) / den` per axis.
+    let quotient = |a: &[f64], b: &[f64], den: f64| {
+        let mut out = [0.0; D];
+        let den2 = f64x2::splat(den);
+        for p in 0..pairs {
+            out[2 * p..2 * p + 2].copy_from_slice(&((lanes(a, p) - lanes(b, p)) / den2).to_array());
+        }
+        if D % 2 == 1 {
+            out[D - 1] = (a[D - 1] - b[D - 1]) / den;
+        }
+        out
+    };
+    let x1 = |k: usize| {
+        quotient(
+            &x[k * D..(k + 1) * D],
+            &x[(k - 1) * D..k * D],
+            span(h, k, k + 3),
+        )
+    };
+    let mut x1a = x1(lo - 2);
+    let mut x1b = x1(lo - 1);
+    let mut x2p = quotient(&x1b, &x1a, span(h, lo - 1, lo + 1));
+    let mut m = 0.0f64;
+    for k in lo..=hi {
+        x1a = x1b;
+        x1b = x1(k);
+        let x2 = quotient(&x1b, &x1a, span(h, k, k + 2));
+        let x3 = quotient(&x2, &x2p, h[k]);
+        // The point's ratio, infinite if an axis's is NaN (as `norm_ratio`).
+        let mut m2 = f64x2::splat(0.0);
+        let mut nan = f64x2::splat(0.0);
+        for p in 0..pairs {
+            let r = lanes(&x3, p).abs() / lanes(jlim, p);
+            nan |= r.is_nan();
+            m2 = m2.fast_max(r);
+        }
+        let mut r = 0.0f64;
+        for v in m2.to_array() {
+            r = if v > r { v } else { r };
+        }
+        if D % 2 == 1 {
+            let v = x3[D - 1].abs() / jlim[D - 1];
+            r = if v.is_nan() {
+                f64::INFINITY
+            } else if v > r {
+                v
+            } else {
+                r
+            };
+        }
+        if nan.any() {
+            r = f64::INFINITY;
+        }
+        if r > m {
+            m = r;
+        }
+        x2p = x2;
+    }
+    m
+}
+
+/// [`jerk_ratio_in`] for any norm and number of axes (`lo..=hi` within `3..=N`).
+fn jerk_ratio_general(
+    x: &[f64],
+    h: &[f64],
+    d: usize,
+    limits: &Limits,
+    lo: usize,
+    hi: usize,
+    work: &mut [f64],
+) -> f64 {
     let (x1a, rest) = work.split_at_mut(d);
     let (x1b, rest) = rest.split_at_mut(d);
     let (x2p, rest) = rest.split_at_mut(d);
@@ -1354,6 +1456,44 @@ mod fast_ratio_tests {
             );
         }
         assert!(nan_rows > 100);
+    }
+
+    /// The per-axis jerk check in two lanes (1-8 axes) gives the general form's number bit for
+    /// bit, also with NaN (on every axis position), infinite and zero entries and intervals.
+    #[test]
+    fn two_lane_jerk_ratio_equals_the_general_form() {
+        let mut rng = SplitMix64::new(31);
+        for trial in 0..3000 {
+            let d = 1 + trial % 8;
+            let big_n = 4 + trial % 20;
+            let mut x: Vec<f64> = (0..(big_n + 1) * d)
+                .map(|_| (rng.next_f64() * 2.0 - 1.0) * 10f64.powi(trial as i32 % 5 - 2))
+                .collect();
+            let mut h = vec![0.0; big_n + 4];
+            for v in &mut h[3..=big_n] {
+                *v = 10f64.powf(rng.next_f64() * 6.0 - 4.0);
+            }
+            let i = (rng.next_u64() as usize) % x.len();
+            match trial % 6 {
+                0 => x[i] = f64::NAN,
+                1 => x[i] = f64::INFINITY,
+                2 => h[3 + (rng.next_u64() as usize) % (big_n - 2)] = 0.0,
+                _ => {}
+            }
+            let vl: Vec<f64> = (0..d).map(|_| 0.1 + rng.next_f64()).collect();
+            let al: Vec<f64> = (0..d).map(|_| 0.1 + 10.0 * rng.next_f64()).collect();
+            let jl: Vec<f64> = (0..d).map(|_| 0.1 + 30.0 * rng.next_f64()).collect();
+            let limits = Limits::with_jerk(&vl, &al, Some(&jl), Norm::Axis, d).unwrap();
+            let (lo, hi) = (3 + trial % 3, big_n - trial % 2);
+            let got = jerk_ratio_between(&x, &h, d, &limits, lo, hi);
+            let mut work = vec![0.0; 5 * d];
+            let want = jerk_ratio_general(&x, &h, d, &limits, lo.max(3), hi.min(big_n), &mut work);
+            assert_eq!(
+                got.to_bits(),
+                want.to_bits(),
+                "trial {trial}: {got} vs {want}"
+            );
+        }
     }
 
     /// The reciprocal ratios agree with the exact ones to far inside the margin, on intervals
