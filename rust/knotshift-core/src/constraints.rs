@@ -796,7 +796,8 @@ pub fn ratios_between_fast(
         return None;
     }
     // Up to 8 axes with the axis count known at compile time (the loops over the axes unroll,
-    // the rows stay in registers); the same operations in the same order as the general form.
+    // the rows stay in registers, two axes a lane pair); each axis's operations those of the
+    // general form, and the same largest ratios.
     match d {
         1 => fast_ratios_fixed::<1>(x, h, limits, (lo, hi)),
         2 => fast_ratios_fixed::<2>(x, h, limits, (lo, hi)),
