@@ -104,28 +104,36 @@ impl SymBanded {
             out.data[i * w] = l;
             out.inv_diag[i] = 1.0 / l;
         }
+        if n <= B {
+            return true;
+        }
         let src = &self.data[..n * w];
         let (dst, inv) = (&mut out.data[..n * w], &mut out.inv_diag[..n]);
+        // The factor's last B rows and their diagonals' reciprocals ride along in `prev` and
+        // `inv_prev` (registers), so that each row reads them without a round trip through
+        // memory (the same operands, the same operations).
+        let mut prev = [[0.0f64; 8]; B];
+        let mut inv_prev = [0.0f64; B];
+        for jj in 0..B {
+            prev[jj][..w].copy_from_slice(&dst[jj * w..jj * w + w]);
+            inv_prev[jj] = inv[jj];
+        }
         for i in B..n {
             let row = i * w;
             let srow = &src[row..row + w];
             let a = srow[0];
             let mut s = a + shift + rel * a.abs();
             // L[i][j] for j = i - B + jj: (A[i][j] - sum_{kk < jj} L[i][k] L[j][k]) / L[j][j].
-            let j0 = i - B;
-            let (before, cur) = dst.split_at_mut(row);
-            let prev = &before[j0 * w..];
-            let inv_prev = &inv[j0..i];
             let mut l = [0.0f64; B];
             for jj in 0..B {
-                let pj = &prev[jj * w..jj * w + w];
+                let pj = &prev[jj];
                 let mut t = srow[B - jj];
                 for kk in 0..jj {
                     t -= l[kk] * pj[jj - kk];
                 }
                 l[jj] = t * inv_prev[jj];
             }
-            let cur = &mut cur[..w];
+            let mut cur = [0.0f64; 8];
             for jj in 0..B {
                 cur[B - jj] = l[jj];
             }
@@ -137,7 +145,13 @@ impl SymBanded {
             }
             let lv = s.sqrt();
             cur[0] = lv;
-            inv[i] = 1.0 / lv;
+            let il = 1.0 / lv;
+            dst[row..row + w].copy_from_slice(&cur[..w]);
+            inv[i] = il;
+            prev.copy_within(1.., 0);
+            prev[B - 1] = cur;
+            inv_prev.copy_within(1.., 0);
+            inv_prev[B - 1] = il;
         }
         true
     }
@@ -203,31 +217,46 @@ impl SymBanded {
             }
             rhs[i] = s * inv[i];
         }
-        for i in B..n {
-            let r = &data[i * w..i * w + w];
-            let (done, rest) = rhs.split_at_mut(i);
-            let back = &done[i - B..];
-            let mut s = rest[0];
-            for kk in 0..B {
-                s -= r[B - kk] * back[kk];
+        // The last B solved entries ride along in `back` (registers), so that each row reads
+        // its predecessors without a round trip through memory (the same operands).
+        if n > B {
+            let mut back = [0.0f64; B];
+            back.copy_from_slice(&rhs[..B]);
+            for i in B..n {
+                let r = &data[i * w..i * w + w];
+                let mut s = rhs[i];
+                for kk in 0..B {
+                    s -= r[B - kk] * back[kk];
+                }
+                let z = s * inv[i];
+                rhs[i] = z;
+                back.copy_within(1.., 0);
+                back[B - 1] = z;
             }
-            rest[0] = s * inv[i];
         }
-        for i in (0..n).rev() {
+        // Backward: the rows within B of the end in full, then with the next B solved entries
+        // in `ahead`.
+        let tail = n.saturating_sub(B);
+        for i in (tail..n).rev() {
             let mut s = rhs[i];
-            if i + B < n {
-                let (head, ahead) = rhs.split_at_mut(i + 1);
-                let ahead = &ahead[..B];
+            for k in i + 1..n {
+                s -= data[k * w + (k - i)] * rhs[k];
+            }
+            rhs[i] = s * inv[i];
+        }
+        if n > B {
+            let mut ahead = [0.0f64; B];
+            ahead.copy_from_slice(&rhs[tail..]);
+            for i in (0..tail).rev() {
                 let rows = &data[(i + 1) * w..(i + 1 + B) * w];
+                let mut s = rhs[i];
                 for kk in 1..=B {
                     s -= rows[(kk - 1) * w + kk] * ahead[kk - 1];
                 }
-                head[i] = s * inv[i];
-            } else {
-                for k in i + 1..n {
-                    s -= data[k * w + (k - i)] * rhs[k];
-                }
-                rhs[i] = s * inv[i];
+                let z = s * inv[i];
+                rhs[i] = z;
+                ahead.copy_within(..B - 1, 1);
+                ahead[0] = z;
             }
         }
     }
@@ -256,6 +285,57 @@ impl SymBanded {
 mod tests {
     use super::*;
     use nalgebra::{DMatrix, DVector};
+
+    /// The unrolled half-bandwidths 3 and 4 (the factor's last rows and the solved entries
+    /// kept in registers) give the general loops' numbers bit for bit, for every size from 1
+    /// to 14 and for matrices whose factorisation fails at some row (both refuse).
+    #[test]
+    fn band_kernels_equal_the_general_loops() {
+        let mut seed = 99u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for bw in [3usize, 4] {
+            for n in 1..=14usize {
+                for case in 0..6 {
+                    let mut a = SymBanded::zeros(n, bw);
+                    for i in 0..n {
+                        for j in i.saturating_sub(bw)..=i {
+                            let v = if i == j { 2.0 + 3.0 * rnd() } else { rnd() };
+                            a.add(i, j, v);
+                        }
+                    }
+                    let rel = if case % 2 == 0 {
+                        0.0
+                    } else {
+                        0.05 * (case as f64)
+                    };
+                    let mut l = SymBanded::zeros(0, bw);
+                    let mut lg = SymBanded::zeros(0, bw);
+                    lg.n = n;
+                    lg.bw = bw;
+                    lg.data.resize(a.data.len(), 0.0);
+                    lg.inv_diag.resize(n, 0.0);
+                    let ok = a.cholesky_scaled_into(0.0, rel, &mut l);
+                    assert_eq!(ok, a.cholesky_general(0.0, rel, &mut lg), "bw {bw} n {n}");
+                    if !ok {
+                        continue;
+                    }
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&l.data), bits(&lg.data), "bw {bw} n {n} case {case}");
+                    assert_eq!(bits(&l.inv_diag), bits(&lg.inv_diag), "bw {bw} n {n}");
+                    let b: Vec<f64> = (0..n).map(|_| rnd()).collect();
+                    let (mut z1, mut z2) = (b.clone(), b);
+                    l.solve_factored(&mut z1);
+                    lg.solve_general(&mut z2);
+                    assert_eq!(bits(&z1), bits(&z2), "bw {bw} n {n} case {case}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn banded_cholesky_matches_dense_solve() {
