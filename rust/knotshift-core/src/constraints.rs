@@ -394,22 +394,8 @@ fn jerk_ratio_axis<const D: usize>(
     hi: usize,
 ) -> f64 {
     let jlim = &limits.jlim.as_ref().expect("a jerk bound")[..D];
-    let pairs = D / 2;
-    let lanes = |v: &[f64], p: usize| f64x2::new([v[2 * p], v[2 * p + 1]]);
-    // `(a - b) / den` per axis.
-    let quotient = |a: &[f64], b: &[f64], den: f64| {
-        let mut out = [0.0; D];
-        let den2 = f64x2::splat(den);
-        for p in 0..pairs {
-            out[2 * p..2 * p + 2].copy_from_slice(&((lanes(a, p) - lanes(b, p)) / den2).to_array());
-        }
-        if D % 2 == 1 {
-            out[D - 1] = (a[D - 1] - b[D - 1]) / den;
-        }
-        out
-    };
     let x1 = |k: usize| {
-        quotient(
+        lane_quotient::<D>(
             &x[k * D..(k + 1) * D],
             &x[(k - 1) * D..k * D],
             span(h, k, k + 3),
@@ -417,38 +403,14 @@ fn jerk_ratio_axis<const D: usize>(
     };
     let mut x1a = x1(lo - 2);
     let mut x1b = x1(lo - 1);
-    let mut x2p = quotient(&x1b, &x1a, span(h, lo - 1, lo + 1));
+    let mut x2p = lane_quotient::<D>(&x1b, &x1a, span(h, lo - 1, lo + 1));
     let mut m = 0.0f64;
     for k in lo..=hi {
         x1a = x1b;
         x1b = x1(k);
-        let x2 = quotient(&x1b, &x1a, span(h, k, k + 2));
-        let x3 = quotient(&x2, &x2p, h[k]);
-        // The point's ratio, infinite if an axis's is NaN (as `norm_ratio`).
-        let mut m2 = f64x2::splat(0.0);
-        let mut nan = f64x2::splat(0.0);
-        for p in 0..pairs {
-            let r = lanes(&x3, p).abs() / lanes(jlim, p);
-            nan |= r.is_nan();
-            m2 = m2.fast_max(r);
-        }
-        let mut r = 0.0f64;
-        for v in m2.to_array() {
-            r = if v > r { v } else { r };
-        }
-        if D % 2 == 1 {
-            let v = x3[D - 1].abs() / jlim[D - 1];
-            r = if v.is_nan() {
-                f64::INFINITY
-            } else if v > r {
-                v
-            } else {
-                r
-            };
-        }
-        if nan.any() {
-            r = f64::INFINITY;
-        }
+        let x2 = lane_quotient::<D>(&x1b, &x1a, span(h, k, k + 2));
+        let x3 = lane_quotient::<D>(&x2, &x2p, h[k]);
+        let r = lane_axis_ratio(&x3, jlim);
         if r > m {
             m = r;
         }
@@ -658,48 +620,14 @@ fn ratios_between_axis<const D: usize>(
     lo: usize,
     hi: usize,
 ) -> (f64, f64) {
-    let pairs = D / 2;
-    let lanes = |v: &[f64], p: usize| f64x2::new([v[2 * p], v[2 * p + 1]]);
     let (vlim, alim) = (&limits.vlim[..D], &limits.alim[..D]);
     // Eq. (5) for point k.
     let x1 = |k: usize| {
-        let den = span(h, k, k + 3);
-        let (a, b) = (&x[(k - 1) * D..k * D], &x[k * D..(k + 1) * D]);
-        let mut out = [0.0; D];
-        let den2 = f64x2::splat(den);
-        for p in 0..pairs {
-            out[2 * p..2 * p + 2].copy_from_slice(&((lanes(b, p) - lanes(a, p)) / den2).to_array());
-        }
-        if D % 2 == 1 {
-            out[D - 1] = (b[D - 1] - a[D - 1]) / den;
-        }
-        out
-    };
-    // The largest of |v_a| / lim_a over the axes, infinite if one is NaN (as `norm_ratio`).
-    let point_ratio = |v: &[f64; D], lim: &[f64]| {
-        let mut m2 = f64x2::splat(0.0);
-        let mut nan = f64x2::splat(0.0);
-        for p in 0..pairs {
-            let r = lanes(v, p).abs() / lanes(lim, p);
-            nan |= r.is_nan();
-            m2 = m2.fast_max(r);
-        }
-        let mut m = 0.0f64;
-        for r in m2.to_array() {
-            m = if r > m { r } else { m };
-        }
-        if D % 2 == 1 {
-            let r = v[D - 1].abs() / lim[D - 1];
-            if r.is_nan() {
-                return f64::INFINITY;
-            }
-            m = if r > m { r } else { m };
-        }
-        if nan.any() {
-            f64::INFINITY
-        } else {
-            m
-        }
+        lane_quotient::<D>(
+            &x[k * D..(k + 1) * D],
+            &x[(k - 1) * D..k * D],
+            span(h, k, k + 3),
+        )
     };
     let (mut rv, mut ra) = (0.0f64, 0.0f64);
     let mut prev = [0.0; D];
@@ -708,24 +636,61 @@ fn ratios_between_axis<const D: usize>(
     }
     for k in lo..=hi {
         let cur = x1(k);
-        rv = rv.max(point_ratio(&cur, vlim));
+        rv = rv.max(lane_axis_ratio(&cur, vlim));
         if k >= 2 {
             // Eq. (6).
-            let den = span(h, k, k + 2);
-            let den2 = f64x2::splat(den);
-            let mut acc = [0.0; D];
-            for p in 0..pairs {
-                acc[2 * p..2 * p + 2]
-                    .copy_from_slice(&((lanes(&cur, p) - lanes(&prev, p)) / den2).to_array());
-            }
-            if D % 2 == 1 {
-                acc[D - 1] = (cur[D - 1] - prev[D - 1]) / den;
-            }
-            ra = ra.max(point_ratio(&acc, alim));
+            let acc = lane_quotient::<D>(&cur, &prev, span(h, k, k + 2));
+            ra = ra.max(lane_axis_ratio(&acc, alim));
         }
         prev = cur;
     }
     (rv, ra)
+}
+
+/// `(a_i - b_i) / den` for the `D` axes, two at a time in two lanes (an odd last one alone):
+/// the same divisions as one axis at a time.
+#[inline(always)]
+fn lane_quotient<const D: usize>(a: &[f64], b: &[f64], den: f64) -> [f64; D] {
+    let lanes = |v: &[f64], p: usize| f64x2::new([v[2 * p], v[2 * p + 1]]);
+    let mut out = [0.0; D];
+    let den2 = f64x2::splat(den);
+    for p in 0..D / 2 {
+        out[2 * p..2 * p + 2].copy_from_slice(&((lanes(a, p) - lanes(b, p)) / den2).to_array());
+    }
+    if D % 2 == 1 {
+        out[D - 1] = (a[D - 1] - b[D - 1]) / den;
+    }
+    out
+}
+
+/// [`norm_ratio`] for the per-axis norm (the largest `|v_a| / lim_a`, infinite if one is NaN),
+/// two axes at a time in two lanes: the same number, a maximum not depending on its order.
+#[inline(always)]
+fn lane_axis_ratio<const D: usize>(v: &[f64; D], lim: &[f64]) -> f64 {
+    let lanes = |v: &[f64], p: usize| f64x2::new([v[2 * p], v[2 * p + 1]]);
+    let mut m2 = f64x2::splat(0.0);
+    let mut nan = f64x2::splat(0.0);
+    for p in 0..D / 2 {
+        let r = lanes(v, p).abs() / lanes(lim, p);
+        nan |= r.is_nan();
+        m2 = m2.fast_max(r);
+    }
+    let mut m = 0.0f64;
+    for r in m2.to_array() {
+        m = if r > m { r } else { m };
+    }
+    if D % 2 == 1 {
+        let r = v[D - 1].abs() / lim[D - 1];
+        if r.is_nan() {
+            return f64::INFINITY;
+        }
+        m = if r > m { r } else { m };
+    }
+    if nan.any() {
+        f64::INFINITY
+    } else {
+        m
+    }
 }
 
 /// [`ratios_between`] for any norm and number of axes.
