@@ -51,6 +51,24 @@ impl Norm {
     }
 }
 
+/// `Some(f::<D>(args))` for an axis count `d` of 1 to 8 (the kernels with the axis count known
+/// at compile time), `None` for more: the one dispatch of the fixed-size kernels below.
+macro_rules! fixed_axes {
+    ($d:expr, $f:ident($($arg:expr),* $(,)?)) => {
+        match $d {
+            1 => Some($f::<1>($($arg),*)),
+            2 => Some($f::<2>($($arg),*)),
+            3 => Some($f::<3>($($arg),*)),
+            4 => Some($f::<4>($($arg),*)),
+            5 => Some($f::<5>($($arg),*)),
+            6 => Some($f::<6>($($arg),*)),
+            7 => Some($f::<7>($($arg),*)),
+            8 => Some($f::<8>($($arg),*)),
+            _ => None,
+        }
+    };
+}
+
 /// `|v| / lim` in the given norm: per axis the largest `|v_i| / lim_i`; Euclidean
 /// `m sqrt(sum (v_i / m)^2) / lim_0` with `m = max |v_i|` (scaled so that tiny or huge
 /// components neither underflow nor overflow; squares summed left to right). A NaN ratio
@@ -366,16 +384,8 @@ pub fn jerk_ratio_in(
         return 0.0;
     }
     if limits.norm == Norm::Axis {
-        match d {
-            1 => return jerk_ratio_axis::<1>(x, h, limits, lo, hi),
-            2 => return jerk_ratio_axis::<2>(x, h, limits, lo, hi),
-            3 => return jerk_ratio_axis::<3>(x, h, limits, lo, hi),
-            4 => return jerk_ratio_axis::<4>(x, h, limits, lo, hi),
-            5 => return jerk_ratio_axis::<5>(x, h, limits, lo, hi),
-            6 => return jerk_ratio_axis::<6>(x, h, limits, lo, hi),
-            7 => return jerk_ratio_axis::<7>(x, h, limits, lo, hi),
-            8 => return jerk_ratio_axis::<8>(x, h, limits, lo, hi),
-            _ => {}
+        if let Some(m) = fixed_axes!(d, jerk_ratio_axis(x, h, limits, lo, hi)) {
+            return m;
         }
     }
     jerk_ratio_general(x, h, d, limits, lo, hi, work)
@@ -593,16 +603,8 @@ pub fn ratios_between(
     hi: usize,
 ) -> (f64, f64) {
     if limits.norm == Norm::Axis && !limits.exact_velocity {
-        match d {
-            1 => return ratios_between_axis::<1>(x, h, limits, lo, hi),
-            2 => return ratios_between_axis::<2>(x, h, limits, lo, hi),
-            3 => return ratios_between_axis::<3>(x, h, limits, lo, hi),
-            4 => return ratios_between_axis::<4>(x, h, limits, lo, hi),
-            5 => return ratios_between_axis::<5>(x, h, limits, lo, hi),
-            6 => return ratios_between_axis::<6>(x, h, limits, lo, hi),
-            7 => return ratios_between_axis::<7>(x, h, limits, lo, hi),
-            8 => return ratios_between_axis::<8>(x, h, limits, lo, hi),
-            _ => {}
+        if let Some(r) = fixed_axes!(d, ratios_between_axis(x, h, limits, lo, hi)) {
+            return r;
         }
     }
     ratios_between_general(x, h, d, limits, lo, hi)
@@ -763,16 +765,9 @@ pub fn ratios_between_fast(
     // Up to 8 axes with the axis count known at compile time (the loops over the axes unroll,
     // the rows stay in registers, two axes a lane pair); each axis's operations those of the
     // general form, and the same largest ratios.
-    match d {
-        1 => fast_ratios_fixed::<1>(x, h, limits, (lo, hi)),
-        2 => fast_ratios_fixed::<2>(x, h, limits, (lo, hi)),
-        3 => fast_ratios_fixed::<3>(x, h, limits, (lo, hi)),
-        4 => fast_ratios_fixed::<4>(x, h, limits, (lo, hi)),
-        5 => fast_ratios_fixed::<5>(x, h, limits, (lo, hi)),
-        6 => fast_ratios_fixed::<6>(x, h, limits, (lo, hi)),
-        7 => fast_ratios_fixed::<7>(x, h, limits, (lo, hi)),
-        8 => fast_ratios_fixed::<8>(x, h, limits, (lo, hi)),
-        _ => fast_ratios_general(x, h, d, limits, (lo, hi), work),
+    match fixed_axes!(d, fast_ratios_fixed(x, h, limits, (lo, hi))) {
+        Some(r) => r,
+        None => fast_ratios_general(x, h, d, limits, (lo, hi), work),
     }
 }
 
@@ -1018,18 +1013,7 @@ fn touched_ratio_axis(
         i,
         limits,
     };
-    let fixed = match d {
-        1 => touched_ratio_fixed::<1>(args),
-        2 => touched_ratio_fixed::<2>(args),
-        3 => touched_ratio_fixed::<3>(args),
-        4 => touched_ratio_fixed::<4>(args),
-        5 => touched_ratio_fixed::<5>(args),
-        6 => touched_ratio_fixed::<6>(args),
-        7 => touched_ratio_fixed::<7>(args),
-        8 => touched_ratio_fixed::<8>(args),
-        _ => None,
-    };
-    match fixed {
+    match fixed_axes!(d, touched_ratio_fixed(args)).flatten() {
         Some(m) => m,
         None => touched_ratio_each(args, d, work),
     }
