@@ -56,7 +56,7 @@ impl BSpline {
                 "must have at least one column (dimension d >= 1)",
             ));
         }
-        if control_points.len() % dim != 0 {
+        if !control_points.len().is_multiple_of(dim) {
             return Err(KnotshiftError::shape(
                 "control_points",
                 format!(
@@ -355,7 +355,7 @@ pub fn restrict(
     hi: f64,
 ) -> Result<BSpline> {
     let n = cps.len() / d.max(1);
-    if d == 0 || cps.len() % d != 0 || n < p + 1 || knots.len() != n + p + 1 {
+    if d == 0 || !cps.len().is_multiple_of(d) || n < p + 1 || knots.len() != n + p + 1 {
         return Err(KnotshiftError::shape(
             "knots",
             format!(

@@ -330,7 +330,7 @@ impl TwoLinkArm {
 
 /// Checks a row-major `n x 2` array: even length, finite entries.
 fn check_rows(arg: &'static str, data: &[f64]) -> Result<()> {
-    if data.len() % 2 != 0 {
+    if !data.len().is_multiple_of(2) {
         return Err(KnotshiftError::shape(
             arg,
             format!(

@@ -677,7 +677,7 @@ impl OnlinePlanner {
     pub fn push(&mut self, pts: &[f64]) -> Result<Vec<Segment>> {
         self.check_open("push")?;
         let d = self.dim;
-        if pts.len() % d != 0 {
+        if !pts.len().is_multiple_of(d) {
             return Err(KnotshiftError::shape(
                 "points",
                 format!("length {} is not a multiple of dim = {d}", pts.len()),

@@ -227,7 +227,7 @@ pub fn dedupe_points(points: &[f64], dim: usize) -> Result<(Vec<f64>, Vec<usize>
             "must have at least one column (dimension d >= 1)",
         ));
     }
-    if points.len() % dim != 0 {
+    if !points.len().is_multiple_of(dim) {
         return Err(KnotshiftError::shape(
             "points",
             format!("length {} is not a multiple of d = {dim}", points.len()),
