@@ -86,9 +86,10 @@ def option_case(seed: int) -> tuple[np.ndarray, object, object, dict]:
 
 @pytest.mark.parametrize("seed", [*range(30), 316])
 def test_multistart_is_never_longer_with_any_option(seed: int) -> None:
-    # With the exact velocity bound the second start runs on the exact bound only: the polygon
-    # candidate's polishing sweeps need not shorten a shorter start (Euclidean cases were a few
-    # 1e-9 longer when it ran there too; seed 316 is the one of 400 here).
+    # With the exact velocity bound the polygon candidate also runs without multistart, as the
+    # default runs it: its polishing sweeps need not shorten a shorter start (Euclidean cases
+    # were a few 1e-9 longer when it ran with multistart only; seed 316 is the one of 400
+    # here).
     pts, v, a, kw = option_case(seed)
     base = knotshift.plan(pts, v, a, **kw)
     multi = knotshift.plan(pts, v, a, multistart=True, **kw)
@@ -96,6 +97,36 @@ def test_multistart_is_never_longer_with_any_option(seed: int) -> None:
     assert multi.duration <= base.duration * (1 + 1e-12), (label, multi.duration, base.duration)
     check_trajectory(multi, pts, v, a, norm=kw["norm"], label=label)
     assert multi.verify().ok, label
+
+
+def exact_multistart_case() -> tuple[np.ndarray, float, float]:
+    """A 32-point 4-D smooth path (scaled by 7e5) from a stress run, where the polygon
+    candidate without ``multistart`` left the exact bound with ``multistart`` at 47.80 s,
+    longer than the polygon bound's 47.44 s with it."""
+    data = np.load(Path(__file__).parent / "fixtures" / "exact_multistart.npz")
+    return data["points"], float(data["vmax"]), float(data["amax"])
+
+
+@pytest.mark.parametrize("seed", [*range(1, 30, 5), 264])
+def test_the_exact_bound_with_multistart_is_never_longer(seed: int) -> None:
+    # With both options plan also runs the polygon candidate as plan runs it with multistart
+    # (polished by the exact sweeps): no longer than the polygon bound with multistart, nor
+    # than the exact bound without it.
+    if seed == 264:
+        pts, v, a = exact_multistart_case()
+        kw: dict = {}
+    else:
+        pts, v, a, kw = option_case(seed)
+        assert kw.pop("exact_velocity")
+    both = knotshift.plan(pts, v, a, exact_velocity=True, multistart=True, **kw)
+    poly = knotshift.plan(pts, v, a, multistart=True, **kw)
+    exact = knotshift.plan(pts, v, a, exact_velocity=True, **kw)
+    label = f"seed {seed} {kw}: both {both.duration!r}, multistart {poly.duration!r}, "
+    label += f"exact {exact.duration!r}"
+    assert both.duration <= poly.duration, label
+    assert both.duration <= exact.duration, label
+    assert both.verify().ok, label
+    check_trajectory(both, pts, v, a, norm=kw.get("norm", "axis"), label=label)
 
 
 def test_multistart_shortens_the_triangle() -> None:
@@ -131,9 +162,10 @@ def test_multistart_matches_the_reference(seed: int) -> None:
         assert rust.stats.sweeps == spec.stats["sweeps"], info
 
 
-@pytest.mark.parametrize("seed", [1, 4])
+@pytest.mark.parametrize("seed", [1, 4, 6])
 def test_multistart_matches_the_reference_with_options(seed: int) -> None:
-    # seed 1: Euclidean with the exact velocity bound; seed 4: per axis without decimation.
+    # seed 1: Euclidean with the exact velocity bound; seed 4: per axis without decimation;
+    # seed 6: per axis with the exact velocity bound.
     pts, v, a, kw = option_case(seed)
     rust = knotshift.plan(pts, v, a, multistart=True, **kw)
     spec = ref.plan(pts, v, a, multistart=True, **kw)

@@ -98,10 +98,11 @@ def plan(
         on dense paths, where the polygon is tight), at 7 to 37 times the planning time, 10
         times at the median (benches/bench_exact_velocity.py). With ``norm="euclidean"`` the
         barrier keeps the polygon bound and only the polishing sweeps use the exact one. With
-        either norm the method also runs on the polygon bound, as without ``exact_velocity``,
-        continues from that on the exact bound and keeps the shorter motion, so the exact bound
-        never lengthens it (the interior-point method also takes the sweep method's result into
-        account, so it stays no longer than that).
+        either norm the method also runs on the polygon bound, as without ``exact_velocity``
+        (with ``multistart``, both with and without it), continues from that on the exact bound
+        and keeps the shorter motion, so the exact bound never lengthens it (the interior-point
+        method also takes the sweep method's result into account, so it stays no longer than
+        that).
     decimate : bool, default True
         With ``method="interior-point"``, ``remove_knots`` and no ``tolerance``: where the
         programmed points are so dense that long runs of knot intervals sit at the floor

@@ -2769,6 +2769,11 @@ def plan(
             # then exact ones). The shortest wins (plan.rs interior_point).
             start, poly = poly_start
             sw = State(list(start.x), list(start.h), list(start.origin), list(start.guarded))
+            ms = (
+                State(list(start.x), list(start.h), list(start.origin), list(start.guarded))
+                if multistart
+                else None
+            )
             # Without multistart (plan.rs interior_point: the polishing sweeps below need not
             # shorten a shorter start).
             pst, pn, ps, pr, pc, pe, floor_sweep = _interior_point(
@@ -2782,6 +2787,18 @@ def plan(
             evals += pe + pst.evals - before
             swept = _polygon_then_exact_sweeps(sw, poly, limits, *args)
             evals += sw.evals
+            if ms is not None:
+                # With multistart, also the polygon candidate as plan runs it with multistart,
+                # polished the same way (plan.rs interior_point).
+                ms, mn, mss, mr, mc, me, _ = _interior_point(
+                    ms, poly, *args, decimate=bool(decimate), multistart=True
+                )
+                before = ms.evals
+                mpolish = sweep_to_fixpoint(
+                    ms, limits, eta, eps, remove_knots, contour, max_sweeps, bracket="illinois"
+                )
+                newton_steps += mn
+                evals += me + ms.evals - before
             if pst.duration() < state.duration():
                 state = pst
                 sweeps, removed_total, converged = ps + polish[0], pr + polish[1], pc and polish[2]
@@ -2799,6 +2816,10 @@ def plan(
             if sw.duration() < state.duration():
                 state = sw
                 sweeps, removed_total, converged = swept
+            if ms is not None and ms.duration() < state.duration():
+                state = ms
+                sweeps, removed_total = mss + mpolish[0], mr + mpolish[1]
+                converged = mc and mpolish[2]
     kept_rows = set(state.origin)
     removed = [index[r] for r in range(len(index)) if r not in kept_rows]
     knots = state.knots(eta)

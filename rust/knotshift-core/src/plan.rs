@@ -831,13 +831,14 @@ pub(crate) fn interior_point(
     // without removal the exact barrier alone was longer once, by 5e-6; a 22-point walk with
     // removal 3.6% longer).
     let mut sweep_state = start.clone();
-    // The polygon candidate as `plan` runs it without `multistart`: its polishing sweeps below
-    // need not shorten a shorter start, so `multistart` (on the exact run above, where the
-    // shortest is kept as it is) could otherwise end longer than the default.
+    // The polygon candidate as `plan` runs it without `multistart` (also with `multistart`:
+    // its polishing sweeps below need not shorten a shorter start, so with that candidate
+    // alone `multistart` could end longer than the default).
     let poly_opts = PlanOptions {
         multistart: false,
         ..opts.clone()
     };
+    let multistart_start = opts.multistart.then(|| start.clone());
     let (mut poly_state, poly_out, poly_floor) =
         interior_point_on(start, &poly, &poly_opts, contour, evals, parallel);
     let polish_opts = PlanOptions {
@@ -846,7 +847,18 @@ pub(crate) fn interior_point(
     };
     let polish = sweep_to_fixpoint(&mut poly_state, 3, 3, limits, &polish_opts, contour, evals);
     let swept = polygon_then_exact_sweeps(&mut sweep_state, &poly, limits, opts, contour, evals);
-    let newton_steps = out.newton_steps + poly_out.newton_steps;
+    // With `multistart`, also the polygon candidate as `plan` runs it with `multistart`
+    // (polished the same way), so that the exact bound is never longer than the polygon bound
+    // with the same options either (a stress run: a 32-point 4-D path, 47.80 s with both
+    // options against 47.44 s with `multistart` alone).
+    let multistart_run = multistart_start.map(|start| {
+        let (mut st, run, _) = interior_point_on(start, &poly, opts, contour, evals, parallel);
+        let polish = sweep_to_fixpoint(&mut st, 3, 3, limits, &polish_opts, contour, evals);
+        (st, run, polish)
+    });
+    let newton_steps = out.newton_steps
+        + poly_out.newton_steps
+        + multistart_run.as_ref().map_or(0, |r| r.1.newton_steps);
     let mut best = (
         state,
         JointOutcome {
@@ -876,6 +888,11 @@ pub(crate) fn interior_point(
                 ..swept
             },
         );
+    }
+    if let Some((st, run, polish)) = multistart_run {
+        if st.duration() < best.0.duration() {
+            best = (st, run.with_sweeps(&polish, newton_steps));
+        }
     }
     best
 }
