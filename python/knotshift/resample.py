@@ -85,15 +85,15 @@ def resample(points: Any, count: int, *, corner_angle: float | None = 30.0) -> n
     left = spare - int(extra.sum())
     if left > 0:
         extra[np.argsort(-(share - extra))[:left]] += 1
-    out = [pts[anchors[0]]]
+    out = [pts[anchors[0]][None, :]]
     for k, (a, b) in enumerate(zip(anchors[:-1], anchors[1:], strict=True)):
-        n = int(extra[k])
-        targets = np.linspace(s[a], s[b], n + 2)[1:]
-        for si in targets:
-            j = int(np.clip(np.searchsorted(s, si, side="right") - 1, 0, len(pts) - 2))
-            t = (si - s[j]) / length[j]
-            out.append(pts[j] + min(max(t, 0.0), 1.0) * seg[j])
-        out[-1] = pts[b]  # the anchor itself, exactly
-    res = np.asarray(out)
+        # The stretch's points at even arc length, the last one the anchor itself, exactly
+        # (one array operation per stretch: a Python loop per point took 9 s for 10^6).
+        targets = np.linspace(s[a], s[b], int(extra[k]) + 2)[1:-1]
+        j = np.clip(np.searchsorted(s, targets, side="right") - 1, 0, len(pts) - 2)
+        t = np.clip((targets - s[j]) / length[j], 0.0, 1.0)
+        out.append(pts[j] + t[:, None] * seg[j])
+        out.append(pts[b][None, :])
+    res = np.concatenate(out)
     distinct = np.r_[True, np.any(np.diff(res, axis=0) != 0, axis=1)]
     return res[distinct]
