@@ -851,3 +851,34 @@ def test_all_at_once_equals_offline_with_or_without_decimation(decimate):
 def test_online_decimate_must_be_a_flag():
     with pytest.raises(knotshift.ParameterError, match=r"decimate = array.*True or False"):
         knotshift.OnlinePlanner(1.0, 2.0, dim=2, decimate=np.array([True, False]))
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
+def test_advance_refuses_non_finite_times(bad):
+    on = knotshift.OnlinePlanner(1.0, 2.0, dim=2)
+    on.push(ex.triangle(8))
+    before = on.committed_until
+    with pytest.raises(knotshift.ParameterError, match=r"t = (NaN|inf|-inf): must be a finite"):
+        on.advance(bad)
+    assert on.committed_until == before
+    # The planner is unchanged and still usable: a finite time commits what it needs.
+    t = 0.5 * on.provisional().duration
+    on.advance(t)
+    assert on.committed_until >= t
+
+
+def test_advance_to_an_earlier_time_commits_nothing_new():
+    on = knotshift.OnlinePlanner(1.0, 2.0, dim=2)
+    pts = ex.triangle(12)
+    on.push(pts[:8])
+    first = on.advance(1.0)
+    until = on.committed_until
+    assert first and until >= 1.0
+    for t in (1.0, 0.5, 0.0, -3.0):
+        assert on.advance(t) == [], t
+        assert on.committed_until == until, t
+    on.push(pts[8:])
+    rest = on.finish()
+    traj = on.committed
+    assert rest and traj.duration > until
+    check_trajectory(traj, pts, 1.0, 2.0, label="advance backwards")

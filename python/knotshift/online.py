@@ -428,7 +428,8 @@ class OnlinePlanner:
             the motion at rest) passes its clock minus the time it waited, so that the
             resumed segments, which start at the rest's plan time, are not all due at once
             (passing the wall clock commits every later point as it arrives, each with a
-            stop).
+            stop). A ``t`` at or before an earlier one commits nothing new (what it needs is
+            committed already); NaN and infinite ``t`` raise :class:`knotshift.ParameterError`.
 
         Returns
         -------
